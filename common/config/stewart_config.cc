@@ -1,0 +1,311 @@
+#include "common/config/stewart_config.h"
+
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <numbers>
+#include <optional>
+#include <set>
+#include <sstream>
+
+#include <toml++/toml.h>
+
+#include "common/kinematics/kinematics.h"
+
+namespace stewart {
+namespace {
+
+// Reads one TOML table, checking types, ranges and unknown keys, and reporting file:line.
+class TableReader {
+ public:
+  TableReader(const toml::table* table, std::string name, std::string_view source)
+      : table_(table), name_(std::move(name)), source_(source) {}
+
+  [[noreturn]] void Fail(const toml::node* node, const std::string& key,
+                         const std::string& message) const {
+    std::ostringstream os;
+    os << source_;
+    if (node != nullptr && node->source().begin.line > 0) os << ':' << node->source().begin.line;
+    os << ": " << Qualified(key) << ": " << message;
+    throw ConfigError(os.str());
+  }
+
+  const toml::node* Find(const std::string& key) {
+    seen_.insert(key);
+    return table_ == nullptr ? nullptr : table_->get(key);
+  }
+
+  // A number in [lo, hi] (inclusive unless open_lo): key = 1.5 or key = 2.
+  void Number(const std::string& key, double* out, double lo, double hi, bool open_lo = false) {
+    const toml::node* node = Find(key);
+    if (node == nullptr) return;
+    *out = AsNumber(node, key);
+    CheckRange(node, key, *out, lo, hi, open_lo);
+  }
+
+  // A scalar applied to all six axes, or an array of six numbers.
+  void Vector6(const std::string& key, Vector6d* out, double lo, double hi, bool open_lo) {
+    const toml::node* node = Find(key);
+    if (node == nullptr) return;
+    if (const toml::array* arr = node->as_array()) {
+      if (arr->size() != 6)
+        Fail(node, key, "expected 6 values, got " + std::to_string(arr->size()));
+      for (int i = 0; i < 6; ++i) {
+        (*out)[i] = AsNumber(arr->get(static_cast<std::size_t>(i)), key);
+        CheckRange(node, key, (*out)[i], lo, hi, open_lo);
+      }
+    } else {
+      const double v = AsNumber(node, key);
+      CheckRange(node, key, v, lo, hi, open_lo);
+      out->setConstant(v);
+    }
+  }
+
+  void Vector3(const std::string& key, Eigen::Vector3d* out, double lo, double hi) {
+    const toml::node* node = Find(key);
+    if (node == nullptr) return;
+    *out = AsVector3(node, key, lo, hi);
+  }
+
+  // Six 3-vectors: [[x, y, z], ...].
+  bool Points6(const std::string& key, std::array<Eigen::Vector3d, 6>* out, double lo, double hi) {
+    const toml::node* node = Find(key);
+    if (node == nullptr) return false;
+    const toml::array* arr = node->as_array();
+    if (arr == nullptr || arr->size() != 6)
+      Fail(node, key, "expected an array of 6 [x, y, z] points");
+    for (std::size_t i = 0; i < 6; ++i) (*out)[i] = AsVector3(arr->get(i), key, lo, hi);
+    return true;
+  }
+
+  std::optional<std::string> String(const std::string& key) {
+    const toml::node* node = Find(key);
+    if (node == nullptr) return std::nullopt;
+    if (!node->is_string()) Fail(node, key, "expected a string");
+    return node->value<std::string>();
+  }
+
+  const toml::node* NodeOf(const std::string& key) const {
+    return table_ == nullptr ? nullptr : table_->get(key);
+  }
+
+  // Every key of the table must have been asked for.
+  void RejectUnknownKeys() const {
+    if (table_ == nullptr) return;
+    for (const auto& [k, v] : *table_) {
+      const std::string key(k.str());
+      if (!seen_.count(key)) Fail(&v, key, "unknown key");
+    }
+  }
+
+ private:
+  std::string Qualified(const std::string& key) const {
+    return name_.empty() ? key : name_ + "." + key;
+  }
+
+  double AsNumber(const toml::node* node, const std::string& key) const {
+    if (node == nullptr || !(node->is_floating_point() || node->is_integer())) {
+      Fail(node, key, "expected a number");
+    }
+    return *node->value<double>();
+  }
+
+  Eigen::Vector3d AsVector3(const toml::node* node, const std::string& key, double lo,
+                            double hi) const {
+    const toml::array* arr = node == nullptr ? nullptr : node->as_array();
+    if (arr == nullptr || arr->size() != 3) Fail(node, key, "expected [x, y, z]");
+    Eigen::Vector3d v;
+    for (std::size_t i = 0; i < 3; ++i) {
+      v[static_cast<Eigen::Index>(i)] = AsNumber(arr->get(i), key);
+      CheckRange(node, key, v[static_cast<Eigen::Index>(i)], lo, hi, false);
+    }
+    return v;
+  }
+
+  void CheckRange(const toml::node* node, const std::string& key, double v, double lo, double hi,
+                  bool open_lo) const {
+    const bool ok = std::isfinite(v) && (open_lo ? v > lo : v >= lo) && v <= hi;
+    if (!ok) {
+      std::ostringstream os;
+      os << "value " << v << " is outside " << (open_lo ? "(" : "[") << lo << ", " << hi << "]";
+      Fail(node, key, os.str());
+    }
+  }
+
+  const toml::table* table_;
+  std::string name_;
+  std::string source_;
+  std::set<std::string> seen_;
+};
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+void ReadGeometry(TableReader& r, StewartConfig* c) {
+  SixThreeLayout layout;
+  r.Number("base_radius", &layout.base_radius, 0.0, 20.0, true);
+  double half_angle_deg = layout.base_half_angle * 180.0 / std::numbers::pi;
+  r.Number("base_half_angle_deg", &half_angle_deg, 0.0, 60.0, true);
+  layout.base_half_angle = half_angle_deg * std::numbers::pi / 180.0;
+  r.Number("platform_radius", &layout.platform_radius, 0.0, 20.0, true);
+  r.Number("nominal_height", &layout.nominal_height, 0.0, 20.0, true);
+  r.Number("leg_length_min", &layout.leg_length_min, 0.0, 50.0, true);
+  r.Number("leg_length_max", &layout.leg_length_max, 0.0, 50.0, true);
+  c->geometry = MakeSixThreeGeometry(layout);
+  r.Points6("base_joints", &c->geometry.p_BoBi_B, -20.0, 20.0);
+  r.Points6("platform_joints", &c->geometry.p_PoPi_P, -20.0, 20.0);
+  r.RejectUnknownKeys();
+}
+
+}  // namespace
+
+StewartConfig DefaultConfig() {
+  StewartConfig c;
+  c.geometry = MakeSixThreeGeometry(SixThreeLayout{});
+  return c;
+}
+
+void ValidateConfig(const StewartConfig& c, std::string_view origin) {
+  try {
+    ValidatePlatformKinematics(c.geometry);
+    ValidateInertia(c.nominal_inertia);
+    ValidateGains(c.gains);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(std::string(origin) + ": " + e.what());
+  }
+  auto fail = [&](const std::string& m) { throw ConfigError(std::string(origin) + ": " + m); };
+  if (!(c.scaling.mass_scale > 0.0 && c.scaling.inertia_scale > 0.0 &&
+        std::isfinite(c.scaling.mass_scale) && std::isfinite(c.scaling.inertia_scale))) {
+    fail("plant mass_scale and inertia_scale must be finite and > 0");
+  }
+  if (!(c.dt > 0.0 && c.dt <= 0.01)) fail("plant.dt must be in (0, 0.01] s");
+  if (!(c.duration > 0.0 && std::isfinite(c.duration))) fail("scenario.duration must be > 0 s");
+  if (!(c.metrics_start >= 0.0 && c.metrics_start < c.duration)) {
+    std::ostringstream os;
+    os << "scenario.metrics_start = " << c.metrics_start
+       << " s must be in [0, duration = " << c.duration << " s)";
+    fail(os.str());
+  }
+  if (!(std::isfinite(c.trajectory.omega) && c.trajectory.omega >= 0.0)) {
+    fail("scenario.omega must be finite and >= 0 rad/s");
+  }
+}
+
+StewartConfig ParseConfig(std::string_view toml_text, std::string_view source_name) {
+  toml::table root;
+  try {
+    root = toml::parse(toml_text, source_name);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream os;
+    os << source_name << ':' << e.source().begin.line << ": " << e.description();
+    throw ConfigError(os.str());
+  }
+  StewartConfig c = DefaultConfig();
+  c.source = std::string(source_name);
+
+  static const std::set<std::string> kTables = {"geometry", "envelope", "inertia", "controller",
+                                                "limits",   "plant",    "scenario"};
+  std::map<std::string, const toml::table*> tables;
+  for (const auto& [k, v] : root) {
+    const std::string key(k.str());
+    if (!kTables.count(key) || !v.is_table()) {
+      TableReader(nullptr, "", source_name).Fail(&v, key, "unknown section");
+    }
+    tables[key] = v.as_table();
+  }
+  auto table = [&](const std::string& name) {
+    auto it = tables.find(name);
+    return TableReader(it == tables.end() ? nullptr : it->second, name, source_name);
+  };
+
+  {
+    TableReader r = table("geometry");
+    ReadGeometry(r, &c);
+  }
+  {
+    TableReader r = table("envelope");
+    r.Vector6("min", &c.geometry.envelope.min, -kInf, kInf, false);
+    r.Vector6("max", &c.geometry.envelope.max, -kInf, kInf, false);
+    r.RejectUnknownKeys();
+  }
+  {
+    TableReader r = table("inertia");
+    r.Number("mass", &c.nominal_inertia.mass, 0.0, 1e6, true);
+    r.Number("ixx", &c.nominal_inertia.inertia_P.x(), 0.0, 1e6, true);
+    r.Number("iyy", &c.nominal_inertia.inertia_P.y(), 0.0, 1e6, true);
+    r.Number("izz", &c.nominal_inertia.inertia_P.z(), 0.0, 1e6, true);
+    r.Number("gravity", &c.nominal_inertia.gravity, 0.0, 100.0);
+    r.RejectUnknownKeys();
+  }
+  {
+    TableReader r = table("controller");
+    r.Vector6("lambda", &c.gains.lambda, 0.0, 1e4, true);
+    r.Vector6("k", &c.gains.k, 0.0, 1e4, false);
+    r.Vector6("phi", &c.gains.phi, 0.0, 1e3, true);
+    r.Number("smooth_delta", &c.gains.smooth_delta, 0.0, 1e3, true);
+    if (auto sw = r.String("switching")) {
+      if (!ParseSwitchingFunction(sw->c_str(), &c.gains.switching)) {
+        r.Fail(r.NodeOf("switching"), "switching",
+               "\"" + *sw + "\" is not one of \"sign\", \"sat\", \"smooth\"");
+      }
+    }
+    r.RejectUnknownKeys();
+  }
+  {
+    TableReader r = table("limits");
+    r.Number("leg_force", &c.gains.leg_force_limit, 0.0, 1e7, true);
+    r.RejectUnknownKeys();
+  }
+  {
+    TableReader r = table("plant");
+    r.Number("dt", &c.dt, 0.0, 0.01, true);
+    r.Number("mass_scale", &c.scaling.mass_scale, 0.0, 100.0, true);
+    r.Number("inertia_scale", &c.scaling.inertia_scale, 0.0, 100.0, true);
+    r.Vector3("disturbance_force", &c.disturbance.force_B, -1e6, 1e6);
+    r.Vector3("disturbance_torque", &c.disturbance.torque_B, -1e6, 1e6);
+    r.Number("end_stop_stiffness", &c.end_stop_stiffness, 0.0, 1e9);
+    r.Number("end_stop_damping", &c.end_stop_damping, 0.0, 1e8);
+    r.RejectUnknownKeys();
+  }
+  {
+    TableReader r = table("scenario");
+    r.Number("duration", &c.duration, 0.0, 1e6, true);
+    r.Number("omega", &c.trajectory.omega, 0.0, 100.0);
+    r.Number("metrics_start", &c.metrics_start, 0.0, 1e6);
+    r.Number("radius", &c.trajectory.radius, 0.0, 10.0);
+    r.Number("centre_height", &c.trajectory.centre_height, 0.0, 20.0, true);
+    r.Number("heave_amplitude", &c.trajectory.heave_amplitude, 0.0, 10.0);
+    r.RejectUnknownKeys();
+  }
+  ValidateConfig(c, source_name);
+  return c;
+}
+
+StewartConfig LoadConfigFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ConfigError(path + ": cannot open config file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return ParseConfig(text.str(), path);
+}
+
+ScenarioConfig MakeScenarioConfig(const StewartConfig& c) {
+  ScenarioConfig s;
+  s.controller.geometry = c.geometry;
+  s.controller.nominal = c.nominal_inertia;
+  s.controller.gains = c.gains;
+  s.plant.geometry = c.geometry;
+  s.plant.inertia = c.nominal_inertia;
+  s.plant.inertia.mass *= c.scaling.mass_scale;
+  s.plant.inertia.inertia_P *= c.scaling.inertia_scale;
+  s.plant.leg_force_limit = c.gains.leg_force_limit;
+  s.plant.end_stop_stiffness = c.end_stop_stiffness;
+  s.plant.end_stop_damping = c.end_stop_damping;
+  s.trajectory = c.trajectory;
+  s.disturbance = c.disturbance;
+  s.dt = c.dt;
+  s.duration = c.duration;
+  s.metrics_start = c.metrics_start;
+  return s;
+}
+
+}  // namespace stewart

@@ -1,0 +1,3 @@
+add_library(stewart_dynamics task_space_dynamics.cc)
+target_link_libraries(stewart_dynamics PUBLIC stewart_kinematics stewart_math)
+stewart_set_warnings(stewart_dynamics)

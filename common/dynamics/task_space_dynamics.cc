@@ -1,0 +1,77 @@
+#include "common/dynamics/task_space_dynamics.h"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "common/math/rotation.h"
+
+namespace stewart {
+
+void CalcTaskSpaceDynamics(const RigidBodyInertia& inertia, const Vector6d& pose,
+                           const Vector6d& pose_dot, TaskSpaceDynamics* d) {
+  const Eigen::Vector3d rpy = AnglesOf(pose);
+  const Eigen::Vector3d rpy_dot = AnglesOf(pose_dot);
+  const Eigen::Matrix3d E = CalcEulerRateToBodyOmega(rpy);
+  const Eigen::Matrix3d E_dot = CalcEulerRateToBodyOmegaDot(rpy, rpy_dot);
+  const Eigen::Matrix3d I_b = inertia.inertia_P.asDiagonal();
+  const Eigen::Vector3d w_BP_P = E * rpy_dot;
+  const Eigen::Matrix3d EtI = E.transpose() * I_b;
+
+  d->M.setZero();
+  d->M.topLeftCorner<3, 3>().diagonal().setConstant(inertia.mass);
+  d->M.bottomRightCorner<3, 3>().noalias() = EtI * E;
+
+  d->C.setZero();
+  d->C.bottomRightCorner<3, 3>().noalias() = EtI * E_dot - E.transpose() * Skew(I_b * w_BP_P) * E;
+
+  d->G.setZero();
+  d->G[kZ] = inertia.mass * inertia.gravity;
+}
+
+Vector6d CalcInverseDynamics(const RigidBodyInertia& inertia, const EulerTrig& trig,
+                             const Vector6d& pose_dot, const Vector6d& acceleration) {
+  // Rotational part: Eᵀ·(I_b·(E·Θ̈ + Ė·Θ̇) + ω_b × I_b·ω_b), which equals the M and C rows.
+  const Eigen::Vector3d rpy_dot = AnglesOf(pose_dot);
+  const Eigen::Matrix3d E = CalcEulerRateToBodyOmega(trig);
+  const Eigen::Vector3d w_b = E * rpy_dot;
+  const Eigen::Vector3d w_b_dot =
+      E * AnglesOf(acceleration) + CalcEulerRateToBodyOmegaDot(trig, rpy_dot) * rpy_dot;
+  const Eigen::Vector3d& I = inertia.inertia_P;
+  Vector6d q;
+  q.head<3>() = inertia.mass * PositionOf(acceleration);
+  q[kZ] += inertia.mass * inertia.gravity;
+  q.tail<3>() = E.transpose() * (I.cwiseProduct(w_b_dot) + w_b.cross(I.cwiseProduct(w_b)));
+  return q;
+}
+
+double CalcKineticEnergy(const RigidBodyInertia& inertia, const Vector6d& pose,
+                         const Vector6d& pose_dot) {
+  const Eigen::Vector3d w_BP_P = CalcEulerRateToBodyOmega(AnglesOf(pose)) * AnglesOf(pose_dot);
+  return 0.5 * inertia.mass * PositionOf(pose_dot).squaredNorm() +
+         0.5 * w_BP_P.dot(inertia.inertia_P.cwiseProduct(w_BP_P));
+}
+
+void ValidateInertia(const RigidBodyInertia& inertia) {
+  std::ostringstream os;
+  if (!(std::isfinite(inertia.mass) && inertia.mass > 0.0)) {
+    os << "mass " << inertia.mass << " kg must be finite and > 0";
+  } else if (!(inertia.inertia_P.allFinite() && (inertia.inertia_P.array() > 0.0).all())) {
+    os << "principal inertias [" << inertia.inertia_P.transpose()
+       << "] kg·m² must be finite and > 0";
+  } else {
+    const Eigen::Vector3d& I = inertia.inertia_P;
+    // A rigid body's principal moments satisfy the triangle inequality.
+    if (I.x() > I.y() + I.z() || I.y() > I.x() + I.z() || I.z() > I.x() + I.y()) {
+      os << "principal inertias [" << I.transpose()
+         << "] kg·m² violate the triangle inequality of a rigid body";
+    } else if (!(std::isfinite(inertia.gravity) && inertia.gravity >= 0.0)) {
+      os << "gravity " << inertia.gravity << " m/s² must be finite and >= 0";
+    } else {
+      return;
+    }
+  }
+  throw std::invalid_argument("platform inertia: " + os.str());
+}
+
+}  // namespace stewart

@@ -1,0 +1,3 @@
+add_library(stewart_geometry platform_geometry.cc)
+target_link_libraries(stewart_geometry PUBLIC stewart_math)
+stewart_set_warnings(stewart_geometry)

@@ -1,0 +1,3 @@
+add_library(stewart_kinematics kinematics.cc forward_kinematics.cc)
+target_link_libraries(stewart_kinematics PUBLIC stewart_geometry stewart_math)
+stewart_set_warnings(stewart_kinematics)

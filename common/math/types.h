@@ -1,0 +1,25 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace stewart {
+
+// Six-vectors and matrices of the task space and of the six legs.
+using Vector6d = Eigen::Matrix<double, 6, 1>;
+using Matrix6d = Eigen::Matrix<double, 6, 6>;
+
+// Index names into a pose P = [x y z roll pitch yaw] (m, rad).
+inline constexpr int kX = 0;
+inline constexpr int kY = 1;
+inline constexpr int kZ = 2;
+inline constexpr int kRoll = 3;
+inline constexpr int kPitch = 4;
+inline constexpr int kYaw = 5;
+inline constexpr int kNumLegs = 6;
+
+// Position part p_BoPo_B and Euler-angle part Θ = [roll pitch yaw] of a pose.
+inline Eigen::Vector3d PositionOf(const Vector6d& pose) { return pose.head<3>(); }
+inline Eigen::Vector3d AnglesOf(const Vector6d& pose) { return pose.tail<3>(); }
+
+}  // namespace stewart

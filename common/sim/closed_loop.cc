@@ -1,0 +1,60 @@
+#include "common/sim/closed_loop.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace stewart {
+
+std::int64_t StepCount(double duration, double dt) {
+  return static_cast<std::int64_t>(std::llround(duration / dt));
+}
+
+ScenarioResult RunScenario(const ScenarioConfig& config,
+                           const std::function<void(const SimSample&)>& on_sample) {
+  ScenarioResult result;
+  TrackingMetrics metrics(config.metrics_start);
+  PlantState state;
+  state.pose = config.plant.geometry.neutral_pose;
+  SimSample sample;
+  sample.sensed.pose = state.pose;  // FK's first warm start: the known initial pose, at rest
+  const std::int64_t n = StepCount(config.duration, config.dt);
+  LegKinematics legs;  // inverse kinematics of the true state: encoders and RK4's first stage
+  for (std::int64_t k = 0; k < n; ++k) {
+    sample.t = static_cast<double>(k) * config.dt;
+    CalcLegKinematics(config.plant.geometry, state.pose, &legs);
+    sample.sensed = SensePlatform(config.plant.geometry, MeasureLegs(legs, state),
+                                  PredictPose(sample.sensed, config.dt), config.fk);
+    if (!sample.sensed.valid) {
+      result.ok = false;
+      result.failure = std::string("forward kinematics failed at t = ") + std::to_string(sample.t) +
+                       " s: " + ToString(sample.sensed.fk.status);
+      break;
+    }
+    result.fk_max_iterations = std::max(result.fk_max_iterations, sample.sensed.fk.iterations);
+    result.fk_max_residual = std::max(result.fk_max_residual, sample.sensed.fk.residual);
+
+    sample.reference = CalcPaperReference(config.trajectory, sample.t);
+    const SmcInput input{sample.sensed.pose, sample.sensed.pose_dot, sample.reference.pose,
+                         sample.reference.pose_dot, sample.reference.pose_ddot};
+    sample.control = CalcSlidingModeControl(config.controller, input);
+    if (sample.control.status != SmcStatus::kOk) {
+      result.ok = false;
+      result.failure = std::string("controller fault at t = ") + std::to_string(sample.t) +
+                       " s: " + ToString(sample.control.status);
+      break;
+    }
+    unsigned plant_saturated = 0;
+    sample.applied_forces =
+        ApplyLegForceLimits(config.plant, sample.control.leg_forces, &plant_saturated);
+    metrics.Add(sample.t, sample.control.error, sample.control.sliding, sample.applied_forces,
+                sample.sensed.legs.length,
+                sample.control.saturated_mask != 0 || plant_saturated != 0);
+    if (on_sample) on_sample(sample);
+    state = StepPlantRk4(config.plant, state, legs, sample.applied_forces, config.disturbance,
+                         config.dt);
+  }
+  result.summary = metrics.Summary();
+  return result;
+}
+
+}  // namespace stewart

@@ -1,0 +1,3 @@
+add_library(stewart_util json_writer.cc)
+target_include_directories(stewart_util PUBLIC ${PROJECT_SOURCE_DIR})
+stewart_set_warnings(stewart_util)

@@ -1,0 +1,4 @@
+# Google Benchmark executables; not part of ctest. Run: build/tests/bench/model_bench
+add_executable(model_bench model_bench.cc)
+target_link_libraries(model_bench PRIVATE stewart_sim stewart_config benchmark::benchmark)
+stewart_set_warnings(model_bench)

@@ -1,0 +1,149 @@
+// Kernel costs of the platform model, controller and plant (ns per call), and the whole
+// 20 s paper scenario. Numbers and the command that produced them: docs/benchmarks.md.
+
+#include <benchmark/benchmark.h>
+
+#include "common/config/stewart_config.h"
+#include "common/control/sliding_mode_controller.h"
+#include "common/kinematics/forward_kinematics.h"
+#include "common/kinematics/kinematics.h"
+#include "common/plant/platform_plant.h"
+#include "common/sim/closed_loop.h"
+
+namespace stewart {
+namespace {
+
+Vector6d TestPose() {
+  Vector6d P;
+  P << 0.12, -0.08, 0.62, 0.1, -0.07, 0.15;
+  return P;
+}
+
+const PlatformGeometry& Geometry() {
+  static const PlatformGeometry g = MakeSixThreeGeometry(SixThreeLayout{});
+  return g;
+}
+
+void BM_InverseKinematics(benchmark::State& state) {
+  LegKinematics legs;
+  Vector6d P = TestPose();
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(P);
+    CalcLegKinematics(Geometry(), P, &legs);
+    benchmark::DoNotOptimize(legs.length);
+  }
+}
+BENCHMARK(BM_InverseKinematics);
+
+void BM_PoseJacobian(benchmark::State& state) {
+  LegKinematics legs;
+  CalcLegKinematics(Geometry(), TestPose(), &legs);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(legs);
+    Matrix6d J = CalcPoseJacobian(legs);
+    benchmark::DoNotOptimize(J);
+  }
+}
+BENCHMARK(BM_PoseJacobian);
+
+// FK warm-started from the pose one 1 kHz step earlier on a 1 m/s, 1 rad/s motion.
+void BM_ForwardKinematicsWarm(benchmark::State& state) {
+  const Vector6d P = TestPose();
+  const Vector6d L = CalcLegLengths(Geometry(), P);
+  const Vector6d guess = P - Vector6d::Constant(1e-3);
+  int iterations = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(L);
+    const FkResult r = SolveForwardKinematics(Geometry(), L, guess);
+    iterations = r.iterations;
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["newton_iterations"] = iterations;
+}
+BENCHMARK(BM_ForwardKinematicsWarm);
+
+// FK warm-started from the first-order prediction P + Ṗ·dt (what the plant does): ≈1e-6 away.
+void BM_ForwardKinematicsPredicted(benchmark::State& state) {
+  const Vector6d P = TestPose();
+  const Vector6d L = CalcLegLengths(Geometry(), P);
+  const Vector6d guess = P - Vector6d::Constant(1e-6);
+  int iterations = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(L);
+    const FkResult r = SolveForwardKinematics(Geometry(), L, guess);
+    iterations = r.iterations;
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["newton_iterations"] = iterations;
+}
+BENCHMARK(BM_ForwardKinematicsPredicted);
+
+void BM_ForwardKinematicsCold(benchmark::State& state) {
+  const Vector6d L = CalcLegLengths(Geometry(), TestPose());
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(L);
+    const FkResult r = SolveForwardKinematics(Geometry(), L, Geometry().neutral_pose);
+    benchmark::DoNotOptimize(r);
+  }
+}
+BENCHMARK(BM_ForwardKinematicsCold);
+
+void BM_DynamicsMCG(benchmark::State& state) {
+  const RigidBodyInertia inertia;
+  Vector6d P = TestPose(), Pd = Vector6d::Constant(0.3);
+  TaskSpaceDynamics d;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(P);
+    CalcTaskSpaceDynamics(inertia, P, Pd, &d);
+    benchmark::DoNotOptimize(d);
+  }
+}
+BENCHMARK(BM_DynamicsMCG);
+
+// One SMC step: IK, J, M, C, G, the 6×6 solve, switching and limits.
+void BM_SmcStep(benchmark::State& state) {
+  ControllerModel c;
+  c.geometry = Geometry();
+  SmcInput in;
+  in.pose = TestPose();
+  in.pose_dot = Vector6d::Constant(0.2);
+  in.pose_ref = in.pose + Vector6d::Constant(1e-3);
+  in.pose_dot_ref = Vector6d::Constant(0.21);
+  in.pose_ddot_ref = Vector6d::Constant(0.1);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(in);
+    const SmcOutput out = CalcSlidingModeControl(c, in);
+    benchmark::DoNotOptimize(out);
+  }
+}
+BENCHMARK(BM_SmcStep);
+
+void BM_PlantRk4Step(benchmark::State& state) {
+  PlantModel m;
+  m.geometry = Geometry();
+  PlantState x{TestPose(), Vector6d::Constant(0.2)};
+  const Vector6d f = Vector6d::Constant(400.0);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(x);
+    const PlantState y = StepPlantRk4(m, x, f, ExternalWrench{}, 1e-3);
+    benchmark::DoNotOptimize(y);
+  }
+}
+BENCHMARK(BM_PlantRk4Step);
+
+// The whole 20 s paper scenario (20 000 steps of sense, FK, SMC, RK4).
+void BM_PaperScenario20s(benchmark::State& state) {
+  const ScenarioConfig s = MakeScenarioConfig(DefaultConfig());
+  for (auto _ : state) {
+    const ScenarioResult r = RunScenario(s);
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["x_real_time"] =
+      benchmark::Counter(s.duration, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_PaperScenario20s)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace stewart
+
+BENCHMARK_MAIN();

@@ -1,0 +1,5 @@
+# Process-level tests of the command-line tools.
+add_test(NAME stewart_sim_cli
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stewart_sim_cli_test.sh $<TARGET_FILE:stewart-sim>
+                 ${PROJECT_SOURCE_DIR})
+set_tests_properties(stewart_sim_cli PROPERTIES TIMEOUT 120)

@@ -1,0 +1,188 @@
+#include "common/kinematics/kinematics.h"
+
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "common/kinematics/forward_kinematics.h"
+#include "tests/unit/test_util.h"
+
+namespace stewart {
+namespace {
+
+const PlatformGeometry& Geometry() {
+  static const PlatformGeometry g = MakeSixThreeGeometry(SixThreeLayout{});
+  return g;
+}
+
+TEST(GeometryTest, DefaultLayoutIsSixThree) {
+  const PlatformGeometry& g = Geometry();
+  ValidatePlatformKinematics(g);
+  for (int k = 0; k < 3; ++k) {
+    // Two legs share each platform joint; their base joints are at 120°k ± 45° on r = 1 m.
+    EXPECT_EQ(g.p_PoPi_P[2 * k], g.p_PoPi_P[2 * k + 1]);
+    EXPECT_NEAR(g.p_PoPi_P[2 * k].norm(), 0.6, 1e-15);
+    EXPECT_NEAR(g.p_BoBi_B[2 * k].norm(), 1.0, 1e-15);
+    const double a0 = std::atan2(g.p_BoBi_B[2 * k].y(), g.p_BoBi_B[2 * k].x());
+    const double a1 = std::atan2(g.p_BoBi_B[2 * k + 1].y(), g.p_BoBi_B[2 * k + 1].x());
+    EXPECT_NEAR(std::remainder(a1 - a0, 2 * M_PI), M_PI / 2, 1e-12);
+  }
+  // All legs equal at neutral by symmetry.
+  const Vector6d L = CalcLegLengths(g, g.neutral_pose);
+  EXPECT_NEAR(L.maxCoeff() - L.minCoeff(), 0.0, 1e-14);
+}
+
+TEST(GeometryTest, RejectsBrokenGeometry) {
+  PlatformGeometry g = Geometry();
+  g.leg_length_max = 0.6;  // neutral legs are ≈ 0.90 m
+  EXPECT_THROW(ValidatePlatformKinematics(g), std::invalid_argument);
+  g = Geometry();
+  // Collapse every platform joint to the centre: J loses rank (no moment arm).
+  for (auto& p : g.p_PoPi_P) p.setZero();
+  EXPECT_THROW(ValidatePlatformKinematics(g), std::invalid_argument);
+}
+
+TEST(KinematicsTest, LegVectorsCloseTheLoop) {
+  std::mt19937 rng(10);
+  for (int n = 0; n < 100; ++n) {
+    const Vector6d P = testing::RandomPoseInStroke(rng, Geometry());
+    LegKinematics legs;
+    CalcLegKinematics(Geometry(), P, &legs);
+    for (int i = 0; i < 6; ++i) {
+      // B_i + L_i·n_i must land on the platform joint c + R·p_i.
+      const Eigen::Vector3d end = Geometry().p_BoBi_B[i] + legs.length[i] * legs.n_B[i];
+      const Eigen::Vector3d joint = P.head<3>() + legs.R_BP * Geometry().p_PoPi_P[i];
+      EXPECT_LT((end - joint).norm(), 1e-14);
+      EXPECT_NEAR(legs.n_B[i].norm(), 1.0, 1e-15);
+    }
+  }
+}
+
+// L̇ = J·Ṗ exactly: J against central differences of L(P) (step 1e-6, tolerance 1e-8).
+TEST(KinematicsTest, PoseJacobianMatchesFiniteDifference) {
+  std::mt19937 rng(11);
+  const double h = 1e-6;
+  for (int n = 0; n < 100; ++n) {
+    const Vector6d P = testing::RandomPoseInStroke(rng, Geometry());
+    LegKinematics legs;
+    CalcLegKinematics(Geometry(), P, &legs);
+    const Matrix6d J = CalcPoseJacobian(legs);
+    for (int j = 0; j < 6; ++j) {
+      const Vector6d d = Vector6d::Unit(j) * h;
+      const Vector6d fd =
+          (CalcLegLengths(Geometry(), P + d) - CalcLegLengths(Geometry(), P - d)) / (2 * h);
+      EXPECT_LT((J.col(j) - fd).norm(), 1e-8) << "column " << j;
+    }
+  }
+}
+
+// The paper's J (J_ω) applied to Euler-angle rates is wrong away from zero angles.
+TEST(KinematicsTest, TwistJacobianDiffersFromPoseJacobianAwayFromLevel) {
+  Vector6d P;
+  P << 0.05, -0.02, 0.6, 0.2, -0.25, 0.3;
+  LegKinematics legs;
+  CalcLegKinematics(Geometry(), P, &legs);
+  const Matrix6d J = CalcPoseJacobian(legs);
+  const Matrix6d J_w = CalcTwistJacobian(legs);
+  EXPECT_GT((J - J_w).norm(), 0.05);
+  // At level orientation T = I only when pitch = yaw = 0: then both agree.
+  CalcLegKinematics(Geometry(), Geometry().neutral_pose, &legs);
+  EXPECT_LT((CalcPoseJacobian(legs) - CalcTwistJacobian(legs)).norm(), 1e-15);
+}
+
+// Static equilibrium: Γ = J⁻ᵀ·G must give legs whose forces balance the weight by Newton's
+// laws (Σ Γ_i n_i = m g ẑ, Σ (R p_i) × Γ_i n_i = 0), cross-checking Jᵀ as the force map.
+TEST(KinematicsTest, TransposeJacobianMapsLegForcesToWrench) {
+  std::mt19937 rng(12);
+  for (int n = 0; n < 50; ++n) {
+    const Vector6d P = testing::RandomPoseInStroke(rng, Geometry());
+    LegKinematics legs;
+    CalcLegKinematics(Geometry(), P, &legs);
+    const Vector6d gamma = testing::RandomVector(rng, 1000.0);
+    Eigen::Vector3d force = Eigen::Vector3d::Zero(), torque = Eigen::Vector3d::Zero();
+    for (int i = 0; i < 6; ++i) {
+      force += gamma[i] * legs.n_B[i];
+      torque += legs.p_PoPi_B[i].cross(gamma[i] * legs.n_B[i]);
+    }
+    const Vector6d q = CalcPoseJacobian(legs).transpose() * gamma;
+    EXPECT_LT((q.head<3>() - force).norm(), 1e-9);
+    EXPECT_LT((q.tail<3>() - legs.T.transpose() * torque).norm(), 1e-9);
+  }
+}
+
+TEST(ForwardKinematicsTest, InvertsInverseKinematicsFromColdStart) {
+  std::mt19937 rng(20);
+  int worst_iterations = 0;
+  for (int n = 0; n < 500; ++n) {
+    const Vector6d P = testing::RandomPoseInStroke(rng, Geometry());
+    const FkResult r =
+        SolveForwardKinematics(Geometry(), CalcLegLengths(Geometry(), P), Geometry().neutral_pose);
+    ASSERT_EQ(r.status, FkStatus::kOk) << ToString(r.status) << " at " << P.transpose();
+    EXPECT_LT((r.pose - P).cwiseAbs().maxCoeff(), 1e-9);
+    EXPECT_LE(r.residual, 1e-11);
+    worst_iterations = std::max(worst_iterations, r.iterations);
+  }
+  EXPECT_LE(worst_iterations, 10);
+}
+
+TEST(ForwardKinematicsTest, WarmStartConvergesInFewIterations) {
+  std::mt19937 rng(21);
+  for (int n = 0; n < 500; ++n) {
+    const Vector6d P = testing::RandomPoseInStroke(rng, Geometry());
+    // The previous pose of a platform moving at 1 m/s and 1 rad/s sampled at 1 kHz.
+    const Vector6d previous = P - testing::RandomVector(rng, 1e-3);
+    const FkResult r = SolveForwardKinematics(Geometry(), CalcLegLengths(Geometry(), P), previous);
+    ASSERT_EQ(r.status, FkStatus::kOk);
+    EXPECT_LT((r.pose - P).cwiseAbs().maxCoeff(), 1e-10);
+    EXPECT_LE(r.iterations, 3);
+  }
+}
+
+TEST(ForwardKinematicsTest, ReportsInvalidInput) {
+  Vector6d L = CalcLegLengths(Geometry(), Geometry().neutral_pose);
+  L[2] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(SolveForwardKinematics(Geometry(), L, Geometry().neutral_pose).status,
+            FkStatus::kInvalidInput);
+  L = CalcLegLengths(Geometry(), Geometry().neutral_pose);
+  L[0] = 2.5;  // far beyond the 1.30 m stroke
+  EXPECT_EQ(SolveForwardKinematics(Geometry(), L, Geometry().neutral_pose).status,
+            FkStatus::kInvalidInput);
+}
+
+TEST(ForwardKinematicsTest, ReportsUnreachableLengthsInsteadOfAWrongPose) {
+  // Inside the stroke, but no assembly exists: one leg much longer than its neighbours.
+  Vector6d L = Vector6d::Constant(0.55);
+  L[0] = 1.3;
+  L[1] = 1.3;
+  const FkResult r = SolveForwardKinematics(Geometry(), L, Geometry().neutral_pose);
+  if (r.status == FkStatus::kOk) {
+    // If a pose is returned it must really have these leg lengths.
+    EXPECT_LT((CalcLegLengths(Geometry(), r.pose) - L).cwiseAbs().maxCoeff(), 1e-10);
+  } else {
+    EXPECT_TRUE(r.status == FkStatus::kNotConverged || r.status == FkStatus::kLeftWorkspace ||
+                r.status == FkStatus::kSingularJacobian)
+        << ToString(r.status);
+  }
+}
+
+TEST(ForwardKinematicsTest, ReportsSingularJacobian) {
+  // Platform joints all at the centre: the Jacobian has no rotational rank.
+  PlatformGeometry g = Geometry();
+  for (auto& p : g.p_PoPi_P) p.setZero();
+  Vector6d P = g.neutral_pose;
+  P[kX] = 0.01;
+  const FkResult r = SolveForwardKinematics(g, CalcLegLengths(g, P), g.neutral_pose);
+  EXPECT_EQ(r.status, FkStatus::kSingularJacobian);
+}
+
+TEST(ForwardKinematicsTest, WarmStartDoesNotAllocate) {
+  const Vector6d P = Geometry().neutral_pose + Vector6d::Constant(0.01);
+  const Vector6d L = CalcLegLengths(Geometry(), P);
+  Eigen::internal::set_is_malloc_allowed(false);
+  const FkResult r = SolveForwardKinematics(Geometry(), L, Geometry().neutral_pose);
+  Eigen::internal::set_is_malloc_allowed(true);
+  EXPECT_EQ(r.status, FkStatus::kOk);
+}
+
+}  // namespace
+}  // namespace stewart

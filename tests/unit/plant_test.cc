@@ -1,0 +1,133 @@
+#include "common/plant/platform_plant.h"
+
+#include <random>
+
+#include <gtest/gtest.h>
+#include <Eigen/LU>
+
+#include "common/kinematics/kinematics.h"
+#include "tests/unit/test_util.h"
+
+namespace stewart {
+namespace {
+
+PlantModel Model() {
+  PlantModel m;
+  m.geometry = MakeSixThreeGeometry(SixThreeLayout{});
+  return m;
+}
+
+Vector6d HoldingForces(const PlantModel& m, const Vector6d& P) {
+  LegKinematics legs;
+  CalcLegKinematics(m.geometry, P, &legs);
+  Vector6d G = Vector6d::Zero();
+  G[kZ] = m.inertia.mass * m.inertia.gravity;
+  return CalcPoseJacobian(legs).transpose().partialPivLu().solve(G);
+}
+
+TEST(PlantTest, ForceLimitsClampAndRejectNonFinite) {
+  const PlantModel m = Model();
+  Vector6d cmd;
+  cmd << 100.0, -7000.0, 6000.0, std::nan(""), INFINITY, -4999.0;
+  unsigned mask = 0;
+  const Vector6d out = ApplyLegForceLimits(m, cmd, &mask);
+  EXPECT_EQ(out, (Vector6d() << 100.0, -5000.0, 5000.0, 0.0, 0.0, -4999.0).finished());
+  EXPECT_EQ(mask, 0b011110u);
+}
+
+TEST(PlantTest, HoldingForcesGiveStaticEquilibrium) {
+  std::mt19937 rng(40);
+  const PlantModel m = Model();
+  for (int n = 0; n < 50; ++n) {
+    PlantState x;
+    x.pose = testing::RandomPoseInStroke(rng, m.geometry, 0.2, 0.1, 0.3);
+    const Vector6d a = CalcPoseAcceleration(m, x, HoldingForces(m, x.pose), ExternalWrench{});
+    EXPECT_LT(a.norm(), 1e-10);
+  }
+}
+
+TEST(PlantTest, FreeFallAndExternalWrench) {
+  const PlantModel m = Model();
+  PlantState x;
+  x.pose = m.geometry.neutral_pose;
+  Vector6d a = CalcPoseAcceleration(m, x, Vector6d::Zero(), ExternalWrench{});
+  EXPECT_NEAR(a[kZ], -9.81, 1e-12);
+  EXPECT_LT(a.head<2>().norm() + a.tail<3>().norm(), 1e-12);
+  // An upward force m·g and a yaw torque at level attitude: z̈ = 0, ψ̈ = τ/Izz.
+  ExternalWrench w;
+  w.force_B = {0.0, 0.0, m.inertia.mass * m.inertia.gravity};
+  w.torque_B = {0.0, 0.0, 12.0};
+  a = CalcPoseAcceleration(m, x, Vector6d::Zero(), w);
+  EXPECT_NEAR(a[kZ], 0.0, 1e-12);
+  EXPECT_NEAR(a[kYaw], 12.0 / m.inertia.inertia_P.z(), 1e-12);
+}
+
+// Fourth-order convergence: halving dt divides the error by ≈ 16.
+TEST(PlantTest, Rk4IsFourthOrder) {
+  const PlantModel m = Model();
+  PlantState x0;
+  x0.pose = m.geometry.neutral_pose;
+  x0.pose_dot << 0.1, -0.05, 0.02, 0.3, -0.2, 0.5;
+  Vector6d forces = HoldingForces(m, x0.pose);
+  forces[0] += 300.0;
+  auto run = [&](double dt) {
+    PlantState x = x0;
+    const int n = static_cast<int>(std::lround(0.2 / dt));
+    for (int k = 0; k < n; ++k) x = StepPlantRk4(m, x, forces, ExternalWrench{}, dt);
+    return x;
+  };
+  const PlantState ref = run(0.2 / 1024);
+  const double e1 = (run(0.2 / 16).pose - ref.pose).norm();
+  const double e2 = (run(0.2 / 32).pose - ref.pose).norm();
+  EXPECT_GT(e1 / e2, 12.0);
+  EXPECT_LT(e1 / e2, 20.0);
+}
+
+// Every leg pushing at its force limit drives the platform up into the end stops, which hold
+// it within millimetres of the stroke and bring it to rest there.
+TEST(PlantTest, EndStopsHoldTheStroke) {
+  const PlantModel m = Model();
+  PlantState x;
+  x.pose = m.geometry.neutral_pose;
+  double longest = 0.0;
+  for (int k = 0; k < 3000; ++k) {
+    x = StepPlantRk4(m, x, Vector6d::Constant(m.leg_force_limit), ExternalWrench{}, 1e-3);
+    longest = std::max(longest, CalcLegLengths(m.geometry, x.pose).maxCoeff());
+    ASSERT_TRUE(x.pose.allFinite());
+  }
+  EXPECT_GT(longest, m.geometry.leg_length_max);
+  EXPECT_LT(longest, m.geometry.leg_length_max + 0.03);  // dynamic overshoot on impact
+  // At rest: 5 kN per leg against 2 MN/m stops is a few millimetres of penetration.
+  EXPECT_LT(CalcLegLengths(m.geometry, x.pose).maxCoeff(), m.geometry.leg_length_max + 0.005);
+  EXPECT_LT(x.pose_dot.norm(), 1e-3);  // came to rest on the stops
+}
+
+TEST(PlantTest, SensingRecoversPoseAndRate) {
+  std::mt19937 rng(41);
+  const PlantModel m = Model();
+  for (int n = 0; n < 100; ++n) {
+    PlantState x;
+    x.pose = testing::RandomPoseInStroke(rng, m.geometry);
+    x.pose_dot = testing::RandomVector(rng, 1.0);
+    const SensedState s = SensePlatform(m.geometry, MeasureLegs(m.geometry, x),
+                                        x.pose + testing::RandomVector(rng, 1e-3));
+    ASSERT_TRUE(s.valid);
+    EXPECT_LT((s.pose - x.pose).cwiseAbs().maxCoeff(), 1e-10);
+    EXPECT_LT((s.pose_dot - x.pose_dot).cwiseAbs().maxCoeff(), 1e-9);
+  }
+}
+
+TEST(PlantTest, StepDoesNotAllocate) {
+  const PlantModel m = Model();
+  PlantState x;
+  x.pose = m.geometry.neutral_pose;
+  const Vector6d f = HoldingForces(m, x.pose);
+  Eigen::internal::set_is_malloc_allowed(false);
+  x = StepPlantRk4(m, x, f, ExternalWrench{}, 1e-3);
+  const SensedState s = SensePlatform(m.geometry, MeasureLegs(m.geometry, x), x.pose);
+  Eigen::internal::set_is_malloc_allowed(true);
+  EXPECT_TRUE(s.valid);
+}
+
+}  // namespace
+}  // namespace stewart
