@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(stewart_motion VERSION 0.1.0 LANGUAGES CXX)
+project(stewart_motion VERSION 0.1.0 LANGUAGES C CXX)
 
 # Motion-platform control stack for a 6-3 Gough-Stewart platform.
 # Layout: common/ (pure math and support libraries), services/ (thin mains),
@@ -44,12 +44,16 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(GTest REQUIRED)
+find_package(CycloneDDS REQUIRED)
+find_package(Protobuf REQUIRED)
+find_package(Threads REQUIRED)
 if(STEWART_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
 endif()
 
 enable_testing()
 
+add_subdirectory(idl)
 add_subdirectory(common)
 add_subdirectory(services)
 add_subdirectory(tests)

@@ -161,6 +161,8 @@ void ReadGeometry(TableReader& r, StewartConfig* c) {
 StewartConfig DefaultConfig() {
   StewartConfig c;
   c.geometry = MakeSixThreeGeometry(SixThreeLayout{});
+  c.modes.park_pose = c.geometry.neutral_pose;
+  c.modes.park_pose[kZ] -= 0.15;
   return c;
 }
 
@@ -188,6 +190,12 @@ void ValidateConfig(const StewartConfig& c, std::string_view origin) {
   if (!(std::isfinite(c.trajectory.omega) && c.trajectory.omega >= 0.0)) {
     fail("scenario.omega must be finite and >= 0 rad/s");
   }
+  if (!c.geometry.envelope.Contains(c.modes.park_pose)) {
+    fail("modes.park_pose must lie inside the envelope");
+  }
+  if (c.service.command_deadline < c.dt) {
+    fail("service.command_deadline must be at least one period (plant.dt)");
+  }
 }
 
 StewartConfig ParseConfig(std::string_view toml_text, std::string_view source_name) {
@@ -202,8 +210,9 @@ StewartConfig ParseConfig(std::string_view toml_text, std::string_view source_na
   StewartConfig c = DefaultConfig();
   c.source = std::string(source_name);
 
-  static const std::set<std::string> kTables = {"geometry", "envelope", "inertia", "controller",
-                                                "limits",   "plant",    "scenario"};
+  static const std::set<std::string> kTables = {"geometry", "envelope", "inertia",  "controller",
+                                                "limits",   "plant",    "scenario", "service",
+                                                "modes",    "cueing",   "recorder"};
   std::map<std::string, const toml::table*> tables;
   for (const auto& [k, v] : root) {
     const std::string key(k.str());
@@ -276,6 +285,76 @@ StewartConfig ParseConfig(std::string_view toml_text, std::string_view source_na
     r.Number("heave_amplitude", &c.trajectory.heave_amplitude, 0.0, 10.0);
     r.RejectUnknownKeys();
   }
+  {
+    TableReader r = table("service");
+    double id = c.service.platform_id, domain = c.service.domain;
+    r.Number("platform_id", &id, 0, 1e9);
+    r.Number("domain", &domain, 0, 230);
+    c.service.platform_id = static_cast<uint32_t>(id);
+    c.service.domain = static_cast<uint32_t>(domain);
+    if (auto loop = r.String("loop")) {
+      if (*loop == "realtime") {
+        c.service.loop = LoopMode::kRealTime;
+      } else if (*loop == "lockstep") {
+        c.service.loop = LoopMode::kLockstep;
+      } else {
+        r.Fail(r.NodeOf("loop"), "loop",
+               "\"" + *loop + "\" is not one of \"realtime\", \"lockstep\"");
+      }
+    }
+    r.Number("command_deadline", &c.service.command_deadline, 0.0, 10.0, true);
+    r.Number("state_max_age", &c.service.state_max_age, 0.0, 10.0, true);
+    r.Number("reference_max_age", &c.service.reference_max_age, 0.0, 10.0, true);
+    r.Number("startup_timeout", &c.service.startup_timeout, 0.0, 600.0, true);
+    c.modes.startup_timeout = c.service.startup_timeout;
+    r.Number("lockstep_timeout", &c.service.lockstep_timeout, 0.0, 600.0, true);
+    double readers = c.service.wait_for_readers;
+    r.Number("wait_for_readers", &readers, 0, 100);
+    c.service.wait_for_readers = static_cast<int>(readers);
+    r.RejectUnknownKeys();
+  }
+  {
+    TableReader r = table("modes");
+    if (const toml::node* n = r.Find("start_engaged")) {
+      if (!n->is_boolean()) r.Fail(n, "start_engaged", "expected true or false");
+      c.modes.start_engaged = *n->value<bool>();
+    }
+    r.Number("engage_duration", &c.modes.engage_duration, 0.0, 600.0, true);
+    r.Number("park_duration", &c.modes.park_duration, 0.0, 600.0, true);
+    r.Number("fallback_duration", &c.modes.fallback_duration, 0.0, 600.0, true);
+    c.modes.park_pose = c.geometry.neutral_pose;
+    c.modes.park_pose[kZ] -= 0.15;
+    r.Vector6("park_pose", &c.modes.park_pose, -kInf, kInf, false);
+    r.Number("settle_position", &c.modes.settle_position, 0.0, 1.0, true);
+    r.Number("settle_velocity", &c.modes.settle_velocity, 0.0, 1.0, true);
+    r.RejectUnknownKeys();
+  }
+  {
+    TableReader r = table("cueing");
+    if (auto src = r.String("source")) {
+      if (*src == "paper") {
+        c.cueing.source = CueSource::kPaper;
+      } else if (*src == "demand") {
+        c.cueing.source = CueSource::kDemand;
+      } else {
+        r.Fail(r.NodeOf("source"), "source",
+               "\"" + *src + "\" is not one of \"paper\", \"demand\"");
+      }
+    }
+    r.Vector6("max_velocity", &c.cueing.max_velocity, 0.0, 100.0, true);
+    r.Vector6("max_acceleration", &c.cueing.max_acceleration, 0.0, 1000.0, true);
+    r.Number("bandwidth", &c.cueing.bandwidth, 0.0, 200.0, true);
+    r.Number("envelope_margin", &c.cueing.envelope_margin, 0.0, 1.0);
+    r.Number("demand_timeout", &c.cueing.demand_timeout, 0.0, 600.0, true);
+    r.RejectUnknownKeys();
+  }
+  {
+    TableReader r = table("recorder");
+    if (auto path = r.String("path")) c.recorder.path = *path;
+    r.Number("flush_interval", &c.recorder.flush_interval, 0.0, 60.0, true);
+    r.RejectUnknownKeys();
+  }
+  c.text = std::string(toml_text);
   ValidateConfig(c, source_name);
   return c;
 }

@@ -15,11 +15,21 @@
 //   [plant]       dt, mass_scale, inertia_scale, disturbance_force, disturbance_torque,
 //                 end_stop_stiffness, end_stop_damping
 //   [scenario]    duration, omega, metrics_start, radius, centre_height, heave_amplitude
+//   [service]     platform_id, domain, loop ("realtime" | "lockstep"), command_deadline,
+//                 state_max_age, reference_max_age, startup_timeout, lockstep_timeout,
+//                 wait_for_readers
+//   [modes]       start_engaged, engage_duration, park_duration, park_pose, fallback_duration,
+//                 settle_position, settle_velocity
+//   [cueing]      source ("paper" | "demand"), max_velocity, max_acceleration, bandwidth,
+//                 envelope_margin, demand_timeout
+//   [recorder]    path, flush_interval
 
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <string_view>
 
+#include "common/plant/mode_machine.h"
 #include "common/sim/closed_loop.h"
 
 namespace stewart {
@@ -35,6 +45,40 @@ struct PlantScaling {
   double inertia_scale = 1.0;  // true inertia over the nominal inertia
 };
 
+enum class LoopMode { kRealTime, kLockstep };
+
+// Settings of the distributed service (services/*), shared by all four processes.
+struct ServiceConfig {
+  uint32_t platform_id = 0;
+  uint32_t domain = 0;
+  LoopMode loop = LoopMode::kRealTime;
+  double command_deadline = 0.02;   // s: commands older than this -> fault, park locally
+  double state_max_age = 0.01;      // s: the controller never commands from an older state
+  double reference_max_age = 0.05;  // s: ... nor from a reference older than this
+  double startup_timeout = 5.0;     // s: no first command within this after engage -> fault
+  double lockstep_timeout = 2.0;    // s wall clock: lockstep answer missing -> fault
+  int wait_for_readers = 3;         // plant starts when its state has this many readers
+};
+
+// The mode machine's parameters (common/plant/mode_machine.h).
+using ModeConfig = ModeParams;
+
+enum class CueSource { kPaper, kDemand };
+
+struct CueingConfig {
+  CueSource source = CueSource::kPaper;
+  Vector6d max_velocity = (Vector6d() << 0.5, 0.5, 0.5, 0.8, 0.8, 0.8).finished();
+  Vector6d max_acceleration = (Vector6d() << 4.0, 4.0, 4.0, 6.0, 6.0, 6.0).finished();
+  double bandwidth = 6.0;          // rad/s, natural frequency of the demand follower
+  double envelope_margin = 0.005;  // m/rad kept inside the envelope
+  double demand_timeout = 0.5;     // s: after this without demands, hold the last one
+};
+
+struct RecorderConfig {
+  std::string path = "stewart.mcap";
+  double flush_interval = 0.1;  // s
+};
+
 struct StewartConfig {
   std::string source = "<defaults>";
   PlatformGeometry geometry;
@@ -48,6 +92,11 @@ struct StewartConfig {
   double duration = 20.0;      // s
   double metrics_start = 5.0;  // s
   PaperTrajectory trajectory;
+  ServiceConfig service;
+  ModeConfig modes;
+  CueingConfig cueing;
+  RecorderConfig recorder;
+  std::string text;  // the TOML text it was parsed from (embedded in recordings)
 };
 
 StewartConfig DefaultConfig();

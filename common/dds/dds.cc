@@ -1,0 +1,50 @@
+#include "common/dds/dds.h"
+
+#include <ctime>
+
+namespace stewart::dds {
+
+dds_return_t Check(dds_return_t rc, const char* what) {
+  if (rc < 0) throw DdsError(what, rc);
+  return rc;
+}
+
+Participant::Participant(uint32_t domain)
+    : entity_(Check(dds_create_participant(domain, nullptr, nullptr),
+                    ("create participant on domain " + std::to_string(domain)).c_str())) {}
+
+Topic::Topic(const Participant& participant, const dds_topic_descriptor_t* descriptor,
+             const std::string& name)
+    : entity_(Check(dds_create_topic(participant.get(), descriptor, name.c_str(), nullptr, nullptr),
+                    ("create topic " + name).c_str())),
+      name_(name) {}
+
+GuardCondition::GuardCondition(const Participant& participant)
+    : entity_(Check(dds_create_guardcondition(participant.get()), "create guard condition")) {}
+
+WaitSet::WaitSet(const Participant& participant)
+    : entity_(Check(dds_create_waitset(participant.get()), "create waitset")) {}
+
+void WaitSet::Attach(dds_entity_t condition, intptr_t token) {
+  Check(dds_waitset_attach(entity_.get(), condition, static_cast<dds_attach_t>(token)),
+        "attach to waitset");
+  triggered_.resize(triggered_.size() + 1);
+}
+
+const std::vector<intptr_t>& WaitSet::Wait(std::chrono::nanoseconds timeout) {
+  tokens_.clear();
+  const dds_return_t n =
+      dds_waitset_wait(entity_.get(), triggered_.data(), triggered_.size(), timeout.count());
+  for (dds_return_t i = 0; i < n && static_cast<size_t>(i) < triggered_.size(); ++i) {
+    tokens_.push_back(static_cast<intptr_t>(triggered_[static_cast<size_t>(i)]));
+  }
+  return tokens_;
+}
+
+int64_t WallClockNs() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+}
+
+}  // namespace stewart::dds

@@ -1,0 +1,250 @@
+#pragma once
+
+// Small RAII C++ types over the Cyclone DDS C API (0.10). Every dds_entity_t has one owner;
+// deleting a participant deletes its children, so children are declared after (and destroyed
+// before) the participant that created them. Every failing call throws DdsError carrying
+// dds_strretcode, except on hot paths (Write, Take), which return a status instead.
+
+#include <dds/dds.h>
+
+#include <chrono>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace stewart::dds {
+
+class DdsError : public std::runtime_error {
+ public:
+  DdsError(const std::string& what, dds_return_t rc)
+      : std::runtime_error(what + ": " + dds_strretcode(rc)), rc_(rc) {}
+  dds_return_t code() const { return rc_; }
+
+ private:
+  dds_return_t rc_;
+};
+
+// Returns rc when it is not an error; throws DdsError naming `what` otherwise.
+dds_return_t Check(dds_return_t rc, const char* what);
+
+// Owns one dds_entity_t.
+class Entity {
+ public:
+  Entity() = default;
+  explicit Entity(dds_entity_t handle) : handle_(handle) {}
+  Entity(const Entity&) = delete;
+  Entity& operator=(const Entity&) = delete;
+  Entity(Entity&& other) noexcept : handle_(std::exchange(other.handle_, 0)) {}
+  Entity& operator=(Entity&& other) noexcept {
+    if (this != &other) {
+      Reset();
+      handle_ = std::exchange(other.handle_, 0);
+    }
+    return *this;
+  }
+  ~Entity() { Reset(); }
+  dds_entity_t get() const { return handle_; }
+  explicit operator bool() const { return handle_ > 0; }
+
+ private:
+  void Reset() {
+    if (handle_ > 0) dds_delete(handle_);
+    handle_ = 0;
+  }
+  dds_entity_t handle_ = 0;
+};
+
+// A QoS builder that owns its dds_qos_t.
+class Qos {
+ public:
+  Qos() : qos_(dds_create_qos()) {}
+  Qos(const Qos& other) : qos_(dds_create_qos()) { dds_copy_qos(qos_, other.qos_); }
+  Qos& operator=(const Qos&) = delete;
+  ~Qos() { dds_delete_qos(qos_); }
+
+  Qos& Reliable(std::chrono::nanoseconds max_blocking = std::chrono::milliseconds(100)) {
+    dds_qset_reliability(qos_, DDS_RELIABILITY_RELIABLE, max_blocking.count());
+    return *this;
+  }
+  Qos& BestEffort() {
+    dds_qset_reliability(qos_, DDS_RELIABILITY_BEST_EFFORT, 0);
+    return *this;
+  }
+  Qos& KeepLast(int32_t depth) {
+    dds_qset_history(qos_, DDS_HISTORY_KEEP_LAST, depth);
+    return *this;
+  }
+  Qos& KeepAll() {
+    dds_qset_history(qos_, DDS_HISTORY_KEEP_ALL, DDS_LENGTH_UNLIMITED);
+    return *this;
+  }
+  Qos& Volatile() {
+    dds_qset_durability(qos_, DDS_DURABILITY_VOLATILE);
+    return *this;
+  }
+  Qos& TransientLocal() {
+    dds_qset_durability(qos_, DDS_DURABILITY_TRANSIENT_LOCAL);
+    return *this;
+  }
+  Qos& Deadline(std::chrono::nanoseconds period) {
+    dds_qset_deadline(qos_, period.count());
+    return *this;
+  }
+  Qos& AutomaticLiveliness(std::chrono::nanoseconds lease) {
+    dds_qset_liveliness(qos_, DDS_LIVELINESS_AUTOMATIC, lease.count());
+    return *this;
+  }
+  const dds_qos_t* get() const { return qos_; }
+
+ private:
+  dds_qos_t* qos_;
+};
+
+class Participant {
+ public:
+  // Joins `domain`; the Cyclone configuration comes from CYCLONEDDS_URI as usual.
+  explicit Participant(uint32_t domain);
+  dds_entity_t get() const { return entity_.get(); }
+
+ private:
+  Entity entity_;
+};
+
+class Topic {
+ public:
+  Topic(const Participant& participant, const dds_topic_descriptor_t* descriptor,
+        const std::string& name);
+  dds_entity_t get() const { return entity_.get(); }
+  const std::string& name() const { return name_; }
+
+ private:
+  Entity entity_;
+  std::string name_;
+};
+
+// A typed writer; T is an idlc-generated struct without dynamic members.
+template <typename T>
+class Writer {
+ public:
+  Writer(const Participant& participant, const Topic& topic, const Qos& qos)
+      : entity_(Check(dds_create_writer(participant.get(), topic.get(), qos.get(), nullptr),
+                      ("create writer for " + topic.name()).c_str())) {}
+  // DDS_RETCODE_OK or the error (e.g. DDS_RETCODE_TIMEOUT when reliable history is full).
+  dds_return_t Write(const T& sample) { return dds_write(entity_.get(), &sample); }
+  // Readers currently matched.
+  uint32_t MatchedReaders() const {
+    dds_publication_matched_status_t st{};
+    Check(dds_get_publication_matched_status(entity_.get(), &st), "publication matched status");
+    return st.current_count;
+  }
+  dds_entity_t get() const { return entity_.get(); }
+
+ private:
+  Entity entity_;
+};
+
+// A typed reader with a read condition for waitsets.
+template <typename T>
+class Reader {
+ public:
+  Reader(const Participant& participant, const Topic& topic, const Qos& qos)
+      : entity_(Check(dds_create_reader(participant.get(), topic.get(), qos.get(), nullptr),
+                      ("create reader for " + topic.name()).c_str())),
+        condition_(Check(dds_create_readcondition(entity_.get(), DDS_ANY_STATE),
+                         "create read condition")) {}
+
+  // Takes up to out->size() valid samples into *out (resized to the count). Returns the count
+  // or a negative DDS return code. Samples without data (disposals) are skipped.
+  int Take(std::vector<T>* out, std::vector<dds_sample_info_t>* infos, size_t max) {
+    out->resize(max);
+    infos->resize(max);
+    ptrs_.resize(max);
+    for (size_t i = 0; i < max; ++i) ptrs_[i] = &(*out)[i];
+    const dds_return_t n =
+        dds_take(entity_.get(), ptrs_.data(), infos->data(), max, static_cast<uint32_t>(max));
+    if (n < 0) {
+      out->clear();
+      infos->clear();
+      return n;
+    }
+    size_t valid = 0;
+    for (size_t i = 0; i < static_cast<size_t>(n); ++i) {
+      if (!(*infos)[i].valid_data) continue;
+      if (valid != i) {
+        (*out)[valid] = (*out)[i];
+        (*infos)[valid] = (*infos)[i];
+      }
+      ++valid;
+    }
+    out->resize(valid);
+    infos->resize(valid);
+    return static_cast<int>(valid);
+  }
+
+  // Takes everything available and keeps the newest valid sample in *latest. Returns the
+  // number of valid samples taken (0: *latest untouched).
+  int TakeLatest(T* latest, dds_sample_info_t* info = nullptr) {
+    int total = 0;
+    for (;;) {
+      const int n = Take(&batch_, &infos_, 16);
+      if (n <= 0) break;
+      *latest = batch_[static_cast<size_t>(n - 1)];
+      if (info != nullptr) *info = infos_[static_cast<size_t>(n - 1)];
+      total += n;
+      if (n < 16) break;
+    }
+    return total;
+  }
+
+  uint32_t MissedDeadlines() const {
+    dds_requested_deadline_missed_status_t st{};
+    Check(dds_get_requested_deadline_missed_status(entity_.get(), &st), "deadline status");
+    return st.total_count;
+  }
+  uint32_t MatchedWriters() const {
+    dds_subscription_matched_status_t st{};
+    Check(dds_get_subscription_matched_status(entity_.get(), &st), "subscription status");
+    return st.current_count;
+  }
+  dds_entity_t get() const { return entity_.get(); }
+  dds_entity_t condition() const { return condition_.get(); }
+
+ private:
+  Entity entity_;
+  Entity condition_;
+  std::vector<T> batch_;
+  std::vector<dds_sample_info_t> infos_;
+  std::vector<void*> ptrs_;
+};
+
+// A guard condition: another thread triggers it to wake a waitset (e.g. on SIGTERM).
+class GuardCondition {
+ public:
+  explicit GuardCondition(const Participant& participant);
+  void Trigger() { dds_set_guardcondition(entity_.get(), true); }
+  dds_entity_t get() const { return entity_.get(); }
+
+ private:
+  Entity entity_;
+};
+
+// Waits on conditions; each attached entity reports its own token when triggered.
+class WaitSet {
+ public:
+  explicit WaitSet(const Participant& participant);
+  void Attach(dds_entity_t condition, intptr_t token);
+  // Waits up to `timeout`; returns the tokens of the triggered conditions (empty on timeout).
+  const std::vector<intptr_t>& Wait(std::chrono::nanoseconds timeout);
+
+ private:
+  Entity entity_;
+  std::vector<dds_attach_t> triggered_;
+  std::vector<intptr_t> tokens_;
+};
+
+// CLOCK_REALTIME in ns since the Unix epoch, the stamp_ns of every topic.
+int64_t WallClockNs();
+
+}  // namespace stewart::dds

@@ -1,0 +1,43 @@
+#include "common/dds/topics.h"
+
+namespace stewart::dds {
+
+Qos TopicQos(const std::string& topic, Role role, std::chrono::nanoseconds command_deadline) {
+  using std::chrono::seconds;
+  Qos q;
+  q.Reliable();
+  const bool control_loop =
+      topic == kReferenceTopic || topic == kPlatformStateTopic || topic == kActuatorCommandTopic;
+  if (topic == kPlatformModeTopic) {
+    q.TransientLocal().KeepLast(1);
+    if (role == Role::kRecorder) q.KeepAll();
+    return q;
+  }
+  q.Volatile();
+  switch (role) {
+    case Role::kWriter:
+      q.KeepLast(topic == kModeRequestTopic ? 16 : (control_loop ? 64 : 32));
+      break;
+    case Role::kControl:
+      q.KeepLast(topic == kModeRequestTopic ? 16 : 1);
+      break;
+    case Role::kRecorder:
+      q.KeepAll();
+      break;
+  }
+  if (control_loop) q.AutomaticLiveliness(seconds(1));
+  if (topic == kActuatorCommandTopic && role != Role::kRecorder) q.Deadline(command_deadline);
+  return q;
+}
+
+Topics::Topics(const Participant& p)
+    : pose_demand(p, &stewart_msg_PoseDemand_desc, kPoseDemandTopic),
+      vehicle_motion(p, &stewart_msg_VehicleMotion_desc, kVehicleMotionTopic),
+      reference(p, &stewart_msg_Reference_desc, kReferenceTopic),
+      platform_state(p, &stewart_msg_PlatformState_desc, kPlatformStateTopic),
+      actuator_command(p, &stewart_msg_ActuatorCommand_desc, kActuatorCommandTopic),
+      controller_status(p, &stewart_msg_ControllerStatus_desc, kControllerStatusTopic),
+      mode_request(p, &stewart_msg_ModeRequest_desc, kModeRequestTopic),
+      platform_mode(p, &stewart_msg_PlatformMode_desc, kPlatformModeTopic) {}
+
+}  // namespace stewart::dds

@@ -1,0 +1,67 @@
+#pragma once
+
+// The service's topics and their QoS. Names are fixed; every sample is keyed by platform_id.
+//
+// | topic                 | writer → readers          | reliability | writer history | durability
+// | deadline / liveliness          |
+// |-----------------------|---------------------------|-------------|----------------|-----------------|--------------------------------|
+// | stewart_pose_demand   | host → cueing             | reliable    | keep last 32   | volatile | –
+// | | stewart_vehicle_motion| host → cueing             | reliable    | keep last 32   | volatile
+// | –                              | | stewart_reference     | cueing → controller       | reliable
+// | keep last 64   | volatile        | automatic, lease 1 s           | | stewart_platform_state|
+// plant → all               | reliable    | keep last 64   | volatile        | automatic, lease 1 s
+// | | stewart_actuator_cmd  | controller → plant        | reliable    | keep last 64   | volatile
+// | deadline (config), lease 1 s   | | stewart_controller_status | controller → all      | reliable
+// | keep last 64   | volatile        | –                              | | stewart_mode_request  |
+// host/operator → all       | reliable    | keep last 16   | volatile        | – | |
+// stewart_platform_mode | plant → all               | reliable    | keep last 1    | transient
+// local | –                              |
+//
+// Readers that act on data (controller, cueing, plant) keep only the newest sample (history
+// keep-last 1): a late sample is replaced, never queued behind a fresh one, and the control
+// code additionally refuses data older than a configured age. Writers keep a deeper history
+// so that a reliable reader that needs every sample (the recorder, with keep-all history)
+// can have losses repaired. Mode requests are volatile: a platform that starts late must not
+// engage on a stale request. The platform mode is transient-local so late joiners learn it.
+
+#include <chrono>
+#include <string>
+
+#include "common/dds/dds.h"
+#include "stewart.h"
+
+namespace stewart::dds {
+
+inline constexpr const char* kPoseDemandTopic = "stewart_pose_demand";
+inline constexpr const char* kVehicleMotionTopic = "stewart_vehicle_motion";
+inline constexpr const char* kReferenceTopic = "stewart_reference";
+inline constexpr const char* kPlatformStateTopic = "stewart_platform_state";
+inline constexpr const char* kActuatorCommandTopic = "stewart_actuator_cmd";
+inline constexpr const char* kControllerStatusTopic = "stewart_controller_status";
+inline constexpr const char* kModeRequestTopic = "stewart_mode_request";
+inline constexpr const char* kPlatformModeTopic = "stewart_platform_mode";
+
+enum class Role {
+  kWriter,    // publishes the topic
+  kControl,   // acts on the newest sample only
+  kRecorder,  // must see every sample
+};
+
+// QoS for `topic` in `role`. command_deadline applies to the actuator-command topic.
+Qos TopicQos(const std::string& topic, Role role,
+             std::chrono::nanoseconds command_deadline = std::chrono::milliseconds(20));
+
+// Every topic of the service, created on one participant.
+struct Topics {
+  explicit Topics(const Participant& participant);
+  Topic pose_demand;
+  Topic vehicle_motion;
+  Topic reference;
+  Topic platform_state;
+  Topic actuator_command;
+  Topic controller_status;
+  Topic mode_request;
+  Topic platform_mode;
+};
+
+}  // namespace stewart::dds

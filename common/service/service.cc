@@ -1,0 +1,88 @@
+#include "common/service/service.h"
+
+#include <pthread.h>
+#include <signal.h>
+
+#include <thread>
+
+#include <spdlog/spdlog.h>
+
+namespace stewart {
+
+struct StopSignal::Impl {
+  sigset_t set;
+  std::atomic<bool> exiting{false};
+  std::atomic<bool> done{false};
+  std::thread thread;
+};
+
+StopSignal::StopSignal() : impl_(new Impl) {
+  sigemptyset(&impl_->set);
+  sigaddset(&impl_->set, SIGINT);
+  sigaddset(&impl_->set, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &impl_->set, nullptr);
+  impl_->thread = std::thread([this] {
+    int sig = 0;
+    sigwait(&impl_->set, &sig);
+    if (!impl_->exiting.load()) {  // otherwise our own wake-up at destruction
+      spdlog::info("signal {} received, stopping", sig);
+      RequestStop();
+    }
+    impl_->done.store(true);
+  });
+}
+
+StopSignal::~StopSignal() {
+  // Wake the signal thread, telling it first that this is the end, not a stop request.
+  impl_->exiting.store(true);
+  if (!impl_->done.load()) pthread_kill(impl_->thread.native_handle(), SIGTERM);
+  impl_->thread.join();
+  delete impl_;
+}
+
+void StopSignal::OnStop(std::function<void()> wake) { wakes_.push_back(std::move(wake)); }
+
+void StopSignal::RequestStop() {
+  stop_.store(true);
+  for (auto& w : wakes_) w();
+}
+
+void AddServiceOptions(CLI::App* app, ServiceOptions* o) {
+  app->add_option("--config", o->config_path, "TOML config file")->check(CLI::ExistingFile);
+  app->add_option("--platform-id", o->platform_id, "platform id (DDS key)")
+      ->check(CLI::Range(0LL, 1000000000LL));
+  app->add_option("--domain", o->domain, "DDS domain id")->check(CLI::Range(0LL, 230LL));
+  app->add_option("--loop", o->loop, "loop timing")->check(CLI::IsMember({"realtime", "lockstep"}));
+  app->add_option("--log-level", o->log_level, "trace, debug, info, warn, error")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
+  app->set_version_flag("--version", std::string(app->get_name()) + " " + STEWART_VERSION);
+}
+
+StewartConfig LoadServiceConfig(const ServiceOptions& o) {
+  StewartConfig c = o.config_path.empty() ? DefaultConfig() : LoadConfigFile(o.config_path);
+  if (o.platform_id >= 0) c.service.platform_id = static_cast<uint32_t>(o.platform_id);
+  if (o.domain >= 0) c.service.domain = static_cast<uint32_t>(o.domain);
+  if (o.loop == "realtime") c.service.loop = LoopMode::kRealTime;
+  if (o.loop == "lockstep") c.service.loop = LoopMode::kLockstep;
+  ValidateConfig(c, "command line");
+  return c;
+}
+
+int RunService(CLI::App* app, ServiceOptions* options, int argc, char** argv,
+               const std::function<int(const StewartConfig&)>& body) {
+  try {
+    app->parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app->exit(e);
+  }
+  spdlog::set_level(spdlog::level::from_str(options->log_level));
+  spdlog::set_pattern(std::string("[%H:%M:%S.%e] [") + app->get_name() + "] [%l] %v");
+  try {
+    return body(LoadServiceConfig(*options));
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 2;
+  }
+}
+
+}  // namespace stewart

@@ -1,0 +1,61 @@
+#pragma once
+
+// Shared conventions of the stewart-* services:
+//   --config FILE  --platform-id N  --domain N  --loop realtime|lockstep  --log-level L
+//   --help  --version
+// SIGINT and SIGTERM end a service cleanly: they are blocked in every thread and taken by a
+// dedicated thread that sets the stop flag and runs the registered wake-up callbacks (which
+// trigger DDS guard conditions), so blocking waits return at once.
+
+#include <atomic>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "common/config/stewart_config.h"
+
+namespace stewart {
+
+class StopSignal {
+ public:
+  // Blocks SIGINT/SIGTERM in the calling thread (call before starting other threads).
+  StopSignal();
+  ~StopSignal();
+  StopSignal(const StopSignal&) = delete;
+  StopSignal& operator=(const StopSignal&) = delete;
+
+  bool stop_requested() const { return stop_.load(std::memory_order_relaxed); }
+  // Called (from the signal thread) when a stop is requested.
+  void OnStop(std::function<void()> wake);
+  // Requests a stop from inside the process.
+  void RequestStop();
+
+ private:
+  std::atomic<bool> stop_{false};
+  std::vector<std::function<void()>> wakes_;
+  struct Impl;
+  Impl* impl_;
+};
+
+struct ServiceOptions {
+  std::string config_path;
+  long long platform_id = -1;
+  long long domain = -1;
+  std::string loop;
+  std::string log_level = "info";
+};
+
+// Adds the shared options to `app`.
+void AddServiceOptions(CLI::App* app, ServiceOptions* options);
+
+// Loads the config and applies the shared overrides; throws ConfigError.
+StewartConfig LoadServiceConfig(const ServiceOptions& options);
+
+// Runs `body` with the parsed config, turning exceptions into a log line and exit code 2 and
+// CLI errors into CLI11's usual exit. `app` must already hold the service's own options.
+int RunService(CLI::App* app, ServiceOptions* options, int argc, char** argv,
+               const std::function<int(const StewartConfig&)>& body);
+
+}  // namespace stewart

@@ -1,0 +1,179 @@
+#include "services/stewart-controller/controller_node.h"
+
+#include <cmath>
+
+#include <spdlog/spdlog.h>
+
+#include "common/control/sliding_mode_controller.h"
+#include "common/dds/topics.h"
+#include "common/dds/translate.h"
+#include "common/sim/tracking_metrics.h"
+
+namespace stewart {
+namespace {
+
+using dds::FromIdl6;
+using dds::ToIdl;
+using std::chrono::milliseconds;
+
+constexpr uint32_t kStatusStaleState = 4;
+constexpr uint32_t kStatusStaleReference = 5;
+
+class ControllerNode {
+ public:
+  ControllerNode(const StewartConfig& config, StopSignal* stop, ControllerRunStats* stats)
+      : config_(config),
+        stop_(stop),
+        stats_(stats),
+        model_(MakeScenarioConfig(config).controller),
+        metrics_(config.metrics_start),
+        participant_(config.service.domain),
+        topics_(participant_),
+        state_reader_(participant_, topics_.platform_state,
+                      dds::TopicQos(dds::kPlatformStateTopic, dds::Role::kControl)),
+        reference_reader_(participant_, topics_.reference,
+                          dds::TopicQos(dds::kReferenceTopic, dds::Role::kControl)),
+        command_writer_(
+            participant_, topics_.actuator_command,
+            dds::TopicQos(dds::kActuatorCommandTopic, dds::Role::kWriter, CommandDeadline(config))),
+        status_writer_(participant_, topics_.controller_status,
+                       dds::TopicQos(dds::kControllerStatusTopic, dds::Role::kWriter)),
+        guard_(participant_),
+        waitset_(participant_) {
+    waitset_.Attach(state_reader_.condition(), 1);
+    waitset_.Attach(reference_reader_.condition(), 2);
+    waitset_.Attach(guard_.get(), 3);
+    stop_->OnStop([this] { guard_.Trigger(); });
+  }
+
+  int Run() {
+    spdlog::info("controller ready (platform {}, domain {}, {} switching)",
+                 config_.service.platform_id, config_.service.domain,
+                 ToString(model_.gains.switching));
+    const bool lockstep = config_.service.loop == LoopMode::kLockstep;
+    while (!stop_->stop_requested()) {
+      waitset_.Wait(milliseconds(100));
+      stewart_msg_Reference ref{};
+      if (reference_reader_.TakeLatest(&ref) > 0 &&
+          ref.platform_id == config_.service.platform_id) {
+        reference_ = ref;
+        have_reference_ = true;
+      }
+      stewart_msg_PlatformState state{};
+      if (state_reader_.TakeLatest(&state) > 0 &&
+          state.platform_id == config_.service.platform_id) {
+        pending_ = state;
+        have_pending_ = true;
+      }
+      if (!have_pending_) continue;
+      if (have_answered_ && pending_.seq == answered_seq_) {
+        // The plant asked again (lost at start-up): answer again, identically.
+        Answer(pending_, /*repeat=*/true);
+        have_pending_ = false;
+        continue;
+      }
+      if (lockstep && !(have_reference_ && reference_.state_seq == pending_.seq)) continue;
+      Answer(pending_, false);
+      have_pending_ = false;
+    }
+    stats_->tracking.summary = metrics_.Summary();
+    return 0;
+  }
+
+ private:
+  static std::chrono::nanoseconds CommandDeadline(const StewartConfig& c) {
+    return std::chrono::nanoseconds(static_cast<int64_t>(c.service.command_deadline * 1e9));
+  }
+
+  void Answer(const stewart_msg_PlatformState& state, bool repeat) {
+    if (repeat) {
+      if (last_command_valid_) command_writer_.Write(last_command_);
+      return;
+    }
+    ++stats_->states;
+    stewart_msg_ControllerStatus status{};
+    status.platform_id = config_.service.platform_id;
+    status.seq = status_seq_++;
+    status.state_seq = state.seq;
+    status.platform_time = state.platform_time;
+
+    const bool lockstep = config_.service.loop == LoopMode::kLockstep;
+    const double state_age = static_cast<double>(dds::WallClockNs() - state.stamp_ns) * 1e-9;
+    if (!lockstep && state_age > config_.service.state_max_age) {
+      ++stats_->stale_states;
+      status.status = kStatusStaleState;
+    } else if (!have_reference_ || std::abs(reference_.platform_time - state.platform_time) >
+                                       config_.service.reference_max_age) {
+      ++stats_->stale_references;
+      status.status = kStatusStaleReference;
+    } else {
+      const SmcInput in{FromIdl6(state.pose), FromIdl6(state.pose_dot), FromIdl6(reference_.pose),
+                        FromIdl6(reference_.pose_dot), FromIdl6(reference_.pose_ddot)};
+      const SmcOutput out = CalcSlidingModeControl(model_, in);
+      ToIdl(out.error, status.error);
+      ToIdl(out.sliding, status.sliding);
+      status.saturated_mask = out.saturated_mask;
+      status.status = static_cast<uint32_t>(out.status);
+      if (out.status == SmcStatus::kOk) {
+        stewart_msg_ActuatorCommand cmd{};
+        cmd.platform_id = config_.service.platform_id;
+        cmd.seq = command_seq_++;
+        cmd.state_seq = state.seq;
+        ToIdl(out.leg_forces, cmd.leg_force);
+        cmd.stamp_ns = dds::WallClockNs();
+        const dds_return_t rc = command_writer_.Write(cmd);
+        if (rc != DDS_RETCODE_OK) spdlog::warn("command not written: {}", dds_strretcode(rc));
+        last_command_ = cmd;
+        last_command_valid_ = true;
+        ++stats_->commands;
+        metrics_.Add(state.platform_time, out.error, out.sliding, out.leg_forces,
+                     FromIdl6(state.leg_length), out.saturated_mask != 0);
+        stats_->tracking.fk_max_iterations =
+            std::max(stats_->tracking.fk_max_iterations, static_cast<int>(state.fk_iterations));
+        stats_->tracking.fk_max_residual =
+            std::max(stats_->tracking.fk_max_residual, state.fk_residual);
+      } else {
+        ++stats_->law_faults;
+        if (stats_->law_faults <= 5) spdlog::warn("no command: {}", ToString(out.status));
+      }
+    }
+    answered_seq_ = state.seq;
+    have_answered_ = true;
+    status.stamp_ns = dds::WallClockNs();
+    status_writer_.Write(status);
+  }
+
+  const StewartConfig& config_;
+  StopSignal* stop_;
+  ControllerRunStats* stats_;
+  ControllerModel model_;
+  TrackingMetrics metrics_;
+  dds::Participant participant_;
+  dds::Topics topics_;
+  dds::Reader<stewart_msg_PlatformState> state_reader_;
+  dds::Reader<stewart_msg_Reference> reference_reader_;
+  dds::Writer<stewart_msg_ActuatorCommand> command_writer_;
+  dds::Writer<stewart_msg_ControllerStatus> status_writer_;
+  dds::GuardCondition guard_;
+  dds::WaitSet waitset_;
+
+  stewart_msg_Reference reference_{};
+  bool have_reference_ = false;
+  stewart_msg_PlatformState pending_{};
+  bool have_pending_ = false;
+  uint64_t answered_seq_ = 0;
+  bool have_answered_ = false;
+  stewart_msg_ActuatorCommand last_command_{};
+  bool last_command_valid_ = false;
+  uint64_t command_seq_ = 0;
+  uint64_t status_seq_ = 0;
+};
+
+}  // namespace
+
+int RunController(const StewartConfig& config, StopSignal* stop, ControllerRunStats* stats) {
+  ControllerNode node(config, stop, stats);
+  return node.Run();
+}
+
+}  // namespace stewart

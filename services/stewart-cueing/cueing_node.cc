@@ -1,0 +1,174 @@
+#include "services/stewart-cueing/cueing_node.h"
+
+#include <spdlog/spdlog.h>
+
+#include "common/cueing/cueing.h"
+#include "common/dds/topics.h"
+#include "common/dds/translate.h"
+#include "common/plant/mode_machine.h"
+#include "common/trajectory/paper_trajectory.h"
+
+namespace stewart {
+namespace {
+
+using dds::FromIdl6;
+using dds::ToIdl;
+
+class CueingNode {
+ public:
+  CueingNode(const StewartConfig& config, StopSignal* stop, CueingRunStats* stats)
+      : config_(config),
+        stop_(stop),
+        stats_(stats),
+        participant_(config.service.domain),
+        topics_(participant_),
+        state_reader_(participant_, topics_.platform_state,
+                      dds::TopicQos(dds::kPlatformStateTopic, dds::Role::kControl)),
+        demand_reader_(participant_, topics_.pose_demand,
+                       dds::TopicQos(dds::kPoseDemandTopic, dds::Role::kControl)),
+        reference_writer_(participant_, topics_.reference,
+                          dds::TopicQos(dds::kReferenceTopic, dds::Role::kWriter)),
+        guard_(participant_),
+        waitset_(participant_) {
+    waitset_.Attach(state_reader_.condition(), 1);
+    waitset_.Attach(guard_.get(), 2);
+    stop_->OnStop([this] { guard_.Trigger(); });
+    follower_params_.envelope = config.geometry.envelope;
+    follower_params_.envelope_margin = config.cueing.envelope_margin;
+    follower_params_.bandwidth = config.cueing.bandwidth;
+    follower_params_.max_velocity = config.cueing.max_velocity;
+    follower_params_.max_acceleration = config.cueing.max_acceleration;
+    const Vector6d start =
+        config.modes.start_engaged ? config.geometry.neutral_pose : config.modes.park_pose;
+    follower_.output = StillReference(start);
+    follower_.target = start;
+  }
+
+  int Run() {
+    spdlog::info("cueing ready (source {}, platform {}, domain {})",
+                 config_.cueing.source == CueSource::kPaper ? "paper" : "demand",
+                 config_.service.platform_id, config_.service.domain);
+    while (!stop_->stop_requested()) {
+      waitset_.Wait(std::chrono::milliseconds(100));
+      TakeDemands();
+      stewart_msg_PlatformState state{};
+      if (state_reader_.TakeLatest(&state) == 0) continue;
+      if (state.platform_id != config_.service.platform_id) continue;
+      if (have_last_ && state.seq == last_.state_seq) {
+        reference_writer_.Write(last_);  // the plant asked again: same answer
+        continue;
+      }
+      ++stats_->states;
+      const PoseReference ref = Cue(state);
+      stewart_msg_Reference msg{};
+      msg.platform_id = config_.service.platform_id;
+      msg.seq = seq_++;
+      msg.state_seq = state.seq;
+      msg.platform_time = state.platform_time;
+      ToIdl(ref.pose, msg.pose);
+      ToIdl(ref.pose_dot, msg.pose_dot);
+      ToIdl(ref.pose_ddot, msg.pose_ddot);
+      msg.stamp_ns = dds::WallClockNs();
+      reference_writer_.Write(msg);
+      ++stats_->references;
+      last_ = msg;
+      have_last_ = true;
+    }
+    return 0;
+  }
+
+ private:
+  void TakeDemands() {
+    stewart_msg_PoseDemand d{};
+    const int n = demand_reader_.TakeLatest(&d);
+    if (n == 0) return;
+    if (d.platform_id != config_.service.platform_id || !FromIdl6(d.pose).allFinite()) {
+      ++stats_->rejected_demands;
+      return;
+    }
+    stats_->demands += n;
+    follower_.target = ClampDemand(follower_params_, FromIdl6(d.pose), follower_.target);
+    last_demand_wall_ns_ = dds::WallClockNs();
+    demand_timed_out_ = false;
+  }
+
+  PoseReference Cue(const stewart_msg_PlatformState& state) {
+    const double t = state.platform_time;
+    PoseReference cue;
+    if (config_.cueing.source == CueSource::kPaper) {
+      cue = CalcPaperReference(config_.trajectory, t);
+    } else {
+      if (last_demand_wall_ns_ != 0 && !demand_timed_out_ &&
+          static_cast<double>(dds::WallClockNs() - last_demand_wall_ns_) * 1e-9 >
+              config_.cueing.demand_timeout) {
+        demand_timed_out_ = true;  // hold the last demand
+        ++stats_->demand_timeouts;
+        spdlog::warn("no pose demand for {} s: holding the last one",
+                     config_.cueing.demand_timeout);
+      }
+      const double dt = have_time_ ? t - last_time_ : 0.0;
+      cue = StepDemandFollower(follower_params_, dt, &follower_);
+    }
+    last_time_ = t;
+    have_time_ = true;
+
+    const auto mode = static_cast<PlatformMode>(state.mode);
+    if (mode != mode_) {
+      mode_ = mode;
+      mode_since_ = t;
+      mode_from_ = last_ref_;
+    }
+    const PoseReference park = StillReference(config_.modes.park_pose);
+    PoseReference ref;
+    switch (mode) {
+      case PlatformMode::kEngaging:
+        ref = BlendReferences(park, cue, t, mode_since_, config_.modes.engage_duration);
+        break;
+      case PlatformMode::kEngaged:
+        ref = cue;
+        break;
+      case PlatformMode::kParking:
+        ref = BlendReferences(mode_from_, park, t, mode_since_, config_.modes.park_duration);
+        break;
+      default:
+        ref = park;
+        break;
+    }
+    last_ref_ = StillReference(ref.pose);
+    return ref;
+  }
+
+  const StewartConfig& config_;
+  StopSignal* stop_;
+  CueingRunStats* stats_;
+  dds::Participant participant_;
+  dds::Topics topics_;
+  dds::Reader<stewart_msg_PlatformState> state_reader_;
+  dds::Reader<stewart_msg_PoseDemand> demand_reader_;
+  dds::Writer<stewart_msg_Reference> reference_writer_;
+  dds::GuardCondition guard_;
+  dds::WaitSet waitset_;
+
+  DemandFollowerParams follower_params_;
+  DemandFollowerState follower_;
+  int64_t last_demand_wall_ns_ = 0;
+  bool demand_timed_out_ = false;
+  double last_time_ = 0.0;
+  bool have_time_ = false;
+  PlatformMode mode_ = PlatformMode::kPowerUp;
+  double mode_since_ = 0.0;
+  PoseReference mode_from_;
+  PoseReference last_ref_;
+  stewart_msg_Reference last_{};
+  bool have_last_ = false;
+  uint64_t seq_ = 0;
+};
+
+}  // namespace
+
+int RunCueing(const StewartConfig& config, StopSignal* stop, CueingRunStats* stats) {
+  CueingNode node(config, stop, stats);
+  return node.Run();
+}
+
+}  // namespace stewart

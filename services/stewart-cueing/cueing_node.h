@@ -1,0 +1,31 @@
+#pragma once
+
+// The motion-cueing node.
+//
+// Topics in:  stewart_platform_state (PlatformState, keep-last 1): the platform's clock
+//             stewart_pose_demand (PoseDemand, keep-last 1): host demands (source "demand")
+// Topics out: stewart_reference (Reference, one per platform state)
+//
+// Driven by the platform's clock: every PlatformState k gets the Reference for its platform
+// time, so lockstep runs are deterministic. The cue is the paper's trajectory (source
+// "paper", no host needed) or the demand follower of common/cueing (source "demand"); the
+// platform's mode shapes it: ENGAGING blends from the parked pose to the cue over
+// engage_duration, PARKING from the cue to the parked pose over park_duration, and every other
+// mode holds the parked pose. When demands stop for demand_timeout the last one is held.
+
+#include "common/config/stewart_config.h"
+#include "common/service/service.h"
+
+namespace stewart {
+
+struct CueingRunStats {
+  long long states = 0;
+  long long references = 0;
+  long long demands = 0;
+  long long rejected_demands = 0;  // non-finite or for another platform
+  long long demand_timeouts = 0;
+};
+
+int RunCueing(const StewartConfig& config, StopSignal* stop, CueingRunStats* stats);
+
+}  // namespace stewart

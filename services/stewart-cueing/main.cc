@@ -1,0 +1,48 @@
+// stewart-cueing: host demands (or the paper's trajectory) -> a smooth, feasible reference.
+
+#include <fstream>
+
+#include <spdlog/spdlog.h>
+
+#include "common/service/service.h"
+#include "common/util/json_writer.h"
+#include "services/stewart-cueing/cueing_node.h"
+
+int main(int argc, char** argv) {
+  stewart::StopSignal stop;
+  CLI::App app{
+      "stewart-cueing: turns host pose demands or the built-in paper trajectory into "
+      "the platform reference, driven by the platform's clock"};
+  app.name("stewart-cueing");
+  stewart::ServiceOptions options;
+  stewart::AddServiceOptions(&app, &options);
+  std::string summary_path, source;
+  app.add_option("--source", source, "cue source (overrides cueing.source)")
+      ->check(CLI::IsMember({"paper", "demand"}));
+  app.add_option("--summary", summary_path, "write run statistics (JSON) here at exit");
+  return stewart::RunService(&app, &options, argc, argv, [&](const stewart::StewartConfig& cfg) {
+    stewart::StewartConfig c = cfg;
+    if (source == "paper") c.cueing.source = stewart::CueSource::kPaper;
+    if (source == "demand") c.cueing.source = stewart::CueSource::kDemand;
+    stewart::CueingRunStats stats;
+    const int rc = stewart::RunCueing(c, &stop, &stats);
+    if (!summary_path.empty()) {
+      stewart::JsonWriter w;
+      w.BeginObject()
+          .Key("states")
+          .Value(stats.states)
+          .Key("references")
+          .Value(stats.references)
+          .Key("demands")
+          .Value(stats.demands)
+          .Key("rejected_demands")
+          .Value(stats.rejected_demands)
+          .Key("demand_timeouts")
+          .Value(stats.demand_timeouts)
+          .EndObject();
+      std::ofstream(summary_path) << w.str() << '\n';
+    }
+    spdlog::info("{} states answered, {} demands taken", stats.states, stats.demands);
+    return rc;
+  });
+}

@@ -1,0 +1,48 @@
+#pragma once
+
+// What stands behind the plant service: the simulated platform here, a drive backend later.
+// A backend reports what its encoders measure and holds a force command over one period.
+
+#include "common/plant/platform_plant.h"
+
+namespace stewart {
+
+class ActuatorBackend {
+ public:
+  virtual ~ActuatorBackend() = default;
+  // Leg lengths (m) and rates (m/s) now.
+  virtual LegMeasurement ReadLegs() = 0;
+  // Holds `leg_forces` (N, already limited) for `dt` seconds, or applies the brakes (the
+  // platform is held still). A simulated backend advances its physics by dt here.
+  virtual void Apply(const Vector6d& leg_forces, bool brakes, double dt) = 0;
+  // The backend's own force limit (N).
+  virtual double LegForceLimit() const = 0;
+};
+
+// The rigid-body simulation of common/plant: RK4, actuator limits, end stops.
+class SimulatedPlatform final : public ActuatorBackend {
+ public:
+  SimulatedPlatform(PlantModel model, const Vector6d& initial_pose, ExternalWrench disturbance)
+      : model_(std::move(model)), disturbance_(disturbance) {
+    state_.pose = initial_pose;
+    CalcLegKinematics(model_.geometry, state_.pose, &legs_);
+  }
+  LegMeasurement ReadLegs() override { return MeasureLegs(legs_, state_); }
+  void Apply(const Vector6d& leg_forces, bool brakes, double dt) override {
+    if (brakes) {
+      state_.pose_dot.setZero();
+    } else {
+      state_ = StepPlantRk4(model_, state_, legs_, leg_forces, disturbance_, dt);
+    }
+    CalcLegKinematics(model_.geometry, state_.pose, &legs_);
+  }
+  double LegForceLimit() const override { return model_.leg_force_limit; }
+
+ private:
+  PlantModel model_;
+  ExternalWrench disturbance_;
+  PlantState state_;
+  LegKinematics legs_;
+};
+
+}  // namespace stewart

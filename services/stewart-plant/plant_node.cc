@@ -1,0 +1,411 @@
+#include "services/stewart-plant/plant_node.h"
+
+#include <time.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include <spdlog/spdlog.h>
+
+#include "common/control/sliding_mode_controller.h"
+#include "common/dds/topics.h"
+#include "common/dds/translate.h"
+#include "common/plant/mode_machine.h"
+#include "common/util/json_writer.h"
+#include "services/stewart-plant/actuator_backend.h"
+
+namespace stewart {
+namespace {
+
+using dds::FromIdl6;
+using dds::ToIdl;
+using std::chrono::milliseconds;
+using std::chrono::nanoseconds;
+
+int64_t MonotonicNs() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+}
+
+void SleepUntilMonotonic(int64_t t_ns) {
+  timespec ts{};
+  ts.tv_sec = t_ns / 1000000000;
+  ts.tv_nsec = t_ns % 1000000000;
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+  }
+}
+
+ModeRequest HighestPriority(const std::vector<stewart_msg_ModeRequest>& requests,
+                            uint32_t platform_id) {
+  // e-stop > reset > park > engage.
+  ModeRequest best = ModeRequest::kNone;
+  auto rank = [](ModeRequest r) {
+    switch (r) {
+      case ModeRequest::kEStop:
+        return 4;
+      case ModeRequest::kReset:
+        return 3;
+      case ModeRequest::kPark:
+        return 2;
+      case ModeRequest::kEngage:
+        return 1;
+      default:
+        return 0;
+    }
+  };
+  for (const auto& r : requests) {
+    if (r.platform_id != platform_id || r.request < 0 || r.request > 3) continue;
+    const auto req = static_cast<ModeRequest>(r.request);
+    if (rank(req) > rank(best)) best = req;
+  }
+  return best;
+}
+
+class PlantNode {
+ public:
+  PlantNode(const StewartConfig& config, StopSignal* stop, PlantRunStats* stats)
+      : config_(config),
+        stop_(stop),
+        stats_(stats),
+        participant_(config.service.domain),
+        topics_(participant_),
+        state_writer_(participant_, topics_.platform_state,
+                      dds::TopicQos(dds::kPlatformStateTopic, dds::Role::kWriter)),
+        mode_writer_(participant_, topics_.platform_mode,
+                     dds::TopicQos(dds::kPlatformModeTopic, dds::Role::kWriter)),
+        command_reader_(
+            participant_, topics_.actuator_command,
+            dds::TopicQos(dds::kActuatorCommandTopic, dds::Role::kControl, CommandDeadline())),
+        request_reader_(participant_, topics_.mode_request,
+                        dds::TopicQos(dds::kModeRequestTopic, dds::Role::kControl)),
+        guard_(participant_),
+        waitset_(participant_) {
+    waitset_.Attach(command_reader_.condition(), 1);
+    waitset_.Attach(guard_.get(), 2);
+    stop_->OnStop([this] { guard_.Trigger(); });
+
+    const ScenarioConfig scenario = MakeScenarioConfig(config);
+    backend_ = std::make_unique<SimulatedPlatform>(
+        scenario.plant,
+        config.modes.start_engaged ? config.geometry.neutral_pose : config.modes.park_pose,
+        scenario.disturbance);
+    local_law_ = scenario.controller;  // the plant's own law: the nominal model, same gains
+    mode_params_ = config.modes;
+    mode_params_.startup_timeout = config.service.startup_timeout;
+    mode_ = InitialModeState(mode_params_);
+    sensed_.pose =
+        config.modes.start_engaged ? config.geometry.neutral_pose : config.modes.park_pose;
+  }
+
+  int Run(double wall_duration) {
+    if (!WaitForPeers()) return 3;
+    const bool lockstep = config_.service.loop == LoopMode::kLockstep;
+    const double dt = config_.dt;
+    const int64_t period_ns = static_cast<int64_t>(std::llround(dt * 1e9));
+    const std::int64_t lockstep_steps = StepCount(config_.duration, dt);
+    const int64_t wall_end =
+        wall_duration > 0.0 ? MonotonicNs() + static_cast<int64_t>(wall_duration * 1e9) : 0;
+    spdlog::info("plant {} running {} at {} Hz (platform {}, domain {})",
+                 lockstep ? "lockstep" : "real time",
+                 lockstep ? "for the scenario" : "until stopped", 1.0 / dt,
+                 config_.service.platform_id, config_.service.domain);
+
+    std::int64_t k = 0;
+    Sense(k);
+    Publish(k);
+    PublishModeIfChanged(true);
+    int64_t next_tick = MonotonicNs() + period_ns;
+    while (!stop_->stop_requested()) {
+      if (!lockstep && wall_end != 0 && MonotonicNs() >= wall_end) break;
+
+      // 1. The command answering state k.
+      bool received = false;
+      if (lockstep) {
+        received = WaitLockstepCommand(k);
+      } else {
+        const int64_t now = MonotonicNs();
+        if (now > next_tick) {
+          ++stats_->overruns;
+          if (now > next_tick + period_ns) next_tick = now;  // resynchronise after a stall
+        }
+        SleepUntilMonotonic(next_tick);
+        stats_->jitter_us.push_back(static_cast<double>(MonotonicNs() - next_tick) * 1e-3);
+        next_tick += period_ns;
+        received = TakeCommand(k);
+      }
+
+      // 2. Mode machine.
+      std::vector<stewart_msg_ModeRequest> requests;
+      std::vector<dds_sample_info_t> infos;
+      request_reader_.Take(&requests, &infos, 16);
+      ModeInputs in;
+      in.t = static_cast<double>(k) * dt;
+      in.request = HighestPriority(requests, config_.service.platform_id);
+      in.sensing_ok = sensed_.valid;
+      in.command_received = received;
+      in.command_fresh = have_command_ && CommandAge() <= config_.service.command_deadline;
+      in.command_bad = have_command_ && !FromIdl6(command_.leg_force).allFinite();
+      in.pose = sensed_.pose;
+      in.pose_dot = sensed_.pose_dot;
+      const PlatformMode before = mode_.mode;
+      const ModeOutputs out = StepModeMachine(mode_params_, in, &mode_);
+      if (out.changed) OnModeChange(before, in.t);
+
+      // 3. Forces.
+      Vector6d forces = Vector6d::Zero();
+      bool brakes = false;
+      switch (out.source) {
+        case ForceSource::kBrakes:
+          brakes = true;
+          break;
+        case ForceSource::kRemote:
+          forces = FromIdl6(command_.leg_force);
+          break;
+        case ForceSource::kLocal: {
+          const SmcInput law_in{sensed_.pose, sensed_.pose_dot, out.local_reference.pose,
+                                out.local_reference.pose_dot, out.local_reference.pose_ddot};
+          const SmcOutput law = CalcSlidingModeControl(local_law_, law_in);
+          if (law.status == SmcStatus::kOk) {
+            forces = law.leg_forces;
+          } else {
+            brakes = true;
+          }
+          break;
+        }
+      }
+      if (!forces.allFinite()) {
+        ++stats_->nonfinite_forces;
+        forces.setZero();
+        brakes = true;
+      }
+      const double limit = backend_->LegForceLimit();
+      forces = forces.cwiseMax(-limit).cwiseMin(limit);
+      applied_ = brakes ? Vector6d::Zero() : forces;
+      stats_->peak_applied_force =
+          std::max(stats_->peak_applied_force, applied_.cwiseAbs().maxCoeff());
+
+      // 4. One period of the platform, then the next state.
+      backend_->Apply(applied_, brakes, dt);
+      ++k;
+      if (lockstep && k >= lockstep_steps) break;  // states 0 .. N-1, as stewart-sim
+      Sense(k);
+      Publish(k);
+      PublishModeIfChanged(false);
+    }
+    stats_->steps = k;
+    stats_->platform_time = static_cast<double>(k) * dt;
+    stats_->faults = mode_.faults;
+    stats_->dds_missed_deadlines = command_reader_.MissedDeadlines();
+    return 0;
+  }
+
+ private:
+  nanoseconds CommandDeadline() const {
+    return nanoseconds(static_cast<int64_t>(config_.service.command_deadline * 1e9));
+  }
+
+  bool WaitForPeers() {
+    const int64_t deadline =
+        MonotonicNs() + static_cast<int64_t>(config_.service.startup_timeout * 1e9);
+    const auto wanted = static_cast<uint32_t>(config_.service.wait_for_readers);
+    const bool need_controller =
+        config_.service.loop == LoopMode::kLockstep || config_.modes.start_engaged;
+    while (!stop_->stop_requested()) {
+      const bool readers = state_writer_.MatchedReaders() >= wanted;
+      const bool controller = !need_controller || command_reader_.MatchedWriters() >= 1;
+      if (readers && controller) {
+        spdlog::info("peers discovered: {} state readers, {} command writers",
+                     state_writer_.MatchedReaders(), command_reader_.MatchedWriters());
+        return true;
+      }
+      if (MonotonicNs() > deadline) {
+        spdlog::error("startup timeout: {} of {} state readers, {} command writers after {} s",
+                      state_writer_.MatchedReaders(), wanted, command_reader_.MatchedWriters(),
+                      config_.service.startup_timeout);
+        return config_.service.loop == LoopMode::kRealTime && !need_controller;
+      }
+      waitset_.Wait(milliseconds(20));
+    }
+    return false;
+  }
+
+  double CommandAge() const { return static_cast<double>(MonotonicNs() - command_rx_mono_) * 1e-9; }
+
+  // Takes the newest command; true when it answers state k (real time: any newer command).
+  bool TakeCommand(std::int64_t k) {
+    stewart_msg_ActuatorCommand cmd{};
+    if (command_reader_.TakeLatest(&cmd) == 0) return false;
+    if (cmd.platform_id != config_.service.platform_id) return false;
+    if (have_command_ && cmd.state_seq <= command_.state_seq) {
+      ++stats_->stale_commands;
+      return false;
+    }
+    command_ = cmd;
+    have_command_ = true;
+    command_rx_mono_ = MonotonicNs();
+    ++stats_->commands;
+    (void)k;
+    return true;
+  }
+
+  bool WaitLockstepCommand(std::int64_t k) {
+    // Only wait when the controller is in charge; otherwise the plant steps on its own.
+    const bool remote = mode_.mode == PlatformMode::kEngaging ||
+                        mode_.mode == PlatformMode::kEngaged ||
+                        (mode_.mode == PlatformMode::kParking && !mode_.local_parking);
+    if (!remote) return TakeCommand(k);
+    const int64_t give_up =
+        MonotonicNs() + static_cast<int64_t>(config_.service.lockstep_timeout * 1e9);
+    while (!stop_->stop_requested()) {
+      if (TakeCommand(k) && command_.state_seq == static_cast<uint64_t>(k)) return true;
+      if (have_command_ && command_.state_seq == static_cast<uint64_t>(k)) return true;
+      if (MonotonicNs() > give_up) {
+        spdlog::warn("lockstep: no command for state {} within {} s", k,
+                     config_.service.lockstep_timeout);
+        command_rx_mono_ =
+            MonotonicNs() - static_cast<int64_t>(1e9 * (config_.service.command_deadline + 1.0));
+        return false;
+      }
+      if (waitset_.Wait(milliseconds(100)).empty()) {
+        ++stats_->lockstep_retries;  // lost at start-up (discovery): ask again
+        Publish(k);
+      }
+    }
+    return false;
+  }
+
+  void Sense(std::int64_t k) {
+    const LegMeasurement legs = backend_->ReadLegs();
+    const Vector6d guess = PredictPose(sensed_, config_.dt);
+    SensedState s = SensePlatform(config_.geometry, legs, guess);
+    if (!s.valid) {
+      spdlog::error("forward kinematics failed at step {}: {}", k, ToString(s.fk.status));
+      s.pose = sensed_.pose;  // keep the last good pose for the record; mode machine faults
+      s.pose_dot.setZero();
+    }
+    sensed_ = s;
+    stats_->fk_max_iterations = std::max(stats_->fk_max_iterations, s.fk.iterations);
+    stats_->fk_max_residual = std::max(stats_->fk_max_residual, s.fk.residual);
+  }
+
+  void Publish(std::int64_t k) {
+    stewart_msg_PlatformState msg{};
+    msg.platform_id = config_.service.platform_id;
+    msg.seq = static_cast<uint64_t>(k);
+    msg.stamp_ns = dds::WallClockNs();
+    msg.platform_time = static_cast<double>(k) * config_.dt;
+    ToIdl(sensed_.pose, msg.pose);
+    ToIdl(sensed_.pose_dot, msg.pose_dot);
+    ToIdl(sensed_.legs.length, msg.leg_length);
+    ToIdl(sensed_.legs.rate, msg.leg_rate);
+    ToIdl(applied_, msg.leg_force);
+    msg.fk_iterations = static_cast<uint32_t>(std::max(0, sensed_.fk.iterations));
+    msg.fk_residual = sensed_.fk.residual;
+    msg.mode = static_cast<stewart_msg_PlatformModeKind>(mode_.mode);
+    msg.fault_bits = mode_.faults;
+    const dds_return_t rc = state_writer_.Write(msg);
+    if (rc != DDS_RETCODE_OK) spdlog::warn("state {} not written: {}", k, dds_strretcode(rc));
+  }
+
+  void PublishModeIfChanged(bool force) {
+    if (!force && published_mode_ == mode_.mode && published_faults_ == mode_.faults) return;
+    stewart_msg_PlatformMode msg{};
+    msg.platform_id = config_.service.platform_id;
+    msg.seq = mode_seq_++;
+    msg.stamp_ns = dds::WallClockNs();
+    msg.mode = static_cast<stewart_msg_PlatformModeKind>(mode_.mode);
+    msg.fault_bits = mode_.faults;
+    mode_writer_.Write(msg);
+    published_mode_ = mode_.mode;
+    published_faults_ = mode_.faults;
+  }
+
+  void OnModeChange(PlatformMode before, double t) {
+    if (before != mode_.mode) {
+      spdlog::info("t = {:.3f} s: {} -> {} (faults 0x{:x})", t, ToString(before),
+                   ToString(mode_.mode), mode_.faults);
+      stats_->mode_changes.emplace_back(t, ToString(mode_.mode));
+    }
+    if (mode_.mode == PlatformMode::kFault && before != PlatformMode::kFault && have_command_) {
+      stats_->fault_detect_latency = CommandAge();
+      spdlog::warn("fault detected {:.1f} ms after the last actuator command",
+                   stats_->fault_detect_latency * 1e3);
+    }
+  }
+
+  const StewartConfig& config_;
+  StopSignal* stop_;
+  PlantRunStats* stats_;
+  dds::Participant participant_;
+  dds::Topics topics_;
+  dds::Writer<stewart_msg_PlatformState> state_writer_;
+  dds::Writer<stewart_msg_PlatformMode> mode_writer_;
+  dds::Reader<stewart_msg_ActuatorCommand> command_reader_;
+  dds::Reader<stewart_msg_ModeRequest> request_reader_;
+  dds::GuardCondition guard_;
+  dds::WaitSet waitset_;
+
+  std::unique_ptr<ActuatorBackend> backend_;
+  ControllerModel local_law_;
+  ModeParams mode_params_;
+  ModeMachineState mode_;
+  SensedState sensed_;
+  Vector6d applied_ = Vector6d::Zero();
+  stewart_msg_ActuatorCommand command_{};
+  bool have_command_ = false;
+  int64_t command_rx_mono_ = 0;
+  uint64_t mode_seq_ = 0;
+  PlatformMode published_mode_ = PlatformMode::kPowerUp;
+  uint32_t published_faults_ = 0;
+};
+
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  const auto idx = static_cast<size_t>(std::min<double>(
+      static_cast<double>(v.size() - 1), std::floor(q * static_cast<double>(v.size()))));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(idx), v.end());
+  return v[idx];
+}
+
+}  // namespace
+
+int RunPlant(const StewartConfig& config, StopSignal* stop, double wall_duration,
+             PlantRunStats* stats) {
+  PlantNode node(config, stop, stats);
+  return node.Run(wall_duration);
+}
+
+std::string FormatPlantStatsJson(const PlantRunStats& s) {
+  JsonWriter w;
+  w.BeginObject();
+  w.Key("steps").Value(static_cast<long long>(s.steps));
+  w.Key("platform_time").Value(s.platform_time);
+  w.Key("overruns").Value(static_cast<long long>(s.overruns));
+  w.Key("jitter_us").BeginObject();
+  w.Key("p50").Value(Percentile(s.jitter_us, 0.50));
+  w.Key("p99").Value(Percentile(s.jitter_us, 0.99));
+  w.Key("max").Value(
+      s.jitter_us.empty() ? 0.0 : *std::max_element(s.jitter_us.begin(), s.jitter_us.end()));
+  w.Key("ticks").Value(static_cast<long long>(s.jitter_us.size()));
+  w.EndObject();
+  w.Key("dds_missed_deadlines").Value(static_cast<long long>(s.dds_missed_deadlines));
+  w.Key("lockstep_retries").Value(static_cast<long long>(s.lockstep_retries));
+  w.Key("commands").Value(static_cast<long long>(s.commands));
+  w.Key("stale_commands").Value(static_cast<long long>(s.stale_commands));
+  w.Key("fault_bits").Value(static_cast<long long>(s.faults));
+  w.Key("fault_detect_latency").Value(s.fault_detect_latency);
+  w.Key("peak_applied_force").Value(s.peak_applied_force);
+  w.Key("nonfinite_forces").Value(static_cast<long long>(s.nonfinite_forces));
+  w.Key("fk_max_iterations").Value(s.fk_max_iterations);
+  w.Key("fk_max_residual").Value(s.fk_max_residual);
+  w.Key("mode_changes").BeginArray();
+  for (const auto& [t, m] : s.mode_changes) {
+    w.BeginObject().Key("t").Value(t).Key("mode").Value(m).EndObject();
+  }
+  w.EndArray();
+  w.EndObject();
+  return w.str();
+}
+
+}  // namespace stewart
