@@ -1,3 +1,3 @@
-add_library(stewart_util json_writer.cc)
+add_library(stewart_util json_writer.cc json_reader.cc)
 target_include_directories(stewart_util PUBLIC ${PROJECT_SOURCE_DIR})
 stewart_set_warnings(stewart_util)

@@ -1,0 +1,65 @@
+#pragma once
+
+// Reads an MCAP file record by record from the start. A file cut short is read up to its last
+// complete record and reported as truncated; a file that is not MCAP or is corrupt gives a
+// clear error, never a crash (every length is checked against the bytes that remain).
+// Chunked files written by other tools are read too (uncompressed chunks only).
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace stewart::mcap {
+
+struct Schema {
+  std::uint16_t id = 0;
+  std::string name, encoding, data;
+};
+
+struct Channel {
+  std::uint16_t id = 0, schema_id = 0;
+  std::string topic, message_encoding;
+  std::map<std::string, std::string> metadata;
+};
+
+struct Message {
+  std::uint16_t channel_id = 0;
+  std::uint32_t sequence = 0;
+  std::uint64_t log_time = 0, publish_time = 0;
+  std::string data;
+};
+
+struct Statistics {
+  std::uint64_t message_count = 0;
+  std::uint16_t schema_count = 0;
+  std::uint32_t channel_count = 0, attachment_count = 0, metadata_count = 0, chunk_count = 0;
+  std::uint64_t message_start_time = 0, message_end_time = 0;
+  std::map<std::uint16_t, std::uint64_t> channel_message_counts;
+};
+
+struct ReadResult {
+  bool ok = false;         // the file is MCAP and nothing is corrupt (it may be truncated)
+  bool truncated = false;  // ended before the footer and trailing magic
+  bool complete = false;   // footer and trailing magic present, CRCs (where given) match
+  std::string error;       // why !ok, or what was truncated
+  std::string profile, library;
+  std::map<std::uint16_t, Schema> schemas;
+  std::map<std::uint16_t, Channel> channels;
+  std::vector<std::pair<std::string, std::map<std::string, std::string>>> metadata;
+  bool has_statistics = false;
+  Statistics statistics;
+  std::uint64_t message_count = 0;
+  std::uint64_t last_good_offset = 0;  // end of the last complete record
+};
+
+// Reads `bytes`; each message goes to on_message (if set) in file order.
+ReadResult ReadMcap(const std::string& bytes,
+                    const std::function<void(const Message&)>& on_message = {});
+
+// Reads a file; a file that cannot be opened gives !ok with the reason.
+ReadResult ReadMcapFile(const std::string& path,
+                        const std::function<void(const Message&)>& on_message = {});
+
+}  // namespace stewart::mcap

@@ -1,0 +1,234 @@
+// stewart-launch: the loopback deployment. Starts the recorder, controller, cueing and plant on
+// one DDS domain (the plant starts its loop only once it has discovered its peers), runs the
+// scenario for the given time (real time) or to its end (lockstep) or until interrupted,
+// stops the processes cleanly (SIGTERM; SIGKILL after a grace period), and prints the run's
+// summary: tracking error per axis, samples per topic, missed deadlines.
+//
+// Outputs in --out DIR: <service>.log, <service>.json (each service's statistics),
+// run.mcap (the recording) and summary.json (all of it in one object).
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include <spdlog/spdlog.h>
+
+#include "common/service/service.h"
+#include "common/util/json_reader.h"
+
+extern char** environ;
+
+namespace {
+
+struct Child {
+  std::string name;
+  pid_t pid = -1;
+  int status = 0;
+  bool exited = false;
+};
+
+pid_t Spawn(const std::string& exe, const std::vector<std::string>& args, const std::string& log) {
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                   0644);
+  posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  sigset_t none;
+  sigemptyset(&none);
+  posix_spawnattr_setsigmask(&attr, &none);  // children must see SIGTERM
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK);
+  std::vector<char*> argv;
+  argv.push_back(const_cast<char*>(exe.c_str()));
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, exe.c_str(), &fa, &attr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  posix_spawnattr_destroy(&attr);
+  if (rc != 0) throw std::runtime_error(exe + ": cannot start: " + std::strerror(rc));
+  return pid;
+}
+
+bool Reap(Child* c) {
+  if (c->exited || c->pid <= 0) return true;
+  const pid_t r = waitpid(c->pid, &c->status, WNOHANG);
+  if (r == c->pid) c->exited = true;
+  return c->exited;
+}
+
+void Stop(Child* c, double grace_s) {
+  if (Reap(c)) return;
+  kill(c->pid, SIGTERM);
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(grace_s);
+  while (std::chrono::steady_clock::now() < until) {
+    if (Reap(c)) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  spdlog::warn("{} did not stop within {} s: killing it", c->name, grace_s);
+  kill(c->pid, SIGKILL);
+  waitpid(c->pid, &c->status, 0);
+  c->exited = true;
+}
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string ExitText(const Child& c) {
+  if (WIFEXITED(c.status)) return "exit " + std::to_string(WEXITSTATUS(c.status));
+  if (WIFSIGNALED(c.status)) return std::string("signal ") + strsignal(WTERMSIG(c.status));
+  return "?";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  stewart::StopSignal stop;
+  CLI::App app{"stewart-launch: runs the four-process loopback deployment and prints its summary"};
+  app.name("stewart-launch");
+  stewart::ServiceOptions options;
+  stewart::AddServiceOptions(&app, &options);
+  std::string out_dir = "stewart-run", bin_dir = STEWART_SERVICES_DIR, dds_config;
+  double duration = 0.0;
+  app.add_option("--out", out_dir, "directory for logs, statistics and the recording");
+  app.add_option("--duration", duration,
+                 "real time: run this many seconds (0: until interrupted); lockstep runs the "
+                 "config's scenario.duration")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--bin-dir", bin_dir, "where the stewart-* service executables are");
+  app.add_option("--dds-config", dds_config,
+                 "Cyclone DDS XML (default: $CYCLONEDDS_URI, else deploy/cyclonedds-loopback.xml)");
+  return stewart::RunService(&app, &options, argc, argv, [&](const stewart::StewartConfig& c) {
+    if (!dds_config.empty()) {
+      setenv("CYCLONEDDS_URI", ("file://" + dds_config).c_str(), 1);
+    } else if (getenv("CYCLONEDDS_URI") == nullptr) {
+      setenv("CYCLONEDDS_URI", "file://" STEWART_SOURCE_DIR "/deploy/cyclonedds-loopback.xml", 1);
+    }
+    mkdir(out_dir.c_str(), 0755);
+    const bool lockstep = c.service.loop == stewart::LoopMode::kLockstep;
+    std::vector<std::string> common_args;
+    if (!options.config_path.empty()) common_args = {"--config", options.config_path};
+    common_args.insert(common_args.end(),
+                       {"--domain", std::to_string(c.service.domain), "--platform-id",
+                        std::to_string(c.service.platform_id), "--loop",
+                        lockstep ? "lockstep" : "realtime", "--log-level", options.log_level});
+    auto args = [&](std::vector<std::string> extra) {
+      std::vector<std::string> a = common_args;
+      a.insert(a.end(), extra.begin(), extra.end());
+      return a;
+    };
+    auto exe = [&](const std::string& n) { return bin_dir + "/" + n + "/" + n; };
+    const std::string d = out_dir + "/";
+
+    std::vector<Child> kids = {
+        {"stewart-recorder"}, {"stewart-controller"}, {"stewart-cueing"}, {"stewart-plant"}};
+    kids[0].pid = Spawn(exe("stewart-recorder"),
+                        args({"--output", d + "run.mcap", "--summary", d + "recorder.json"}),
+                        d + "recorder.log");
+    kids[1].pid = Spawn(exe("stewart-controller"), args({"--summary", d + "controller.json"}),
+                        d + "controller.log");
+    kids[2].pid =
+        Spawn(exe("stewart-cueing"), args({"--summary", d + "cueing.json"}), d + "cueing.log");
+    std::vector<std::string> plant_extra = {"--summary", d + "plant.json"};
+    if (!lockstep && duration > 0.0) {
+      plant_extra.insert(plant_extra.end(), {"--duration", std::to_string(duration)});
+    }
+    kids[3].pid = Spawn(exe("stewart-plant"), args(plant_extra), d + "plant.log");
+    spdlog::info("started recorder {}, controller {}, cueing {}, plant {} on domain {} ({})",
+                 kids[0].pid, kids[1].pid, kids[2].pid, kids[3].pid, c.service.domain,
+                 lockstep ? "lockstep" : "real time");
+
+    // Run until the plant ends (scenario done, duration over) or we are interrupted; a
+    // service that dies early ends the run.
+    bool early_death = false;
+    while (!stop.stop_requested()) {
+      if (Reap(&kids[3])) break;
+      for (int i = 0; i < 3; ++i) {
+        if (Reap(&kids[static_cast<size_t>(i)])) {
+          spdlog::error("{} ended early ({}); see {}{}.log", kids[static_cast<size_t>(i)].name,
+                        ExitText(kids[static_cast<size_t>(i)]), d,
+                        kids[static_cast<size_t>(i)].name.substr(8));
+          early_death = true;
+        }
+      }
+      if (early_death) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    Stop(&kids[3], 5.0);
+    Stop(&kids[2], 5.0);
+    Stop(&kids[1], 5.0);
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));  // let the last samples land
+    Stop(&kids[0], 10.0);
+
+    bool all_ok = !early_death;
+    for (const auto& k : kids) {
+      const bool ok = WIFEXITED(k.status) && WEXITSTATUS(k.status) == 0;
+      if (!ok) all_ok = false;
+      spdlog::info("{}: {}", k.name, ExitText(k));
+    }
+
+    // Summary.
+    std::ofstream summary(d + "summary.json");
+    summary << "{";
+    bool first = true;
+    for (const char* n : {"controller", "plant", "cueing", "recorder"}) {
+      const std::string text = ReadFile(d + n + ".json");
+      if (text.empty()) continue;
+      summary << (first ? "" : ",") << "\"" << n << "\":" << text;
+      first = false;
+    }
+    summary << "}\n";
+    summary.close();
+    try {
+      const auto tracking = stewart::JsonValue::Parse(ReadFile(d + "controller.json"));
+      const auto plant = stewart::JsonValue::Parse(ReadFile(d + "plant.json"));
+      const auto rec = stewart::JsonValue::Parse(ReadFile(d + "recorder.json"));
+      std::printf("stewart-launch summary (%s, domain %u, platform %u)\n",
+                  lockstep ? "lockstep" : "real time", c.service.domain, c.service.platform_id);
+      std::printf("  tracking over t >= %.1f s: %lld states\n", c.metrics_start,
+                  static_cast<long long>(tracking["steps"].number()));
+      std::printf("  axis    rms error      max error\n");
+      const char* names[] = {"x", "y", "z", "roll", "pitch", "yaw"};
+      for (size_t i = 0; i < 6; ++i) {
+        std::printf("  %-6s  %.6e   %.6e %s\n", names[i], tracking["rms_error"].array()[i].number(),
+                    tracking["max_error"].array()[i].number(), i < 3 ? "m" : "rad");
+      }
+      std::printf("  peak leg force %.1f N\n", tracking["peak_leg_force"].number());
+      std::printf(
+          "  plant: %lld steps, %lld commands, fault bits 0x%llx, missed deadlines (DDS) "
+          "%lld, overruns %lld, jitter p99 %.1f us\n",
+          static_cast<long long>(plant["steps"].number()),
+          static_cast<long long>(plant["commands"].number()),
+          static_cast<long long>(plant["fault_bits"].number()),
+          static_cast<long long>(plant["dds_missed_deadlines"].number()),
+          static_cast<long long>(plant["overruns"].number()), plant["jitter_us"]["p99"].number());
+      std::printf("  samples per topic (lost):\n");
+      for (const auto& [topic, t] : rec["topics"].object()) {
+        std::printf("    %-26s %8lld (%lld)\n", topic.c_str(),
+                    static_cast<long long>(t["samples"].number()),
+                    static_cast<long long>(t["lost"].number()));
+      }
+      std::printf("  outputs: %s\n", out_dir.c_str());
+    } catch (const std::exception& e) {
+      spdlog::error("incomplete run statistics in {}: {}", out_dir, e.what());
+      all_ok = false;
+    }
+    return all_ok ? 0 : 1;
+  });
+}

@@ -1,0 +1,38 @@
+// stewart-recorder: every topic of the domain to an MCAP file of protobuf messages.
+
+#include <fstream>
+
+#include <spdlog/spdlog.h>
+
+#include "common/service/service.h"
+#include "common/util/json_writer.h"
+#include "services/stewart-recorder/recorder_node.h"
+
+int main(int argc, char** argv) {
+  stewart::StopSignal stop;
+  CLI::App app{"stewart-recorder: records every topic of a DDS domain (all platforms) to MCAP"};
+  app.name("stewart-recorder");
+  stewart::ServiceOptions options;
+  stewart::AddServiceOptions(&app, &options);
+  std::string output, summary_path;
+  app.add_option("--output,-o", output, "MCAP file to write (default: recorder.path)");
+  app.add_option("--summary", summary_path, "write per-topic statistics (JSON) here at exit");
+  return stewart::RunService(&app, &options, argc, argv, [&](const stewart::StewartConfig& c) {
+    stewart::RecorderRunStats stats;
+    const int rc =
+        stewart::RunRecorder(c, output.empty() ? c.recorder.path : output, &stop, &stats);
+    if (!summary_path.empty()) {
+      stewart::JsonWriter w;
+      w.BeginObject().Key("messages").Value(stats.messages);
+      w.Key("bytes").Value(static_cast<long long>(stats.bytes)).Key("topics").BeginObject();
+      for (const auto& [name, t] : stats.topics) {
+        w.Key(name).BeginObject().Key("samples").Value(t.samples).Key("lost").Value(t.lost);
+        w.Key("restarts").Value(t.restarts).EndObject();
+      }
+      w.EndObject().EndObject();
+      std::ofstream(summary_path) << w.str() << '\n';
+    }
+    spdlog::info("{} messages, {} bytes", stats.messages, stats.bytes);
+    return rc;
+  });
+}

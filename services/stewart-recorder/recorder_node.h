@@ -1,0 +1,37 @@
+#pragma once
+
+// The telemetry recorder node: every topic of the domain, every platform id, to one MCAP file
+// of protobuf messages.
+//
+// Topics in: all eight service topics, reliable with keep-all history (the recorder must see
+// every sample). Out: nothing (the file).
+//
+// Each sample becomes one MCAP Message on the channel named after its DDS topic; log_time is
+// the receive time (wall clock, ns), publish_time the sample's source timestamp. Samples
+// lost on the way are counted from the gaps in each (topic, platform_id) sequence. The file is
+// flushed every flush_interval, so a killed recorder leaves everything up to the last flush.
+
+#include <map>
+#include <string>
+
+#include "common/config/stewart_config.h"
+#include "common/service/service.h"
+
+namespace stewart {
+
+struct TopicRecordStats {
+  long long samples = 0;
+  long long lost = 0;      // gaps in the publishers' sequence numbers
+  long long restarts = 0;  // sequence went backwards (a publisher restarted)
+};
+
+struct RecorderRunStats {
+  std::map<std::string, TopicRecordStats> topics;
+  long long messages = 0;
+  unsigned long long bytes = 0;
+};
+
+int RunRecorder(const StewartConfig& config, const std::string& path, StopSignal* stop,
+                RecorderRunStats* stats);
+
+}  // namespace stewart
