@@ -1,8 +1,10 @@
+include(GoogleTest)
 add_subdirectory(unit)
 if(STEWART_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
 add_subdirectory(cli)
+add_subdirectory(integration)
 
 # Every C++ source is formatted with the project's .clang-format.
 find_program(CLANG_FORMAT clang-format)

@@ -64,9 +64,8 @@ std::string At(std::size_t offset) {
   return os.str();
 }
 
-bool ParseOne(std::uint8_t op, Cursor c, ReadResult* r,
-              const std::function<void(const Message&)>& on_message, std::size_t at,
-              bool* saw_footer) {
+bool ParseOne(std::uint8_t op, Cursor c, ReadResult* r, const MessageCallback& on_message,
+              std::size_t at, bool* saw_footer) {
   switch (op) {
     case kHeader:
       return c.Str(&r->profile) && c.Str(&r->library);
@@ -97,7 +96,7 @@ bool ParseOne(std::uint8_t op, Cursor c, ReadResult* r,
       }
       m.data.assign(c.here(), c.remaining());
       ++r->message_count;
-      if (on_message) on_message(m);
+      if (on_message) on_message(r->channels.at(m.channel_id), m);
       return true;
     }
     case kMetadata: {
@@ -137,8 +136,7 @@ bool ParseOne(std::uint8_t op, Cursor c, ReadResult* r,
 
 }  // namespace
 
-ReadResult ReadMcap(const std::string& bytes,
-                    const std::function<void(const Message&)>& on_message) {
+ReadResult ReadMcap(const std::string& bytes, const MessageCallback& on_message) {
   ReadResult r;
   const std::size_t n = bytes.size();
   if (n < sizeof kMagic || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0) {
@@ -265,8 +263,7 @@ ReadResult ReadMcap(const std::string& bytes,
   return r;
 }
 
-ReadResult ReadMcapFile(const std::string& path,
-                        const std::function<void(const Message&)>& on_message) {
+ReadResult ReadMcapFile(const std::string& path, const MessageCallback& on_message) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     ReadResult r;

@@ -54,12 +54,13 @@ struct ReadResult {
   std::uint64_t last_good_offset = 0;  // end of the last complete record
 };
 
+// Called for each message in file order, with the channel it was published on.
+using MessageCallback = std::function<void(const Channel&, const Message&)>;
+
 // Reads `bytes`; each message goes to on_message (if set) in file order.
-ReadResult ReadMcap(const std::string& bytes,
-                    const std::function<void(const Message&)>& on_message = {});
+ReadResult ReadMcap(const std::string& bytes, const MessageCallback& on_message = {});
 
 // Reads a file; a file that cannot be opened gives !ok with the reason.
-ReadResult ReadMcapFile(const std::string& path,
-                        const std::function<void(const Message&)>& on_message = {});
+ReadResult ReadMcapFile(const std::string& path, const MessageCallback& on_message = {});
 
 }  // namespace stewart::mcap

@@ -19,6 +19,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -106,6 +107,9 @@ int main(int argc, char** argv) {
   stewart::AddServiceOptions(&app, &options);
   std::string out_dir = "stewart-run", bin_dir = STEWART_SERVICES_DIR, dds_config;
   double duration = 0.0;
+  bool keep_going = false;
+  app.add_flag("--keep-going", keep_going,
+               "a service that dies does not end the run (fault-injection tests)");
   app.add_option("--out", out_dir, "directory for logs, statistics and the recording");
   app.add_option("--duration", duration,
                  "real time: run this many seconds (0: until interrupted); lockstep runs the "
@@ -150,6 +154,10 @@ int main(int argc, char** argv) {
       plant_extra.insert(plant_extra.end(), {"--duration", std::to_string(duration)});
     }
     kids[3].pid = Spawn(exe("stewart-plant"), args(plant_extra), d + "plant.log");
+    {
+      std::ofstream pids(d + "pids.txt");
+      for (const auto& k : kids) pids << k.name << ' ' << k.pid << '\n';
+    }
     spdlog::info("started recorder {}, controller {}, cueing {}, plant {} on domain {} ({})",
                  kids[0].pid, kids[1].pid, kids[2].pid, kids[3].pid, c.service.domain,
                  lockstep ? "lockstep" : "real time");
@@ -160,14 +168,14 @@ int main(int argc, char** argv) {
     while (!stop.stop_requested()) {
       if (Reap(&kids[3])) break;
       for (int i = 0; i < 3; ++i) {
-        if (Reap(&kids[static_cast<size_t>(i)])) {
+        if (!kids[static_cast<size_t>(i)].exited && Reap(&kids[static_cast<size_t>(i)])) {
           spdlog::error("{} ended early ({}); see {}{}.log", kids[static_cast<size_t>(i)].name,
                         ExitText(kids[static_cast<size_t>(i)]), d,
                         kids[static_cast<size_t>(i)].name.substr(8));
           early_death = true;
         }
       }
-      if (early_death) break;
+      if (early_death && !keep_going) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
     Stop(&kids[3], 5.0);
@@ -176,10 +184,10 @@ int main(int argc, char** argv) {
     std::this_thread::sleep_for(std::chrono::milliseconds(200));  // let the last samples land
     Stop(&kids[0], 10.0);
 
-    bool all_ok = !early_death;
+    bool all_ok = !early_death || keep_going;
     for (const auto& k : kids) {
       const bool ok = WIFEXITED(k.status) && WEXITSTATUS(k.status) == 0;
-      if (!ok) all_ok = false;
+      if (!ok && !keep_going) all_ok = false;
       spdlog::info("{}: {}", k.name, ExitText(k));
     }
 
@@ -195,40 +203,62 @@ int main(int argc, char** argv) {
     }
     summary << "}\n";
     summary.close();
-    try {
-      const auto tracking = stewart::JsonValue::Parse(ReadFile(d + "controller.json"));
-      const auto plant = stewart::JsonValue::Parse(ReadFile(d + "plant.json"));
-      const auto rec = stewart::JsonValue::Parse(ReadFile(d + "recorder.json"));
-      std::printf("stewart-launch summary (%s, domain %u, platform %u)\n",
-                  lockstep ? "lockstep" : "real time", c.service.domain, c.service.platform_id);
+    auto load = [&](const char* n) -> std::optional<stewart::JsonValue> {
+      const std::string text = ReadFile(d + n + ".json");
+      if (text.empty()) return std::nullopt;
+      try {
+        return stewart::JsonValue::Parse(text);
+      } catch (const std::exception& e) {
+        spdlog::error("{}{}.json: {}", d, n, e.what());
+        return std::nullopt;
+      }
+    };
+    const auto tracking = load("controller");
+    const auto plant = load("plant");
+    const auto rec = load("recorder");
+    std::printf("stewart-launch summary (%s, domain %u, platform %u)\n",
+                lockstep ? "lockstep" : "real time", c.service.domain, c.service.platform_id);
+    if (tracking) {
+      const auto& t = *tracking;
       std::printf("  tracking over t >= %.1f s: %lld states\n", c.metrics_start,
-                  static_cast<long long>(tracking["steps"].number()));
+                  static_cast<long long>(t["steps"].number()));
       std::printf("  axis    rms error      max error\n");
       const char* names[] = {"x", "y", "z", "roll", "pitch", "yaw"};
       for (size_t i = 0; i < 6; ++i) {
-        std::printf("  %-6s  %.6e   %.6e %s\n", names[i], tracking["rms_error"].array()[i].number(),
-                    tracking["max_error"].array()[i].number(), i < 3 ? "m" : "rad");
+        std::printf("  %-6s  %.6e   %.6e %s\n", names[i], t["rms_error"].array()[i].number(),
+                    t["max_error"].array()[i].number(), i < 3 ? "m" : "rad");
       }
-      std::printf("  peak leg force %.1f N\n", tracking["peak_leg_force"].number());
+      std::printf("  peak leg force %.1f N\n", t["peak_leg_force"].number());
+    } else {
+      std::printf("  tracking: no controller statistics\n");
+    }
+    if (plant) {
+      const auto& p = *plant;
       std::printf(
           "  plant: %lld steps, %lld commands, fault bits 0x%llx, missed deadlines (DDS) "
           "%lld, overruns %lld, jitter p99 %.1f us\n",
-          static_cast<long long>(plant["steps"].number()),
-          static_cast<long long>(plant["commands"].number()),
-          static_cast<long long>(plant["fault_bits"].number()),
-          static_cast<long long>(plant["dds_missed_deadlines"].number()),
-          static_cast<long long>(plant["overruns"].number()), plant["jitter_us"]["p99"].number());
+          static_cast<long long>(p["steps"].number()),
+          static_cast<long long>(p["commands"].number()),
+          static_cast<long long>(p["fault_bits"].number()),
+          static_cast<long long>(p["dds_missed_deadlines"].number()),
+          static_cast<long long>(p["overruns"].number()), p["jitter_us"]["p99"].number());
+    } else {
+      std::printf("  plant: no statistics\n");
+      all_ok = false;
+    }
+    if (rec) {
       std::printf("  samples per topic (lost):\n");
-      for (const auto& [topic, t] : rec["topics"].object()) {
+      for (const auto& [topic, t] : (*rec)["topics"].object()) {
         std::printf("    %-26s %8lld (%lld)\n", topic.c_str(),
                     static_cast<long long>(t["samples"].number()),
                     static_cast<long long>(t["lost"].number()));
       }
-      std::printf("  outputs: %s\n", out_dir.c_str());
-    } catch (const std::exception& e) {
-      spdlog::error("incomplete run statistics in {}: {}", out_dir, e.what());
+    } else {
+      std::printf("  recorder: no statistics\n");
       all_ok = false;
     }
+    if (!tracking && !keep_going) all_ok = false;
+    std::printf("  outputs: %s\n", out_dir.c_str());
     return all_ok ? 0 : 1;
   });
 }

@@ -149,6 +149,7 @@ class PlantNode {
       in.pose = sensed_.pose;
       in.pose_dot = sensed_.pose_dot;
       const PlatformMode before = mode_.mode;
+      step_ = k;
       const ModeOutputs out = StepModeMachine(mode_params_, in, &mode_);
       if (out.changed) OnModeChange(before, in.t);
 
@@ -244,8 +245,8 @@ class PlantNode {
     command_ = cmd;
     have_command_ = true;
     command_rx_mono_ = MonotonicNs();
+    command_rx_step_ = k;
     ++stats_->commands;
-    (void)k;
     return true;
   }
 
@@ -329,6 +330,7 @@ class PlantNode {
     }
     if (mode_.mode == PlatformMode::kFault && before != PlatformMode::kFault && have_command_) {
       stats_->fault_detect_latency = CommandAge();
+      stats_->fault_detect_ticks = step_ - command_rx_step_;
       spdlog::warn("fault detected {:.1f} ms after the last actuator command",
                    stats_->fault_detect_latency * 1e3);
     }
@@ -355,6 +357,8 @@ class PlantNode {
   stewart_msg_ActuatorCommand command_{};
   bool have_command_ = false;
   int64_t command_rx_mono_ = 0;
+  std::int64_t command_rx_step_ = 0;
+  std::int64_t step_ = 0;
   uint64_t mode_seq_ = 0;
   PlatformMode published_mode_ = PlatformMode::kPowerUp;
   uint32_t published_faults_ = 0;
@@ -395,6 +399,7 @@ std::string FormatPlantStatsJson(const PlantRunStats& s) {
   w.Key("stale_commands").Value(static_cast<long long>(s.stale_commands));
   w.Key("fault_bits").Value(static_cast<long long>(s.faults));
   w.Key("fault_detect_latency").Value(s.fault_detect_latency);
+  w.Key("fault_detect_ticks").Value(s.fault_detect_ticks);
   w.Key("peak_applied_force").Value(s.peak_applied_force);
   w.Key("nonfinite_forces").Value(static_cast<long long>(s.nonfinite_forces));
   w.Key("fk_max_iterations").Value(s.fk_max_iterations);

@@ -1,0 +1,130 @@
+// stewart-host-demo: a flight-simulator host stand-in. Publishes PoseDemand profiles at a
+// chosen rate with timing jitter, and ModeRequests, as a host would.
+//
+// Profiles (pose demands around the neutral pose; some deliberately outside the envelope):
+//   steps   0-1 s neutral; x +0.6 m (outside); y −0.25 m; roll +0.8 rad (outside);
+//           heave +0.1 m; back to neutral — each held 2 s
+//   sine    0.15 m surge at 0.5 Hz with 0.1 rad roll at 0.3 Hz
+// --request sends one ModeRequest and exits.
+
+#include <time.h>
+
+#include <cmath>
+#include <random>
+#include <thread>
+
+#include <spdlog/spdlog.h>
+
+#include "common/dds/topics.h"
+#include "common/dds/translate.h"
+#include "common/service/service.h"
+
+namespace {
+
+using stewart::Vector6d;
+
+Vector6d StepsProfile(const stewart::StewartConfig& c, double t) {
+  Vector6d p = c.geometry.neutral_pose;
+  const int phase = t < 1.0 ? 0 : 1 + static_cast<int>((t - 1.0) / 2.0);
+  switch (phase) {
+    case 1:
+      p[stewart::kX] += 0.6;
+      break;
+    case 2:
+      p[stewart::kY] -= 0.25;
+      break;
+    case 3:
+      p[stewart::kRoll] += 0.8;
+      break;
+    case 4:
+      p[stewart::kZ] += 0.1;
+      break;
+    default:
+      break;
+  }
+  return p;
+}
+
+Vector6d SineProfile(const stewart::StewartConfig& c, double t) {
+  Vector6d p = c.geometry.neutral_pose;
+  p[stewart::kX] += 0.15 * std::sin(2.0 * M_PI * 0.5 * t);
+  p[stewart::kRoll] += 0.1 * std::sin(2.0 * M_PI * 0.3 * t);
+  return p;
+}
+
+int Request(const stewart::StewartConfig& c, const std::string& what) {
+  stewart::dds::Participant participant(c.service.domain);
+  stewart::dds::Topics topics(participant);
+  stewart::dds::Writer<stewart_msg_ModeRequest> w(
+      participant, topics.mode_request,
+      stewart::dds::TopicQos(stewart::dds::kModeRequestTopic, stewart::dds::Role::kWriter));
+  // Wait (bounded) until someone listens, so the request is not lost to discovery.
+  for (int i = 0; i < 200 && w.MatchedReaders() == 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  stewart_msg_ModeRequest r{};
+  r.platform_id = c.service.platform_id;
+  r.stamp_ns = stewart::dds::WallClockNs();
+  r.request = what == "engage"  ? stewart_msg_REQUEST_ENGAGE
+              : what == "park"  ? stewart_msg_REQUEST_PARK
+              : what == "estop" ? stewart_msg_REQUEST_ESTOP
+                                : stewart_msg_REQUEST_RESET;
+  stewart::dds::Check(w.Write(r), "write mode request");
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // let it be delivered
+  spdlog::info("sent {} to platform {} ({} readers)", what, c.service.platform_id,
+               w.MatchedReaders());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  stewart::StopSignal stop;
+  CLI::App app{"stewart-host-demo: publishes PoseDemand profiles and ModeRequests like a host"};
+  app.name("stewart-host-demo");
+  stewart::ServiceOptions options;
+  stewart::AddServiceOptions(&app, &options);
+  std::string profile = "steps", request;
+  double rate = 50.0, jitter = 0.005, duration = 11.0;
+  unsigned seed = 1;
+  bool engage = false;
+  app.add_option("--profile", profile, "pose demand profile")
+      ->check(CLI::IsMember({"steps", "sine"}));
+  app.add_option("--rate", rate, "demand rate (Hz)")->check(CLI::Range(1.0, 1000.0));
+  app.add_option("--jitter", jitter, "uniform timing jitter, ± seconds")
+      ->check(CLI::Range(0.0, 0.1));
+  app.add_option("--duration", duration, "seconds of demands")->check(CLI::PositiveNumber);
+  app.add_option("--seed", seed, "jitter random seed");
+  app.add_flag("--engage", engage, "request ENGAGE before the first demand");
+  app.add_option("--request", request, "send one mode request and exit")
+      ->check(CLI::IsMember({"engage", "park", "estop", "reset"}));
+  return stewart::RunService(&app, &options, argc, argv, [&](const stewart::StewartConfig& c) {
+    if (!request.empty()) return Request(c, request);
+    stewart::dds::Participant participant(c.service.domain);
+    stewart::dds::Topics topics(participant);
+    stewart::dds::Writer<stewart_msg_PoseDemand> writer(
+        participant, topics.pose_demand,
+        stewart::dds::TopicQos(stewart::dds::kPoseDemandTopic, stewart::dds::Role::kWriter));
+    for (int i = 0; i < 500 && writer.MatchedReaders() == 0 && !stop.stop_requested(); ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    if (engage) Request(c, "engage");
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> j(-jitter, jitter);
+    const auto start = std::chrono::steady_clock::now();
+    uint64_t seq = 0;
+    for (double t = 0.0; t < duration && !stop.stop_requested();
+         t = static_cast<double>(seq) / rate) {
+      std::this_thread::sleep_until(start +
+                                    std::chrono::duration<double>(std::max(0.0, t + j(rng))));
+      stewart_msg_PoseDemand d{};
+      d.platform_id = c.service.platform_id;
+      d.seq = seq++;
+      d.stamp_ns = stewart::dds::WallClockNs();
+      stewart::dds::ToIdl(profile == "sine" ? SineProfile(c, t) : StepsProfile(c, t), d.pose);
+      writer.Write(d);
+    }
+    spdlog::info("published {} pose demands at {} Hz (jitter ±{} ms)", seq, rate, jitter * 1e3);
+    return 0;
+  });
+}

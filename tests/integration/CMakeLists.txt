@@ -1,0 +1,14 @@
+# Integration tests: real service processes over DDS on loopback, each on its own domain id.
+add_executable(deployment_test deployment_test.cc)
+target_link_libraries(deployment_test PRIVATE stewart_mcap stewart_proto stewart_util GTest::gtest_main)
+target_include_directories(deployment_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(deployment_test PRIVATE
+  STEWART_SERVICES_DIR="${PROJECT_BINARY_DIR}/services"
+  STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  STEWART_TEST_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+stewart_set_warnings(deployment_test)
+add_dependencies(deployment_test stewart-sim stewart-launch stewart-plant stewart-controller
+                 stewart-cueing stewart-recorder stewart-host-demo)
+gtest_discover_tests(deployment_test DISCOVERY_TIMEOUT 30
+  PROPERTIES TIMEOUT 300
+             ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/deploy/cyclonedds-loopback.xml")

@@ -1,0 +1,227 @@
+// Process-level tests of the loopback deployment: real processes over Cyclone DDS on
+// 127.0.0.1, each test on its own domain id, bounded in time, cleaned up.
+
+#include <cmath>
+#include <map>
+
+#include <gtest/gtest.h>
+
+#include "common/mcap/mcap_reader.h"
+#include "common/util/json_reader.h"
+#include "stewart.pb.h"
+#include "tests/integration/process.h"
+
+namespace stewart {
+namespace {
+
+using testing::Exe;
+using testing::FreshDir;
+using testing::Process;
+using testing::ReadText;
+
+const std::string kSource = STEWART_SOURCE_DIR;
+
+void ExpectJsonNear(const JsonValue& a, const JsonValue& b, const std::string& path) {
+  ASSERT_EQ(a.type(), b.type()) << path;
+  switch (a.type()) {
+    case JsonValue::Type::kNumber:
+      EXPECT_NEAR(a.number(), b.number(), 1e-9) << path;
+      break;
+    case JsonValue::Type::kArray:
+      ASSERT_EQ(a.array().size(), b.array().size()) << path;
+      for (size_t i = 0; i < a.array().size(); ++i) {
+        ExpectJsonNear(a.array()[i], b.array()[i], path + "[" + std::to_string(i) + "]");
+      }
+      break;
+    case JsonValue::Type::kObject:
+      for (const auto& [k, v] : a.object()) {
+        ASSERT_TRUE(b.has(k)) << path << "." << k;
+        ExpectJsonNear(v, b[k], path + "." + k);
+      }
+      break;
+    case JsonValue::Type::kString:
+      EXPECT_EQ(a.string(), b.string()) << path;
+      break;
+    case JsonValue::Type::kBool:
+      EXPECT_EQ(a.boolean(), b.boolean()) << path;
+      break;
+    case JsonValue::Type::kNull:
+      break;
+  }
+}
+
+// Decoded messages of one topic from a recording.
+template <typename Proto>
+std::vector<std::pair<uint64_t, Proto>> Messages(const std::string& path, const std::string& topic,
+                                                 mcap::ReadResult* result = nullptr) {
+  std::vector<std::pair<uint64_t, Proto>> out;
+  const mcap::ReadResult r =
+      mcap::ReadMcapFile(path, [&](const mcap::Channel& channel, const mcap::Message& m) {
+        if (channel.topic != topic) return;
+        Proto p;
+        EXPECT_TRUE(p.ParseFromString(m.data));
+        out.emplace_back(m.log_time, p);
+      });
+  if (result != nullptr) *result = r;
+  return out;
+}
+
+// Must show: the lockstep four-process run matches stewart-sim to 1e-9 on the paper scenario.
+TEST(DeploymentTest, LockstepRunMatchesStewartSim) {
+  const std::string d = FreshDir("lockstep");
+  Process sim({Exe("stewart-sim"), "--quiet", "--config", kSource + "/deploy/config/paper.toml",
+               "--json", d + "/sim.json"},
+              d + "/sim.log");
+  ASSERT_EQ(sim.Wait(std::chrono::seconds(60)), 0);
+  Process launch({Exe("stewart-launch"), "--config", kSource + "/deploy/config/paper-lockstep.toml",
+                  "--domain", "101", "--out", d + "/run"},
+                 d + "/launch.log");
+  ASSERT_EQ(launch.Wait(std::chrono::seconds(180)), 0) << ReadText(d + "/launch.log");
+
+  const JsonValue expected = JsonValue::Parse(ReadText(d + "/sim.json"));
+  const JsonValue actual = JsonValue::Parse(ReadText(d + "/run/controller.json"));
+  EXPECT_EQ(actual["steps"].number(), 20000);
+  ExpectJsonNear(expected, actual, "summary");
+
+  // Every state, reference and command was recorded, none lost.
+  const JsonValue rec = JsonValue::Parse(ReadText(d + "/run/recorder.json"));
+  for (const char* t : {"stewart_platform_state", "stewart_reference", "stewart_actuator_cmd",
+                        "stewart_controller_status"}) {
+    EXPECT_EQ(rec["topics"][t]["samples"].number(), 20000) << t;
+    EXPECT_EQ(rec["topics"][t]["lost"].number(), 0) << t;
+  }
+  mcap::ReadResult r;
+  const auto states =
+      Messages<msg::PlatformState>(d + "/run/run.mcap", "stewart_platform_state", &r);
+  EXPECT_TRUE(r.ok && r.complete) << r.error;
+  ASSERT_EQ(states.size(), 20000u);
+  EXPECT_EQ(states.back().second.seq(), 19999u);
+}
+
+// Must show: SIGKILL of the controller mid-run: the plant detects the loss within its deadline
+// plus one period, parks without a NaN or a force over its limit, and latches the fault; the
+// recording stays readable and holds the run up to the kill and after it.
+TEST(DeploymentTest, ControllerKillParksThePlatformAndLatchesTheFault) {
+  const std::string d = FreshDir("kill");
+  const std::string config = d + "/kill.toml";
+  std::ofstream(config) << "[service]\nloop = \"realtime\"\ncommand_deadline = 0.02\n"
+                           "[modes]\nstart_engaged = true\nfallback_duration = 2.0\n"
+                           "[scenario]\nmetrics_start = 1.0\n";
+  Process launch({Exe("stewart-launch"), "--config", config, "--domain", "102", "--out", d + "/run",
+                  "--duration", "8", "--keep-going"},
+                 d + "/launch.log");
+  // Wait for the loop to run (the plant logs its start), then kill the controller.
+  for (int i = 0; i < 300 && ReadText(d + "/run/plant.log").find("running") == std::string::npos;
+       ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  std::this_thread::sleep_for(std::chrono::seconds(3));
+  std::istringstream pids(ReadText(d + "/run/pids.txt"));
+  std::string name;
+  pid_t pid = -1, controller = -1;
+  while (pids >> name >> pid) {
+    if (name == "stewart-controller") controller = pid;
+  }
+  ASSERT_GT(controller, 0);
+  ASSERT_EQ(kill(controller, SIGKILL), 0);
+  ASSERT_EQ(launch.Wait(std::chrono::seconds(60)), 0) << ReadText(d + "/launch.log");
+
+  const JsonValue plant = JsonValue::Parse(ReadText(d + "/run/plant.json"));
+  const auto faults = static_cast<uint32_t>(plant["fault_bits"].number());
+  EXPECT_TRUE(faults & 1u) << "command-timeout fault latched";
+  // Detected within the deadline plus one period (counted in plant periods).
+  EXPECT_GE(plant["fault_detect_ticks"].number(), 0);
+  EXPECT_LE(plant["fault_detect_ticks"].number(), 0.02 / 0.001 + 1);
+  EXPECT_EQ(plant["nonfinite_forces"].number(), 0);
+  EXPECT_LE(plant["peak_applied_force"].number(), 5000.0);
+
+  mcap::ReadResult r;
+  const auto states =
+      Messages<msg::PlatformState>(d + "/run/run.mcap", "stewart_platform_state", &r);
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_TRUE(r.complete);
+  ASSERT_GT(states.size(), 4000u);
+  const auto commands = Messages<msg::ActuatorCommand>(d + "/run/run.mcap", "stewart_actuator_cmd");
+  ASSERT_GT(commands.size(), 1000u);
+  const uint64_t last_command_time = commands.back().first;
+  size_t fault_states = 0, after_kill = 0;
+  for (const auto& [t, s] : states) {
+    ASSERT_EQ(s.leg_force_size(), 6);
+    for (double f : s.leg_force()) {
+      ASSERT_TRUE(std::isfinite(f));
+      ASSERT_LE(std::abs(f), 5000.0);
+    }
+    for (double p : s.pose()) ASSERT_TRUE(std::isfinite(p));
+    if (t > last_command_time) ++after_kill;
+    if (s.mode() == msg::MODE_FAULT) ++fault_states;
+  }
+  EXPECT_GT(after_kill, 1000u) << "the plant kept running after the kill";
+  EXPECT_GT(fault_states, 1000u);
+  const msg::PlatformState& last = states.back().second;
+  EXPECT_EQ(last.mode(), msg::MODE_FAULT);
+  EXPECT_TRUE(last.fault_bits() & 1u);
+  // Parked: at the park pose (neutral lowered 0.15 m) and at rest.
+  EXPECT_NEAR(last.pose(2), 0.55 - 0.15, 0.003);
+  for (int i : {0, 1, 3, 4, 5}) EXPECT_NEAR(last.pose(i), 0.0, 0.003) << i;
+  for (double v : last.pose_dot()) EXPECT_NEAR(v, 0.0, 0.003);
+}
+
+// Must show: a host publishing 50 Hz PoseDemands with jitter and out-of-envelope steps makes
+// the platform follow smoothly and stay inside the envelope.
+TEST(DeploymentTest, JitteryOutOfEnvelopeHostDemandsAreFollowedSmoothly) {
+  const std::string d = FreshDir("host");
+  const std::string config = d + "/host.toml";
+  std::ofstream(config) << "[service]\nloop = \"realtime\"\ndomain = 103\n"
+                           "[modes]\nengage_duration = 0.5\n"
+                           "[cueing]\nsource = \"demand\"\n"
+                           "[scenario]\nmetrics_start = 1.0\n";
+  Process launch(
+      {Exe("stewart-launch"), "--config", config, "--out", d + "/run", "--duration", "13"},
+      d + "/launch.log");
+  Process host({Exe("stewart-host-demo"), "--config", config, "--engage", "--profile", "steps",
+                "--rate", "50", "--jitter", "0.005", "--duration", "11.5"},
+               d + "/host.log");
+  EXPECT_EQ(host.Wait(std::chrono::seconds(60)), 0) << ReadText(d + "/host.log");
+  ASSERT_EQ(launch.Wait(std::chrono::seconds(60)), 0) << ReadText(d + "/launch.log");
+
+  const double margin = 0.005;
+  const double env_min[6] = {-0.4, -0.4, 0.30, -0.45, -0.45, -0.5};
+  const double env_max[6] = {0.4, 0.4, 0.80, 0.45, 0.45, 0.5};
+  const double vmax[6] = {0.5, 0.5, 0.5, 0.8, 0.8, 0.8};
+  const double amax[6] = {4.0, 4.0, 4.0, 6.0, 6.0, 6.0};
+  const auto refs = Messages<msg::Reference>(d + "/run/run.mcap", "stewart_reference");
+  const auto states = Messages<msg::PlatformState>(d + "/run/run.mcap", "stewart_platform_state");
+  ASSERT_GT(refs.size(), 10000u);
+  double max_x = -1.0, max_roll = -1.0;
+  size_t engaged = 0;
+  for (const auto& [t, r] : refs) {
+    for (int i = 0; i < 6; ++i) {
+      ASSERT_GE(r.pose(i), env_min[i] + margin - 1e-12) << "axis " << i;
+      ASSERT_LE(r.pose(i), env_max[i] - margin + 1e-12) << "axis " << i;
+      ASSERT_LE(std::abs(r.pose_dot(i)), vmax[i] + 1e-9) << "axis " << i;
+      // Acceleration limited (the engage blend adds its own, bounded, term).
+      ASSERT_LE(std::abs(r.pose_ddot(i)), amax[i] + 2.0) << "axis " << i;
+    }
+  }
+  for (const auto& [t, s] : states) {
+    for (int i = 0; i < 6; ++i) {
+      ASSERT_GE(s.pose(i), env_min[i]) << "axis " << i << " at seq " << s.seq();
+      ASSERT_LE(s.pose(i), env_max[i]) << "axis " << i << " at seq " << s.seq();
+    }
+    if (s.mode() == msg::MODE_ENGAGED) {
+      ++engaged;
+      max_x = std::max(max_x, s.pose(0));
+      max_roll = std::max(max_roll, s.pose(3));
+    }
+    EXPECT_EQ(s.fault_bits(), 0u);
+  }
+  EXPECT_GT(engaged, 8000u);
+  // The out-of-envelope steps were followed up to the (shrunk) envelope.
+  EXPECT_NEAR(max_x, 0.4 - margin, 0.002);
+  EXPECT_NEAR(max_roll, 0.45 - margin, 0.002);
+  const JsonValue cue = JsonValue::Parse(ReadText(d + "/run/cueing.json"));
+  EXPECT_GT(cue["demands"].number(), 400);
+}
+
+}  // namespace
+}  // namespace stewart
