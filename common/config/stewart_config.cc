@@ -311,6 +311,9 @@ StewartConfig ParseConfig(std::string_view toml_text, std::string_view source_na
     double readers = c.service.wait_for_readers;
     r.Number("wait_for_readers", &readers, 0, 100);
     c.service.wait_for_readers = static_cast<int>(readers);
+    double priority = c.service.realtime_priority;
+    r.Number("realtime_priority", &priority, 0, 99);
+    c.service.realtime_priority = static_cast<int>(priority);
     r.RejectUnknownKeys();
   }
   {

@@ -17,7 +17,7 @@
 //   [scenario]    duration, omega, metrics_start, radius, centre_height, heave_amplitude
 //   [service]     platform_id, domain, loop ("realtime" | "lockstep"), command_deadline,
 //                 state_max_age, reference_max_age, startup_timeout, lockstep_timeout,
-//                 wait_for_readers
+//                 wait_for_readers, realtime_priority
 //   [modes]       start_engaged, engage_duration, park_duration, park_pose, fallback_duration,
 //                 settle_position, settle_velocity
 //   [cueing]      source ("paper" | "demand"), max_velocity, max_acceleration, bandwidth,
@@ -58,6 +58,7 @@ struct ServiceConfig {
   double startup_timeout = 5.0;     // s: no first command within this after engage -> fault
   double lockstep_timeout = 2.0;    // s wall clock: lockstep answer missing -> fault
   int wait_for_readers = 3;         // plant starts when its state has this many readers
+  int realtime_priority = 0;        // SCHED_FIFO priority of the real-time loops, 0: normal
 };
 
 // The mode machine's parameters (common/plant/mode_machine.h).

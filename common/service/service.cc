@@ -1,7 +1,12 @@
 #include "common/service/service.h"
 
 #include <pthread.h>
+#include <sched.h>
 #include <signal.h>
+#include <sys/mman.h>
+#include <sys/prctl.h>
+
+#include <cstring>
 
 #include <thread>
 
@@ -66,6 +71,20 @@ StewartConfig LoadServiceConfig(const ServiceOptions& o) {
   if (o.loop == "lockstep") c.service.loop = LoopMode::kLockstep;
   ValidateConfig(c, "command line");
   return c;
+}
+
+std::string PrepareRealTimeThread(int priority) {
+  std::string what = prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL) == 0 ? "timer slack 1 ns"
+                                                                       : "timer slack unchanged";
+  if (priority <= 0) return what + ", normal scheduling";
+  sched_param sp{};
+  sp.sched_priority = priority;
+  if (const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp); rc != 0) {
+    return what + ", SCHED_FIFO refused (" + std::strerror(rc) + ")";
+  }
+  what += ", SCHED_FIFO " + std::to_string(priority);
+  if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) what += ", memory locked";
+  return what;
 }
 
 int RunService(CLI::App* app, ServiceOptions* options, int argc, char** argv,

@@ -53,6 +53,12 @@ void AddServiceOptions(CLI::App* app, ServiceOptions* options);
 // Loads the config and applies the shared overrides; throws ConfigError.
 StewartConfig LoadServiceConfig(const ServiceOptions& options);
 
+// Prepares the calling thread for a periodic loop: 1 ns timer slack (the default 50 µs
+// slack delays every absolute-deadline wake-up), and, when priority > 0, SCHED_FIFO at that
+// priority with all memory locked. Returns a description of what was applied; failures to
+// get SCHED_FIFO are reported there, not thrown (the loop still runs, less precisely).
+std::string PrepareRealTimeThread(int priority);
+
 // Runs `body` with the parsed config, turning exceptions into a log line and exit code 2 and
 // CLI errors into CLI11's usual exit. `app` must already hold the service's own options.
 int RunService(CLI::App* app, ServiceOptions* options, int argc, char** argv,

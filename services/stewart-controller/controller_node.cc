@@ -172,6 +172,9 @@ class ControllerNode {
 }  // namespace
 
 int RunController(const StewartConfig& config, StopSignal* stop, ControllerRunStats* stats) {
+  if (config.service.loop == LoopMode::kRealTime) {
+    spdlog::info("real-time: {}", PrepareRealTimeThread(config.service.realtime_priority));
+  }
   ControllerNode node(config, stop, stats);
   return node.Run();
 }

@@ -167,6 +167,9 @@ class CueingNode {
 }  // namespace
 
 int RunCueing(const StewartConfig& config, StopSignal* stop, CueingRunStats* stats) {
+  if (config.service.loop == LoopMode::kRealTime) {
+    spdlog::info("real-time: {}", PrepareRealTimeThread(config.service.realtime_priority));
+  }
   CueingNode node(config, stop, stats);
   return node.Run();
 }

@@ -111,6 +111,7 @@ class PlantNode {
                  lockstep ? "for the scenario" : "until stopped", 1.0 / dt,
                  config_.service.platform_id, config_.service.domain);
 
+    const int64_t loop_start = MonotonicNs();
     std::int64_t k = 0;
     Sense(k);
     Publish(k);
@@ -195,6 +196,7 @@ class PlantNode {
       PublishModeIfChanged(false);
     }
     stats_->steps = k;
+    stats_->loop_wall_time = static_cast<double>(MonotonicNs() - loop_start) * 1e-9;
     stats_->platform_time = static_cast<double>(k) * dt;
     stats_->faults = mode_.faults;
     stats_->dds_missed_deadlines = command_reader_.MissedDeadlines();
@@ -376,6 +378,10 @@ double Percentile(std::vector<double> v, double q) {
 
 int RunPlant(const StewartConfig& config, StopSignal* stop, double wall_duration,
              PlantRunStats* stats) {
+  if (config.service.loop == LoopMode::kRealTime) {
+    // Before the participant exists, so that DDS's own threads inherit the policy.
+    spdlog::info("real-time loop: {}", PrepareRealTimeThread(config.service.realtime_priority));
+  }
   PlantNode node(config, stop, stats);
   return node.Run(wall_duration);
 }
@@ -385,6 +391,8 @@ std::string FormatPlantStatsJson(const PlantRunStats& s) {
   w.BeginObject();
   w.Key("steps").Value(static_cast<long long>(s.steps));
   w.Key("platform_time").Value(s.platform_time);
+  w.Key("loop_wall_time").Value(s.loop_wall_time);
+  w.Key("steps_per_second").Value(s.loop_wall_time > 0 ? static_cast<double>(s.steps) / s.loop_wall_time : 0.0);
   w.Key("overruns").Value(static_cast<long long>(s.overruns));
   w.Key("jitter_us").BeginObject();
   w.Key("p50").Value(Percentile(s.jitter_us, 0.50));

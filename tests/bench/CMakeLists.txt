@@ -2,3 +2,8 @@
 add_executable(model_bench model_bench.cc)
 target_link_libraries(model_bench PRIVATE stewart_sim stewart_config benchmark::benchmark)
 stewart_set_warnings(model_bench)
+
+# Timing figures of a recorded run (deploy/bench-loop.sh).
+add_executable(loop_report loop_report.cc)
+target_link_libraries(loop_report PRIVATE stewart_mcap stewart_proto stewart_util)
+stewart_set_warnings(loop_report)
