@@ -19,6 +19,17 @@ Topic::Topic(const Participant& participant, const dds_topic_descriptor_t* descr
                     ("create topic " + name).c_str())),
       name_(name) {}
 
+DataListener::DataListener(std::function<void()> on_data)
+    : on_data_(std::move(on_data)), listener_(dds_create_listener(this)) {
+  dds_lset_data_available(listener_, &DataListener::OnDataAvailable);
+}
+
+DataListener::~DataListener() { dds_delete_listener(listener_); }
+
+void DataListener::OnDataAvailable(dds_entity_t /*reader*/, void* arg) {
+  static_cast<DataListener*>(arg)->on_data_();
+}
+
 GuardCondition::GuardCondition(const Participant& participant)
     : entity_(Check(dds_create_guardcondition(participant.get()), "create guard condition")) {}
 

@@ -9,6 +9,8 @@
 
 #include <chrono>
 #include <cstdint>
+#include <functional>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -145,12 +147,33 @@ class Writer {
   Entity entity_;
 };
 
-// A typed reader with a read condition for waitsets.
+// Owns a dds_listener_t whose data-available callback runs a std::function.
+class DataListener {
+ public:
+  explicit DataListener(std::function<void()> on_data);
+  ~DataListener();
+  DataListener(const DataListener&) = delete;
+  DataListener& operator=(const DataListener&) = delete;
+  const dds_listener_t* get() const { return listener_; }
+
+ private:
+  static void OnDataAvailable(dds_entity_t reader, void* arg);
+  std::function<void()> on_data_;
+  dds_listener_t* listener_;
+};
+
+// A typed reader with a read condition for waitsets, or a data-available listener. With a
+// listener, on_data runs on Cyclone's receive thread as soon as a sample arrives (no wake-up
+// of another thread, the lowest latency); it is installed at creation, since in 0.10.2 a
+// listener set afterwards can miss events already pending.
 template <typename T>
 class Reader {
  public:
-  Reader(const Participant& participant, const Topic& topic, const Qos& qos)
-      : entity_(Check(dds_create_reader(participant.get(), topic.get(), qos.get(), nullptr),
+  Reader(const Participant& participant, const Topic& topic, const Qos& qos,
+         std::function<void()> on_data = {})
+      : listener_(on_data ? std::make_unique<DataListener>(std::move(on_data)) : nullptr),
+        entity_(Check(dds_create_reader(participant.get(), topic.get(), qos.get(),
+                                        listener_ ? listener_->get() : nullptr),
                       ("create reader for " + topic.name()).c_str())),
         condition_(Check(dds_create_readcondition(entity_.get(), DDS_ANY_STATE),
                          "create read condition")) {}
@@ -212,6 +235,7 @@ class Reader {
   dds_entity_t condition() const { return condition_.get(); }
 
  private:
+  std::unique_ptr<DataListener> listener_;  // outlives entity_ (declared first)
   Entity entity_;
   Entity condition_;
   std::vector<T> batch_;

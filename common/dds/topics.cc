@@ -16,7 +16,9 @@ Qos TopicQos(const std::string& topic, Role role, std::chrono::nanoseconds comma
   q.Volatile();
   switch (role) {
     case Role::kWriter:
-      q.KeepLast(topic == kModeRequestTopic ? 16 : (control_loop ? 64 : 32));
+      // Deep enough that a recorder starved of CPU for up to a second at 1 kHz can still
+      // have every sample repaired (a reliable keep-last writer drops what it overwrites).
+      q.KeepLast(topic == kModeRequestTopic ? 16 : 1000);
       break;
     case Role::kControl:
       q.KeepLast(topic == kModeRequestTopic ? 16 : 1);

@@ -1,28 +1,26 @@
 #pragma once
 
-// The service's topics and their QoS. Names are fixed; every sample is keyed by platform_id.
-//
-// | topic                 | writer → readers          | reliability | writer history | durability
-// | deadline / liveliness          |
-// |-----------------------|---------------------------|-------------|----------------|-----------------|--------------------------------|
-// | stewart_pose_demand   | host → cueing             | reliable    | keep last 32   | volatile | –
-// | | stewart_vehicle_motion| host → cueing             | reliable    | keep last 32   | volatile
-// | –                              | | stewart_reference     | cueing → controller       | reliable
-// | keep last 64   | volatile        | automatic, lease 1 s           | | stewart_platform_state|
-// plant → all               | reliable    | keep last 64   | volatile        | automatic, lease 1 s
-// | | stewart_actuator_cmd  | controller → plant        | reliable    | keep last 64   | volatile
-// | deadline (config), lease 1 s   | | stewart_controller_status | controller → all      | reliable
-// | keep last 64   | volatile        | –                              | | stewart_mode_request  |
-// host/operator → all       | reliable    | keep last 16   | volatile        | – | |
-// stewart_platform_mode | plant → all               | reliable    | keep last 1    | transient
-// local | –                              |
-//
-// Readers that act on data (controller, cueing, plant) keep only the newest sample (history
-// keep-last 1): a late sample is replaced, never queued behind a fresh one, and the control
-// code additionally refuses data older than a configured age. Writers keep a deeper history
-// so that a reliable reader that needs every sample (the recorder, with keep-all history)
-// can have losses repaired. Mode requests are volatile: a platform that starts late must not
-// engage on a stale request. The platform mode is transient-local so late joiners learn it.
+// The service's topics and their QoS (docs/service.md explains each choice).
+// clang-format off
+//   topic                      writer -> readers      durability       deadline / liveliness
+//   stewart_pose_demand        host -> cueing         volatile         -
+//   stewart_vehicle_motion     host -> cueing         volatile         -
+//   stewart_reference          cueing -> controller   volatile         automatic, lease 1 s
+//   stewart_platform_state     plant -> all           volatile         automatic, lease 1 s
+//   stewart_actuator_cmd       controller -> plant    volatile         deadline = command_deadline,
+//                                                                       automatic, lease 1 s
+//   stewart_controller_status  controller -> all      volatile         -
+//   stewart_mode_request       host/operator -> all   volatile         -
+//   stewart_platform_mode      plant -> all           transient local  -
+// clang-format on
+// All reliable. Writers keep the last 1000 samples per instance (mode requests 16, platform
+// mode 1): one second at 1 kHz, so the recorder (keep-all) can fall that far behind and still
+// have every sample repaired. Readers that act on data (controller, cueing, plant) keep only
+// the newest sample: a late sample is replaced, never queued behind a fresh one, and the
+// control code also refuses data older than a configured age. Mode requests are volatile: a
+// platform that starts late must not engage on a stale request (hosts repeat a request until
+// the published mode shows it taken). The platform mode is transient-local so late joiners
+// learn it.
 
 #include <chrono>
 #include <string>

@@ -1,6 +1,7 @@
 #include "services/stewart-controller/controller_node.h"
 
 #include <cmath>
+#include <mutex>
 
 #include <spdlog/spdlog.h>
 
@@ -29,20 +30,22 @@ class ControllerNode {
         metrics_(config.metrics_start),
         participant_(config.service.domain),
         topics_(participant_),
-        state_reader_(participant_, topics_.platform_state,
-                      dds::TopicQos(dds::kPlatformStateTopic, dds::Role::kControl)),
-        reference_reader_(participant_, topics_.reference,
-                          dds::TopicQos(dds::kReferenceTopic, dds::Role::kControl)),
         command_writer_(
             participant_, topics_.actuator_command,
             dds::TopicQos(dds::kActuatorCommandTopic, dds::Role::kWriter, CommandDeadline(config))),
         status_writer_(participant_, topics_.controller_status,
                        dds::TopicQos(dds::kControllerStatusTopic, dds::Role::kWriter)),
         guard_(participant_),
-        waitset_(participant_) {
-    waitset_.Attach(state_reader_.condition(), 1);
-    waitset_.Attach(reference_reader_.condition(), 2);
-    waitset_.Attach(guard_.get(), 3);
+        waitset_(participant_),
+        // Readers last: their listeners may fire as soon as they exist, and everything they
+        // touch is constructed before them (and destroyed after them).
+        state_reader_(participant_, topics_.platform_state,
+                      dds::TopicQos(dds::kPlatformStateTopic, dds::Role::kControl),
+                      [this] { OnState(); }),
+        reference_reader_(participant_, topics_.reference,
+                          dds::TopicQos(dds::kReferenceTopic, dds::Role::kControl),
+                          [this] { OnReference(); }) {
+    waitset_.Attach(guard_.get(), 1);
     stop_->OnStop([this] { guard_.Trigger(); });
   }
 
@@ -50,34 +53,48 @@ class ControllerNode {
     spdlog::info("controller ready (platform {}, domain {}, {} switching)",
                  config_.service.platform_id, config_.service.domain,
                  ToString(model_.gains.switching));
-    const bool lockstep = config_.service.loop == LoopMode::kLockstep;
-    while (!stop_->stop_requested()) {
-      waitset_.Wait(milliseconds(100));
-      stewart_msg_Reference ref{};
-      if (reference_reader_.TakeLatest(&ref) > 0 &&
-          ref.platform_id == config_.service.platform_id) {
-        reference_ = ref;
-        have_reference_ = true;
-      }
-      stewart_msg_PlatformState state{};
-      if (state_reader_.TakeLatest(&state) > 0 &&
-          state.platform_id == config_.service.platform_id) {
-        pending_ = state;
-        have_pending_ = true;
-      }
-      if (!have_pending_) continue;
-      if (have_answered_ && pending_.seq == answered_seq_) {
-        // The plant asked again (lost at start-up): answer again, identically.
-        Answer(pending_, /*repeat=*/true);
-        have_pending_ = false;
-        continue;
-      }
-      if (lockstep && !(have_reference_ && reference_.state_seq == pending_.seq)) continue;
-      Answer(pending_, false);
-      have_pending_ = false;
-    }
+    // The work happens in the readers' listeners, on DDS's receive thread.
+    while (!stop_->stop_requested()) waitset_.Wait(std::chrono::milliseconds(200));
+    std::lock_guard<std::mutex> lock(mutex_);
     stats_->tracking.summary = metrics_.Summary();
     return 0;
+  }
+
+ private:
+  void OnState() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stewart_msg_PlatformState state{};
+    if (state_reader_.TakeLatest(&state) == 0 || state.platform_id != config_.service.platform_id) {
+      return;
+    }
+    pending_ = state;
+    have_pending_ = true;
+    TryAnswer();
+  }
+
+  void OnReference() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stewart_msg_Reference ref{};
+    if (reference_reader_.TakeLatest(&ref) == 0 || ref.platform_id != config_.service.platform_id) {
+      return;
+    }
+    reference_ = ref;
+    have_reference_ = true;
+    TryAnswer();
+  }
+
+  void TryAnswer() {
+    if (!have_pending_) return;
+    if (have_answered_ && pending_.seq == answered_seq_) {
+      // The plant asked again (lost at start-up): answer again, identically.
+      Answer(pending_, /*repeat=*/true);
+      have_pending_ = false;
+      return;
+    }
+    const bool lockstep = config_.service.loop == LoopMode::kLockstep;
+    if (lockstep && !(have_reference_ && reference_.state_seq == pending_.seq)) return;
+    Answer(pending_, false);
+    have_pending_ = false;
   }
 
  private:
@@ -148,14 +165,7 @@ class ControllerNode {
   ControllerRunStats* stats_;
   ControllerModel model_;
   TrackingMetrics metrics_;
-  dds::Participant participant_;
-  dds::Topics topics_;
-  dds::Reader<stewart_msg_PlatformState> state_reader_;
-  dds::Reader<stewart_msg_Reference> reference_reader_;
-  dds::Writer<stewart_msg_ActuatorCommand> command_writer_;
-  dds::Writer<stewart_msg_ControllerStatus> status_writer_;
-  dds::GuardCondition guard_;
-  dds::WaitSet waitset_;
+  std::mutex mutex_;  // the two listeners may run on different receive threads
 
   stewart_msg_Reference reference_{};
   bool have_reference_ = false;
@@ -167,6 +177,15 @@ class ControllerNode {
   bool last_command_valid_ = false;
   uint64_t command_seq_ = 0;
   uint64_t status_seq_ = 0;
+
+  dds::Participant participant_;
+  dds::Topics topics_;
+  dds::Writer<stewart_msg_ActuatorCommand> command_writer_;
+  dds::Writer<stewart_msg_ControllerStatus> status_writer_;
+  dds::GuardCondition guard_;
+  dds::WaitSet waitset_;
+  dds::Reader<stewart_msg_PlatformState> state_reader_;
+  dds::Reader<stewart_msg_Reference> reference_reader_;
 };
 
 }  // namespace

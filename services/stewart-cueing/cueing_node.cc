@@ -1,5 +1,8 @@
 #include "services/stewart-cueing/cueing_node.h"
 
+#include <mutex>
+#include <optional>
+
 #include <spdlog/spdlog.h>
 
 #include "common/cueing/cueing.h"
@@ -22,15 +25,12 @@ class CueingNode {
         stats_(stats),
         participant_(config.service.domain),
         topics_(participant_),
-        state_reader_(participant_, topics_.platform_state,
-                      dds::TopicQos(dds::kPlatformStateTopic, dds::Role::kControl)),
-        demand_reader_(participant_, topics_.pose_demand,
-                       dds::TopicQos(dds::kPoseDemandTopic, dds::Role::kControl)),
         reference_writer_(participant_, topics_.reference,
                           dds::TopicQos(dds::kReferenceTopic, dds::Role::kWriter)),
         guard_(participant_),
-        waitset_(participant_) {
-    waitset_.Attach(state_reader_.condition(), 1);
+        waitset_(participant_),
+        demand_reader_(participant_, topics_.pose_demand,
+                       dds::TopicQos(dds::kPoseDemandTopic, dds::Role::kControl)) {
     waitset_.Attach(guard_.get(), 2);
     stop_->OnStop([this] { guard_.Trigger(); });
     follower_params_.envelope = config.geometry.envelope;
@@ -42,39 +42,48 @@ class CueingNode {
         config.modes.start_engaged ? config.geometry.neutral_pose : config.modes.park_pose;
     follower_.output = StillReference(start);
     follower_.target = start;
+    // Last: its listener may fire at once, and uses everything above.
+    state_reader_.emplace(participant_, topics_.platform_state,
+                          dds::TopicQos(dds::kPlatformStateTopic, dds::Role::kControl),
+                          [this] { OnState(); });
   }
 
   int Run() {
     spdlog::info("cueing ready (source {}, platform {}, domain {})",
                  config_.cueing.source == CueSource::kPaper ? "paper" : "demand",
                  config_.service.platform_id, config_.service.domain);
-    while (!stop_->stop_requested()) {
-      waitset_.Wait(std::chrono::milliseconds(100));
-      TakeDemands();
-      stewart_msg_PlatformState state{};
-      if (state_reader_.TakeLatest(&state) == 0) continue;
-      if (state.platform_id != config_.service.platform_id) continue;
-      if (have_last_ && state.seq == last_.state_seq) {
-        reference_writer_.Write(last_);  // the plant asked again: same answer
-        continue;
-      }
-      ++stats_->states;
-      const PoseReference ref = Cue(state);
-      stewart_msg_Reference msg{};
-      msg.platform_id = config_.service.platform_id;
-      msg.seq = seq_++;
-      msg.state_seq = state.seq;
-      msg.platform_time = state.platform_time;
-      ToIdl(ref.pose, msg.pose);
-      ToIdl(ref.pose_dot, msg.pose_dot);
-      ToIdl(ref.pose_ddot, msg.pose_ddot);
-      msg.stamp_ns = dds::WallClockNs();
-      reference_writer_.Write(msg);
-      ++stats_->references;
-      last_ = msg;
-      have_last_ = true;
-    }
+    // The work happens in the state reader's listener, on DDS's receive thread.
+    while (!stop_->stop_requested()) waitset_.Wait(std::chrono::milliseconds(200));
+    state_reader_.reset();
     return 0;
+  }
+
+ private:
+  void OnState() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    TakeDemands();
+    stewart_msg_PlatformState state{};
+    if (state_reader_->TakeLatest(&state) == 0) return;
+    if (state.platform_id != config_.service.platform_id) return;
+    if (have_last_ && state.seq == last_.state_seq) {
+      reference_writer_.Write(last_);  // the plant asked again: same answer
+      return;
+    }
+    ++stats_->states;
+    const PoseReference ref = Cue(state);
+    stewart_msg_Reference msg{};
+    msg.platform_id = config_.service.platform_id;
+    msg.seq = seq_++;
+    msg.state_seq = state.seq;
+    msg.platform_time = state.platform_time;
+    ToIdl(ref.pose, msg.pose);
+    ToIdl(ref.pose_dot, msg.pose_dot);
+    ToIdl(ref.pose_ddot, msg.pose_ddot);
+    msg.stamp_ns = dds::WallClockNs();
+    reference_writer_.Write(msg);
+    ++stats_->references;
+    last_ = msg;
+    have_last_ = true;
   }
 
  private:
@@ -141,13 +150,13 @@ class CueingNode {
   const StewartConfig& config_;
   StopSignal* stop_;
   CueingRunStats* stats_;
+  std::mutex mutex_;
   dds::Participant participant_;
   dds::Topics topics_;
-  dds::Reader<stewart_msg_PlatformState> state_reader_;
-  dds::Reader<stewart_msg_PoseDemand> demand_reader_;
   dds::Writer<stewart_msg_Reference> reference_writer_;
   dds::GuardCondition guard_;
   dds::WaitSet waitset_;
+  dds::Reader<stewart_msg_PoseDemand> demand_reader_;
 
   DemandFollowerParams follower_params_;
   DemandFollowerState follower_;
@@ -162,6 +171,7 @@ class CueingNode {
   stewart_msg_Reference last_{};
   bool have_last_ = false;
   uint64_t seq_ = 0;
+  std::optional<dds::Reader<stewart_msg_PlatformState>> state_reader_;  // created last
 };
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <random>
 #include <thread>
+#include <vector>
 
 #include <spdlog/spdlog.h>
 
@@ -52,28 +53,55 @@ Vector6d SineProfile(const stewart::StewartConfig& c, double t) {
   return p;
 }
 
-int Request(const stewart::StewartConfig& c, const std::string& what) {
+// Sends a mode request and repeats it every 100 ms until the platform's published mode shows
+// it was taken (a request written before the plant's reader is discovered is lost: mode
+// requests are volatile on purpose). Returns 0 when acknowledged, 1 on timeout.
+int Request(const stewart::StewartConfig& c, const std::string& what, stewart::StopSignal* stop) {
+  using stewart::dds::Role;
   stewart::dds::Participant participant(c.service.domain);
   stewart::dds::Topics topics(participant);
   stewart::dds::Writer<stewart_msg_ModeRequest> w(
       participant, topics.mode_request,
-      stewart::dds::TopicQos(stewart::dds::kModeRequestTopic, stewart::dds::Role::kWriter));
-  // Wait (bounded) until someone listens, so the request is not lost to discovery.
-  for (int i = 0; i < 200 && w.MatchedReaders() == 0; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
+      stewart::dds::TopicQos(stewart::dds::kModeRequestTopic, Role::kWriter));
+  stewart::dds::Reader<stewart_msg_PlatformMode> modes(
+      participant, topics.platform_mode,
+      stewart::dds::TopicQos(stewart::dds::kPlatformModeTopic, Role::kControl));
   stewart_msg_ModeRequest r{};
   r.platform_id = c.service.platform_id;
-  r.stamp_ns = stewart::dds::WallClockNs();
   r.request = what == "engage"  ? stewart_msg_REQUEST_ENGAGE
               : what == "park"  ? stewart_msg_REQUEST_PARK
               : what == "estop" ? stewart_msg_REQUEST_ESTOP
                                 : stewart_msg_REQUEST_RESET;
-  stewart::dds::Check(w.Write(r), "write mode request");
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // let it be delivered
-  spdlog::info("sent {} to platform {} ({} readers)", what, c.service.platform_id,
-               w.MatchedReaders());
-  return 0;
+  auto taken = [&](stewart_msg_PlatformModeKind m) {
+    switch (r.request) {
+      case stewart_msg_REQUEST_ENGAGE:
+        return m == stewart_msg_MODE_ENGAGING || m == stewart_msg_MODE_ENGAGED;
+      case stewart_msg_REQUEST_PARK:
+        return m == stewart_msg_MODE_PARKING || m == stewart_msg_MODE_IDLE;
+      case stewart_msg_REQUEST_ESTOP:
+        return m == stewart_msg_MODE_ESTOP;
+      default:
+        return m == stewart_msg_MODE_IDLE || m == stewart_msg_MODE_PARKING;
+    }
+  };
+  std::vector<stewart_msg_PlatformMode> samples;
+  std::vector<dds_sample_info_t> infos;
+  for (int attempt = 0; attempt < 150 && !stop->stop_requested(); ++attempt) {
+    r.seq = static_cast<uint64_t>(attempt);
+    r.stamp_ns = stewart::dds::WallClockNs();
+    w.Write(r);
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    modes.Take(&samples, &infos, 16);
+    for (const auto& m : samples) {
+      if (m.platform_id == c.service.platform_id && taken(m.mode)) {
+        spdlog::info("{} taken by platform {} after {} request(s)", what, c.service.platform_id,
+                     attempt + 1);
+        return 0;
+      }
+    }
+  }
+  spdlog::error("platform {} did not take the {} request within 15 s", c.service.platform_id, what);
+  return 1;
 }
 
 }  // namespace
@@ -99,7 +127,7 @@ int main(int argc, char** argv) {
   app.add_option("--request", request, "send one mode request and exit")
       ->check(CLI::IsMember({"engage", "park", "estop", "reset"}));
   return stewart::RunService(&app, &options, argc, argv, [&](const stewart::StewartConfig& c) {
-    if (!request.empty()) return Request(c, request);
+    if (!request.empty()) return Request(c, request, &stop);
     stewart::dds::Participant participant(c.service.domain);
     stewart::dds::Topics topics(participant);
     stewart::dds::Writer<stewart_msg_PoseDemand> writer(
@@ -108,7 +136,7 @@ int main(int argc, char** argv) {
     for (int i = 0; i < 500 && writer.MatchedReaders() == 0 && !stop.stop_requested(); ++i) {
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
-    if (engage) Request(c, "engage");
+    if (engage && Request(c, "engage", &stop) != 0) return 1;
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> j(-jitter, jitter);
     const auto start = std::chrono::steady_clock::now();

@@ -392,7 +392,8 @@ std::string FormatPlantStatsJson(const PlantRunStats& s) {
   w.Key("steps").Value(static_cast<long long>(s.steps));
   w.Key("platform_time").Value(s.platform_time);
   w.Key("loop_wall_time").Value(s.loop_wall_time);
-  w.Key("steps_per_second").Value(s.loop_wall_time > 0 ? static_cast<double>(s.steps) / s.loop_wall_time : 0.0);
+  w.Key("steps_per_second")
+      .Value(s.loop_wall_time > 0 ? static_cast<double>(s.steps) / s.loop_wall_time : 0.0);
   w.Key("overruns").Value(static_cast<long long>(s.overruns));
   w.Key("jitter_us").BeginObject();
   w.Key("p50").Value(Percentile(s.jitter_us, 0.50));

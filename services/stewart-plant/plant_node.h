@@ -25,7 +25,7 @@ namespace stewart {
 struct PlantRunStats {
   std::int64_t steps = 0;
   double platform_time = 0.0;
-  double loop_wall_time = 0.0;      // s of wall clock in the loop (after discovery)
+  double loop_wall_time = 0.0;    // s of wall clock in the loop (after discovery)
   std::int64_t overruns = 0;      // real time: ticks whose work ended after the next tick
   std::vector<double> jitter_us;  // real time: wake-up minus deadline, per tick
   std::uint32_t dds_missed_deadlines = 0;

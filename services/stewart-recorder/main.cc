@@ -1,5 +1,7 @@
 // stewart-recorder: every topic of the domain to an MCAP file of protobuf messages.
 
+#include <sys/resource.h>
+
 #include <fstream>
 
 #include <spdlog/spdlog.h>
@@ -15,9 +17,16 @@ int main(int argc, char** argv) {
   stewart::ServiceOptions options;
   stewart::AddServiceOptions(&app, &options);
   std::string output, summary_path;
+  int niceness = 0;
+  app.add_option("--nice", niceness,
+                 "scheduling niceness; > 0 lets the control loop go first under CPU contention "
+                 "(the writers' 1000-deep history lets the recorder catch up within 1 s)")
+      ->check(CLI::Range(-20, 19));
   app.add_option("--output,-o", output, "MCAP file to write (default: recorder.path)");
   app.add_option("--summary", summary_path, "write per-topic statistics (JSON) here at exit");
   return stewart::RunService(&app, &options, argc, argv, [&](const stewart::StewartConfig& c) {
+    if (setpriority(PRIO_PROCESS, 0, niceness) != 0)
+      spdlog::warn("cannot set niceness {}", niceness);
     stewart::RecorderRunStats stats;
     const int rc =
         stewart::RunRecorder(c, output.empty() ? c.recorder.path : output, &stop, &stats);

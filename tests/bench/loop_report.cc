@@ -63,12 +63,14 @@ int main(int argc, char** argv) {
     if (i > 0 && c.seq() > commands[i - 1].seq() + 1) lost += c.seq() - commands[i - 1].seq() - 1;
     by_state[c.state_seq()] = &c;
     auto it = state_stamp.find(c.state_seq());
-    if (it != state_stamp.end()) latency_us.push_back(static_cast<double>(c.stamp_ns() - it->second) * 1e-3);
+    if (it != state_stamp.end())
+      latency_us.push_back(static_cast<double>(c.stamp_ns() - it->second) * 1e-3);
   }
   std::vector<double> demand_us;
   for (size_t i = 1; i < demands.size(); ++i) {
     double jump = 0.0;
-    for (int k = 0; k < 6; ++k) jump = std::max(jump, std::abs(demands[i].pose(k) - demands[i - 1].pose(k)));
+    for (int k = 0; k < 6; ++k)
+      jump = std::max(jump, std::abs(demands[i].pose(k) - demands[i - 1].pose(k)));
     if (jump < 1e-3) continue;
     const int64_t t0 = demands[i].stamp_ns();
     auto ref = std::find_if(refs.begin(), refs.end(),
@@ -83,16 +85,19 @@ int main(int argc, char** argv) {
   w.BeginObject();
   w.Key("states").Value(static_cast<long long>(states));
   w.Key("commands").Value(static_cast<long long>(commands.size()));
-  w.Key("states_without_command").Value(static_cast<long long>(states - std::min(states, by_state.size())));
+  w.Key("states_without_command")
+      .Value(static_cast<long long>(states - std::min(states, by_state.size())));
   w.Key("commands_lost").Value(static_cast<long long>(lost));
   w.Key("state_to_command_us").BeginObject();
   w.Key("p50").Value(Percentile(latency_us, 0.5)).Key("p99").Value(Percentile(latency_us, 0.99));
-  w.Key("max").Value(latency_us.empty() ? 0.0 : *std::max_element(latency_us.begin(), latency_us.end()));
+  w.Key("max").Value(latency_us.empty() ? 0.0
+                                        : *std::max_element(latency_us.begin(), latency_us.end()));
   w.EndObject();
   w.Key("demand_steps").Value(static_cast<long long>(demand_us.size()));
   w.Key("demand_to_command_us").BeginObject();
   w.Key("p50").Value(Percentile(demand_us, 0.5));
-  w.Key("max").Value(demand_us.empty() ? 0.0 : *std::max_element(demand_us.begin(), demand_us.end()));
+  w.Key("max").Value(demand_us.empty() ? 0.0
+                                       : *std::max_element(demand_us.begin(), demand_us.end()));
   w.EndObject();
   w.EndObject();
   std::printf("%s\n", w.str().c_str());
