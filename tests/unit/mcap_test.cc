@@ -1,0 +1,167 @@
+#include <cstdio>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "common/mcap/crc32.h"
+#include "common/mcap/mcap_format.h"
+#include "common/mcap/mcap_reader.h"
+#include "common/mcap/mcap_writer.h"
+
+namespace stewart::mcap {
+namespace {
+
+std::string TempPath(const std::string& name) {
+  return std::string(::testing::TempDir()) + "/" + name;
+}
+
+std::string Slurp(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  std::string s;
+  char buf[65536];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) s.append(buf, n);
+  std::fclose(f);
+  return s;
+}
+
+// Writes `n` messages on two channels; message i carries "msg-i".
+std::string WriteSample(const std::string& path, int n, bool close = true) {
+  McapWriter w(path, "", "test");
+  const auto schema = w.AddSchema("test.Msg", "protobuf",
+                                  std::string("\x0a\x03"
+                                              "abc",
+                                              5));
+  const auto a = w.AddChannel(schema, "topic_a", "protobuf", {{"k", "v"}});
+  const auto b = w.AddChannel(schema, "topic_b", "protobuf", {});
+  w.WriteMetadata("run", {{"config_toml", "[plant]\ndt = 0.001\n"}});
+  for (int i = 0; i < n; ++i) {
+    w.WriteMessage(i % 2 == 0 ? a : b, static_cast<uint32_t>(i), 1000 + static_cast<uint64_t>(i),
+                   500 + static_cast<uint64_t>(i), "msg-" + std::to_string(i));
+  }
+  if (close) {
+    w.Close();
+  } else {
+    w.Flush();
+  }
+  return Slurp(path);
+}
+
+TEST(Crc32Test, KnownVectorAndChaining) {
+  EXPECT_EQ(Crc32("123456789", 9), 0xCBF43926u);  // the CRC-32 check value
+  EXPECT_EQ(Crc32("6789", 4, Crc32("12345", 5)), 0xCBF43926u);
+}
+
+TEST(McapTest, RoundTripWithSummaryAndCrcs) {
+  const std::string bytes = WriteSample(TempPath("rt.mcap"), 100);
+  std::vector<Message> got;
+  std::vector<std::string> topics;
+  const ReadResult r = ReadMcap(bytes, [&](const Channel& c, const Message& m) {
+    got.push_back(m);
+    topics.push_back(c.topic);
+  });
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_TRUE(r.complete);
+  EXPECT_FALSE(r.truncated);
+  EXPECT_EQ(r.library, "test");
+  ASSERT_EQ(got.size(), 100u);
+  for (int i = 0; i < 100; ++i) {
+    EXPECT_EQ(got[static_cast<size_t>(i)].data, "msg-" + std::to_string(i));
+    EXPECT_EQ(got[static_cast<size_t>(i)].log_time, 1000u + static_cast<uint64_t>(i));
+    EXPECT_EQ(got[static_cast<size_t>(i)].publish_time, 500u + static_cast<uint64_t>(i));
+    EXPECT_EQ(topics[static_cast<size_t>(i)], i % 2 == 0 ? "topic_a" : "topic_b");
+  }
+  ASSERT_EQ(r.schemas.size(), 1u);
+  EXPECT_EQ(r.schemas.at(1).name, "test.Msg");
+  EXPECT_EQ(r.channels.at(0).metadata.at("k"), "v");
+  ASSERT_TRUE(r.has_statistics);
+  EXPECT_EQ(r.statistics.message_count, 100u);
+  EXPECT_EQ(r.statistics.channel_count, 2u);
+  EXPECT_EQ(r.statistics.metadata_count, 1u);
+  EXPECT_EQ(r.statistics.channel_message_counts.at(0), 50u);
+  EXPECT_EQ(r.statistics.message_start_time, 1000u);
+  EXPECT_EQ(r.statistics.message_end_time, 1099u);
+  ASSERT_EQ(r.metadata.size(), 1u);
+  EXPECT_EQ(r.metadata[0].second.at("config_toml"), "[plant]\ndt = 0.001\n");
+  // Ends with the magic; the footer points at the summary.
+  EXPECT_EQ(bytes.substr(bytes.size() - 8), std::string(kMagic, 8));
+}
+
+// A killed recorder: flushed but never closed. Every message is read; the file is truncated.
+TEST(McapTest, UnclosedFileIsReadUpToTheLastRecord) {
+  const std::string bytes = WriteSample(TempPath("open.mcap"), 40, /*close=*/false);
+  uint64_t n = 0;
+  const ReadResult r = ReadMcap(bytes, [&](const Channel&, const Message&) { ++n; });
+  EXPECT_TRUE(r.ok) << r.error;
+  EXPECT_TRUE(r.truncated);
+  EXPECT_FALSE(r.complete);
+  EXPECT_EQ(n, 40u);
+}
+
+// Cut at many random offsets: never a crash, and every message wholly before the cut is read.
+TEST(McapTest, TruncationAtRandomOffsets) {
+  const std::string bytes = WriteSample(TempPath("cut.mcap"), 200);
+  // Offsets at which each message record ends.
+  std::vector<size_t> ends;
+  {
+    size_t i = 8;
+    while (i + 9 <= bytes.size()) {
+      uint64_t len = 0;
+      for (int k = 0; k < 8; ++k) {
+        len |=
+            static_cast<uint64_t>(static_cast<unsigned char>(bytes[i + 1 + static_cast<size_t>(k)]))
+            << (8 * k);
+      }
+      if (static_cast<uint8_t>(bytes[i]) == kMessage) ends.push_back(i + 9 + len);
+      i += 9 + len;
+    }
+  }
+  ASSERT_EQ(ends.size(), 200u);
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<size_t> cut(0, bytes.size() - 1);
+  for (int trial = 0; trial < 200; ++trial) {
+    const size_t at = cut(rng);
+    uint64_t n = 0;
+    const ReadResult r =
+        ReadMcap(bytes.substr(0, at), [&](const Channel&, const Message&) { ++n; });
+    const auto expected =
+        static_cast<uint64_t>(std::upper_bound(ends.begin(), ends.end(), at) - ends.begin());
+    EXPECT_EQ(n, expected) << "cut at " << at;
+    if (at >= 8) {
+      EXPECT_TRUE(r.ok) << r.error << " (cut at " << at << ")";
+      EXPECT_TRUE(r.truncated);
+    } else {
+      EXPECT_FALSE(r.ok);
+    }
+  }
+}
+
+TEST(McapTest, RejectsNonMcapAndCorruption) {
+  EXPECT_FALSE(ReadMcap("").ok);
+  EXPECT_FALSE(ReadMcap("hello, world, this is not mcap").ok);
+  std::string bytes = WriteSample(TempPath("bad.mcap"), 20);
+  // Flip one byte inside a message payload: the data section CRC catches it.
+  std::string flipped = bytes;
+  const size_t pos = flipped.find("msg-7");
+  ASSERT_NE(pos, std::string::npos);
+  flipped[pos] = 'X';
+  ReadResult r = ReadMcap(flipped);
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("CRC"), std::string::npos) << r.error;
+  // A record length pointing past the end is truncation, not a crash.
+  std::string huge = bytes.substr(0, 8 + 9 + 10);
+  huge[8 + 1 + 7] = '\x7f';
+  EXPECT_NO_FATAL_FAILURE(ReadMcap(huge));
+  // Random garbage after a valid magic never crashes.
+  std::mt19937 rng(3);
+  for (int trial = 0; trial < 200; ++trial) {
+    std::string junk(kMagic, 8);
+    const size_t len = rng() % 400;
+    for (size_t i = 0; i < len; ++i) junk.push_back(static_cast<char>(rng()));
+    const ReadResult j = ReadMcap(junk);
+    (void)j;
+  }
+}
+
+}  // namespace
+}  // namespace stewart::mcap
