@@ -5,9 +5,10 @@
 #   2. lockstep closed-loop steps per second of the four processes (paper scenario, 20 000
 #      steps) and the ratio to (1);
 #   3. real time at 1 kHz for DURATION s (SCHED_FIFO 80): tick jitter p50/p99/max, overruns,
-#      state -> command latency p50/p99, commands lost; a 1 kHz PoseDemand host publishing
-#      meanwhile, so the recorder takes every topic at 1 kHz: samples and losses per topic;
-#   4. host PoseDemand step -> first ActuatorCommand acting on it (50 Hz steps profile).
+#      state -> command latency p50/p99, commands lost;
+#   4. the same with a 1 kHz PoseDemand host publishing meanwhile, so that the recorder takes
+#      every active topic at 1 kHz: samples and losses per topic;
+#   5. host PoseDemand step -> first ActuatorCommand acting on it (50 Hz steps profile).
 # Usage: bash deploy/bench-loop.sh [DURATION_S]   (default 60)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -45,17 +46,22 @@ start_engaged = true
 metrics_start = 5.0
 TOML
 "$svc/stewart-launch/stewart-launch" --config "$out/rt.toml" --domain 152 --out "$out/rt" \
-  --duration "$duration" --log-level warn > "$out/rt.txt" &
-launch=$!
-"$svc/stewart-host-demo/stewart-host-demo" --config "$out/rt.toml" --domain 152 --profile sine \
-  --rate 1000 --jitter 0 --duration "$duration" --log-level warn > "$out/host1k.txt" 2>&1 &
-wait $launch
+  --duration "$duration" --log-level warn > "$out/rt.txt"
 echo "   plant: $(json "$out/rt/plant.json" "'jitter_us', d['jitter_us'], 'overruns', d['overruns'], 'missed DDS deadlines', d['dds_missed_deadlines'], 'faults', d['fault_bits']")"
 echo "   loop:  $("$build/tests/bench/loop_report" "$out/rt/run.mcap")"
-echo "   recorder samples (lost) per topic:"
-json "$out/rt/recorder.json" "'\n'.join('     %-28s %8d (%d)' % (k, v['samples'], v['lost']) for k, v in d['topics'].items())"
 
-echo "== 4. host PoseDemand step -> first ActuatorCommand (domain 153)"
+echo "== 4. real time 1 kHz for $duration s with a 1 kHz PoseDemand host: the recorder (domain 154)"
+"$svc/stewart-launch/stewart-launch" --config "$out/rt.toml" --domain 154 --out "$out/rec" \
+  --duration "$duration" --log-level warn > "$out/rec.txt" &
+launch=$!
+"$svc/stewart-host-demo/stewart-host-demo" --config "$out/rt.toml" --domain 154 --profile sine \
+  --rate 1000 --jitter 0 --duration "$duration" --log-level warn > "$out/host1k.txt" 2>&1 &
+wait $launch
+echo "   plant: $(json "$out/rec/plant.json" "'jitter_us', d['jitter_us'], 'overruns', d['overruns']")"
+echo "   recorder samples (lost) per topic:"
+json "$out/rec/recorder.json" "'\n'.join('     %-28s %8d (%d)' % (k, v['samples'], v['lost']) for k, v in d['topics'].items())"
+
+echo "== 5. host PoseDemand step -> first ActuatorCommand (domain 153)"
 cat > "$out/host.toml" <<TOML
 [service]
 loop = "realtime"

@@ -72,6 +72,48 @@ TEST(ConfigTest, ErrorsNameFileLineKeyAndRange) {
   EXPECT_NE(ErrorOf("[scenario]\nmetrics_start = 30\n").find("metrics_start"), std::string::npos);
 }
 
+TEST(ConfigTest, ServiceSections) {
+  const StewartConfig c = ParseConfig(R"(
+[service]
+loop = "lockstep"
+domain = 12
+platform_id = 3
+[modes]
+start_engaged = true
+park_pose = [0, 0, 0.45, 0, 0, 0]
+[cueing]
+source = "demand"
+max_velocity = 0.3
+[recorder]
+path = "x.mcap"
+)",
+                                      "s.toml");
+  EXPECT_EQ(c.service.loop, LoopMode::kLockstep);
+  EXPECT_EQ(c.service.domain, 12u);
+  EXPECT_EQ(c.service.platform_id, 3u);
+  EXPECT_TRUE(c.modes.start_engaged);
+  EXPECT_EQ(c.modes.park_pose[kZ], 0.45);
+  EXPECT_EQ(c.cueing.source, CueSource::kDemand);
+  EXPECT_EQ(c.cueing.max_velocity, Vector6d::Constant(0.3));
+  EXPECT_EQ(c.recorder.path, "x.mcap");
+  EXPECT_NE(c.text.find("lockstep"), std::string::npos);
+  EXPECT_EQ(ErrorOf("[service]\nloop = \"fast\"\n"),
+            "test.toml:2: service.loop: \"fast\" is not one of \"realtime\", \"lockstep\"");
+  EXPECT_EQ(ErrorOf("[service]\ndomain = 300\n"),
+            "test.toml:2: service.domain: value 300 is outside [0, 230]");
+  EXPECT_EQ(ErrorOf("[modes]\nstart_engaged = 1\n"),
+            "test.toml:2: modes.start_engaged: expected true or false");
+  EXPECT_NE(
+      ErrorOf("[modes]\npark_pose = [0, 0, 2.0, 0, 0, 0]\n").find("park_pose must lie inside"),
+      std::string::npos);
+  EXPECT_NE(ErrorOf("[service]\ncommand_deadline = 0.0005\n").find("at least one period"),
+            std::string::npos);
+  // The shipped config parses and has every section.
+  const StewartConfig paper =
+      LoadConfigFile(std::string(STEWART_SOURCE_DIR) + "/deploy/config/paper.toml");
+  EXPECT_EQ(paper.modes.park_pose, c.geometry.neutral_pose - 0.15 * Vector6d::Unit(kZ));
+}
+
 TEST(ConfigTest, MissingFileIsAnError) {
   EXPECT_THROW(LoadConfigFile("/nonexistent/stewart.toml"), ConfigError);
 }
