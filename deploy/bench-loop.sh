@@ -4,7 +4,7 @@
 #   1. ddsperf ping-pong round trips per second (reliable, loopback, same config);
 #   2. lockstep closed-loop steps per second of the four processes (paper scenario, 20 000
 #      steps) and the ratio to (1);
-#   3. real time at 1 kHz for DURATION s (SCHED_FIFO 80): tick jitter p50/p99/max, overruns,
+#   3. (after the machine's own jitter floor, tick_floor) real time at 1 kHz for DURATION s (SCHED_FIFO 80): tick jitter p50/p99/max, overruns,
 #      state -> command latency p50/p99, commands lost;
 #   4. the same with a 1 kHz PoseDemand host publishing meanwhile, so that the recorder takes
 #      every active topic at 1 kHz: samples and losses per topic;
@@ -34,6 +34,9 @@ echo "== 2. lockstep, paper scenario (domain 151)"
   --domain 151 --out "$out/lockstep" --log-level warn > "$out/lockstep.txt"
 sps=$(json "$out/lockstep/plant.json" "round(d['steps_per_second'])")
 echo "   steps per second: $sps   ratio to ping-pong: $(python3 -c "print(round($sps/max($rt,1),3))")"
+
+echo "== 3a. this machine's 1 kHz wake-up jitter floor: an empty loop, 10 s"
+echo "   $("$build/tests/bench/tick_floor" 10000)"
 
 echo "== 3. real time 1 kHz for $duration s (domain 152)"
 cat > "$out/rt.toml" <<TOML

@@ -7,6 +7,8 @@
 #include <optional>
 #include <set>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include <toml++/toml.h>
 
@@ -83,6 +85,23 @@ class TableReader {
     if (node == nullptr) return std::nullopt;
     if (!node->is_string()) Fail(node, key, "expected a string");
     return node->value<std::string>();
+  }
+
+  // A string naming one of `choices`; *out takes the matching value.
+  template <typename T>
+  void Choice(const std::string& key, const std::vector<std::pair<std::string, T>>& choices,
+              T* out) {
+    const std::optional<std::string> text = String(key);
+    if (!text) return;
+    std::string names;
+    for (const auto& [name, value] : choices) {
+      if (*text == name) {
+        *out = value;
+        return;
+      }
+      names += (names.empty() ? "\"" : ", \"") + name + "\"";
+    }
+    Fail(NodeOf(key), key, "\"" + *text + "\" is not one of " + names);
   }
 
   const toml::node* NodeOf(const std::string& key) const {
@@ -251,12 +270,11 @@ StewartConfig ParseConfig(std::string_view toml_text, std::string_view source_na
     r.Vector6("k", &c.gains.k, 0.0, 1e4, false);
     r.Vector6("phi", &c.gains.phi, 0.0, 1e3, true);
     r.Number("smooth_delta", &c.gains.smooth_delta, 0.0, 1e3, true);
-    if (auto sw = r.String("switching")) {
-      if (!ParseSwitchingFunction(sw->c_str(), &c.gains.switching)) {
-        r.Fail(r.NodeOf("switching"), "switching",
-               "\"" + *sw + "\" is not one of \"sign\", \"sat\", \"smooth\"");
-      }
-    }
+    r.Choice<SwitchingFunction>("switching",
+                                {{"sign", SwitchingFunction::kSign},
+                                 {"sat", SwitchingFunction::kSaturation},
+                                 {"smooth", SwitchingFunction::kSmooth}},
+                                &c.gains.switching);
     r.RejectUnknownKeys();
   }
   {
@@ -292,16 +310,9 @@ StewartConfig ParseConfig(std::string_view toml_text, std::string_view source_na
     r.Number("domain", &domain, 0, 230);
     c.service.platform_id = static_cast<uint32_t>(id);
     c.service.domain = static_cast<uint32_t>(domain);
-    if (auto loop = r.String("loop")) {
-      if (*loop == "realtime") {
-        c.service.loop = LoopMode::kRealTime;
-      } else if (*loop == "lockstep") {
-        c.service.loop = LoopMode::kLockstep;
-      } else {
-        r.Fail(r.NodeOf("loop"), "loop",
-               "\"" + *loop + "\" is not one of \"realtime\", \"lockstep\"");
-      }
-    }
+    r.Choice<LoopMode>("loop",
+                       {{"realtime", LoopMode::kRealTime}, {"lockstep", LoopMode::kLockstep}},
+                       &c.service.loop);
     r.Number("command_deadline", &c.service.command_deadline, 0.0, 10.0, true);
     r.Number("state_max_age", &c.service.state_max_age, 0.0, 10.0, true);
     r.Number("reference_max_age", &c.service.reference_max_age, 0.0, 10.0, true);
@@ -334,16 +345,8 @@ StewartConfig ParseConfig(std::string_view toml_text, std::string_view source_na
   }
   {
     TableReader r = table("cueing");
-    if (auto src = r.String("source")) {
-      if (*src == "paper") {
-        c.cueing.source = CueSource::kPaper;
-      } else if (*src == "demand") {
-        c.cueing.source = CueSource::kDemand;
-      } else {
-        r.Fail(r.NodeOf("source"), "source",
-               "\"" + *src + "\" is not one of \"paper\", \"demand\"");
-      }
-    }
+    r.Choice<CueSource>("source", {{"paper", CueSource::kPaper}, {"demand", CueSource::kDemand}},
+                        &c.cueing.source);
     r.Vector6("max_velocity", &c.cueing.max_velocity, 0.0, 100.0, true);
     r.Vector6("max_acceleration", &c.cueing.max_acceleration, 0.0, 1000.0, true);
     r.Number("bandwidth", &c.cueing.bandwidth, 0.0, 200.0, true);

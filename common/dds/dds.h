@@ -271,4 +271,7 @@ class WaitSet {
 // CLOCK_REALTIME in ns since the Unix epoch, the stamp_ns of every topic.
 int64_t WallClockNs();
 
+// CLOCK_MONOTONIC in ns: loop deadlines, ages and timeouts inside one process.
+int64_t MonotonicNs();
+
 }  // namespace stewart::dds

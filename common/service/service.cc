@@ -8,6 +8,7 @@
 
 #include <cstring>
 
+#include <fstream>
 #include <thread>
 
 #include <spdlog/spdlog.h>
@@ -85,6 +86,18 @@ std::string PrepareRealTimeThread(int priority) {
   what += ", SCHED_FIFO " + std::to_string(priority);
   if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) what += ", memory locked";
   return what;
+}
+
+bool WriteSummaryFile(const std::string& path, const std::string& text) {
+  if (path.empty()) return true;
+  std::ofstream out(path);
+  out << text << '\n';
+  out.close();
+  if (!out) {
+    spdlog::error("{}: cannot write the run statistics", path);
+    return false;
+  }
+  return true;
 }
 
 int RunService(CLI::App* app, ServiceOptions* options, int argc, char** argv,

@@ -59,6 +59,10 @@ StewartConfig LoadServiceConfig(const ServiceOptions& options);
 // get SCHED_FIFO are reported there, not thrown (the loop still runs, less precisely).
 std::string PrepareRealTimeThread(int priority);
 
+// Writes a service's run statistics to `path` (nothing when path is empty); a failure is
+// logged and returned as false, so the caller can exit non-zero.
+bool WriteSummaryFile(const std::string& path, const std::string& text);
+
 // Runs `body` with the parsed config, turning exceptions into a log line and exit code 2 and
 // CLI errors into CLI11's usual exit. `app` must already hold the service's own options.
 int RunService(CLI::App* app, ServiceOptions* options, int argc, char** argv,

@@ -17,17 +17,16 @@ int main(int argc, char** argv) {
   std::string summary_path;
   app.add_option("--summary", summary_path,
                  "write the tracking summary (stewart-sim's JSON format) here at exit");
-  return stewart::RunService(
-      &app, &options, argc, argv, [&](const stewart::StewartConfig& c) {
-        stewart::ControllerRunStats stats;
-        const int rc = stewart::RunController(c, &stop, &stats);
-        if (!summary_path.empty()) {
-          std::ofstream(summary_path)
-              << stewart::FormatSummaryJson(stats.tracking, stewart::MakeScenarioConfig(c)) << '\n';
-        }
-        spdlog::info("{} states, {} commands, {} stale states, {} stale references, {} law faults",
-                     stats.states, stats.commands, stats.stale_states, stats.stale_references,
-                     stats.law_faults);
-        return rc;
-      });
+  return stewart::RunService(&app, &options, argc, argv, [&](const stewart::StewartConfig& c) {
+    stewart::ControllerRunStats stats;
+    const int rc = stewart::RunController(c, &stop, &stats);
+    if (!stewart::WriteSummaryFile(
+            summary_path,
+            stewart::FormatSummaryJson(stats.tracking, stewart::MakeScenarioConfig(c))))
+      return 1;
+    spdlog::info("{} states, {} commands, {} stale states, {} stale references, {} law faults",
+                 stats.states, stats.commands, stats.stale_states, stats.stale_references,
+                 stats.law_faults);
+    return rc;
+  });
 }

@@ -40,7 +40,7 @@ int main(int argc, char** argv) {
           .Key("demand_timeouts")
           .Value(stats.demand_timeouts)
           .EndObject();
-      std::ofstream(summary_path) << w.str() << '\n';
+      if (!stewart::WriteSummaryFile(summary_path, w.str())) return 1;
     }
     spdlog::info("{} states answered, {} demands taken", stats.states, stats.demands);
     return rc;

@@ -10,7 +10,6 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
-#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -18,6 +17,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <optional>
 #include <sstream>
@@ -124,7 +124,7 @@ int main(int argc, char** argv) {
     } else if (getenv("CYCLONEDDS_URI") == nullptr) {
       setenv("CYCLONEDDS_URI", "file://" STEWART_SOURCE_DIR "/deploy/cyclonedds-loopback.xml", 1);
     }
-    mkdir(out_dir.c_str(), 0755);
+    std::filesystem::create_directories(out_dir);
     const bool lockstep = c.service.loop == stewart::LoopMode::kLockstep;
     std::vector<std::string> common_args;
     if (!options.config_path.empty()) common_args = {"--config", options.config_path};

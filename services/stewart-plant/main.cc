@@ -23,9 +23,7 @@ int main(int argc, char** argv) {
   return stewart::RunService(&app, &options, argc, argv, [&](const stewart::StewartConfig& c) {
     stewart::PlantRunStats stats;
     const int rc = stewart::RunPlant(c, &stop, duration, &stats);
-    if (!summary_path.empty()) {
-      std::ofstream(summary_path) << stewart::FormatPlantStatsJson(stats) << '\n';
-    }
+    if (!stewart::WriteSummaryFile(summary_path, stewart::FormatPlantStatsJson(stats))) return 1;
     spdlog::info("{} steps, {} overruns, faults 0x{:x}", stats.steps, stats.overruns, stats.faults);
     return rc;
   });

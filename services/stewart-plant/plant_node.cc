@@ -17,16 +17,12 @@
 namespace stewart {
 namespace {
 
+using dds::MonotonicNs;
+
 using dds::FromIdl6;
 using dds::ToIdl;
 using std::chrono::milliseconds;
 using std::chrono::nanoseconds;
-
-int64_t MonotonicNs() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
-}
 
 void SleepUntilMonotonic(int64_t t_ns) {
   timespec ts{};
@@ -379,8 +375,13 @@ double Percentile(std::vector<double> v, double q) {
 int RunPlant(const StewartConfig& config, StopSignal* stop, double wall_duration,
              PlantRunStats* stats) {
   if (config.service.loop == LoopMode::kRealTime) {
-    // Before the participant exists, so that DDS's own threads inherit the policy.
-    spdlog::info("real-time loop: {}", PrepareRealTimeThread(config.service.realtime_priority));
+    // Before the participant exists, so that DDS's own threads inherit the policy. The tick
+    // runs a step above the controller and cueing (equal SCHED_FIFO priorities do not preempt
+    // each other), so their work never delays a deadline wake-up.
+    const int priority = config.service.realtime_priority > 0
+                             ? std::min(99, config.service.realtime_priority + 5)
+                             : 0;
+    spdlog::info("real-time loop: {}", PrepareRealTimeThread(priority));
   }
   PlantNode node(config, stop, stats);
   return node.Run(wall_duration);

@@ -39,7 +39,7 @@ int main(int argc, char** argv) {
         w.Key("restarts").Value(t.restarts).EndObject();
       }
       w.EndObject().EndObject();
-      std::ofstream(summary_path) << w.str() << '\n';
+      if (!stewart::WriteSummaryFile(summary_path, w.str())) return 1;
     }
     spdlog::info("{} messages, {} bytes", stats.messages, stats.bytes);
     return rc;

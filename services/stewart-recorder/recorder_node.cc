@@ -16,11 +16,7 @@
 namespace stewart {
 namespace {
 
-int64_t MonotonicNs() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
-}
+using dds::MonotonicNs;
 
 // One recorded topic: its reader, its channel, and the per-platform sequence tracking.
 class RecordedTopicBase {

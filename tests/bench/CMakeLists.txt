@@ -7,3 +7,7 @@ stewart_set_warnings(model_bench)
 add_executable(loop_report loop_report.cc)
 target_link_libraries(loop_report PRIVATE stewart_mcap stewart_proto stewart_util)
 stewart_set_warnings(loop_report)
+
+# The machine's own 1 kHz wake-up jitter floor (deploy/bench-loop.sh).
+add_executable(tick_floor tick_floor.cc)
+stewart_set_warnings(tick_floor)
