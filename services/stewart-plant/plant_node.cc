@@ -127,18 +127,16 @@ class PlantNode {
           if (now > next_tick + period_ns) next_tick = now;  // resynchronise after a stall
         }
         SleepUntilMonotonic(next_tick);
-        stats_->jitter_us.push_back(static_cast<double>(MonotonicNs() - next_tick) * 1e-3);
+        stats_->jitter_us.Add(static_cast<double>(MonotonicNs() - next_tick) * 1e-3);
         next_tick += period_ns;
         received = TakeCommand(k);
       }
 
       // 2. Mode machine.
-      std::vector<stewart_msg_ModeRequest> requests;
-      std::vector<dds_sample_info_t> infos;
-      request_reader_.Take(&requests, &infos, 16);
+      request_reader_.Take(&requests_, &request_infos_, 16);  // buffers reused: no allocation
       ModeInputs in;
       in.t = static_cast<double>(k) * dt;
-      in.request = HighestPriority(requests, config_.service.platform_id);
+      in.request = HighestPriority(requests_, config_.service.platform_id);
       in.sensing_ok = sensed_.valid;
       in.command_received = received;
       in.command_fresh = have_command_ && CommandAge() <= config_.service.command_deadline;
@@ -353,6 +351,8 @@ class PlantNode {
   SensedState sensed_;
   Vector6d applied_ = Vector6d::Zero();
   stewart_msg_ActuatorCommand command_{};
+  std::vector<stewart_msg_ModeRequest> requests_;
+  std::vector<dds_sample_info_t> request_infos_;
   bool have_command_ = false;
   int64_t command_rx_mono_ = 0;
   std::int64_t command_rx_step_ = 0;
@@ -361,14 +361,6 @@ class PlantNode {
   PlatformMode published_mode_ = PlatformMode::kPowerUp;
   uint32_t published_faults_ = 0;
 };
-
-double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  const auto idx = static_cast<size_t>(std::min<double>(
-      static_cast<double>(v.size() - 1), std::floor(q * static_cast<double>(v.size()))));
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(idx), v.end());
-  return v[idx];
-}
 
 }  // namespace
 
@@ -397,11 +389,10 @@ std::string FormatPlantStatsJson(const PlantRunStats& s) {
       .Value(s.loop_wall_time > 0 ? static_cast<double>(s.steps) / s.loop_wall_time : 0.0);
   w.Key("overruns").Value(static_cast<long long>(s.overruns));
   w.Key("jitter_us").BeginObject();
-  w.Key("p50").Value(Percentile(s.jitter_us, 0.50));
-  w.Key("p99").Value(Percentile(s.jitter_us, 0.99));
-  w.Key("max").Value(
-      s.jitter_us.empty() ? 0.0 : *std::max_element(s.jitter_us.begin(), s.jitter_us.end()));
-  w.Key("ticks").Value(static_cast<long long>(s.jitter_us.size()));
+  w.Key("p50").Value(s.jitter_us.Quantile(0.50));
+  w.Key("p99").Value(s.jitter_us.Quantile(0.99));
+  w.Key("max").Value(s.jitter_us.max());
+  w.Key("ticks").Value(static_cast<long long>(s.jitter_us.count()));
   w.EndObject();
   w.Key("dds_missed_deadlines").Value(static_cast<long long>(s.dds_missed_deadlines));
   w.Key("lockstep_retries").Value(static_cast<long long>(s.lockstep_retries));

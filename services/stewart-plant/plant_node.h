@@ -19,15 +19,16 @@
 
 #include "common/config/stewart_config.h"
 #include "common/service/service.h"
+#include "common/util/latency_histogram.h"
 
 namespace stewart {
 
 struct PlantRunStats {
   std::int64_t steps = 0;
   double platform_time = 0.0;
-  double loop_wall_time = 0.0;    // s of wall clock in the loop (after discovery)
-  std::int64_t overruns = 0;      // real time: ticks whose work ended after the next tick
-  std::vector<double> jitter_us;  // real time: wake-up minus deadline, per tick
+  double loop_wall_time = 0.0;  // s of wall clock in the loop (after discovery)
+  std::int64_t overruns = 0;    // real time: ticks whose work ended after the next tick
+  LatencyHistogram jitter_us;   // real time: wake-up minus deadline, per tick (µs)
   std::uint32_t dds_missed_deadlines = 0;
   std::int64_t lockstep_retries = 0;
   std::uint32_t faults = 0;

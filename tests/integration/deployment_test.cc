@@ -171,7 +171,9 @@ TEST(DeploymentTest, ControllerKillParksThePlatformAndLatchesTheFault) {
 TEST(DeploymentTest, JitteryOutOfEnvelopeHostDemandsAreFollowedSmoothly) {
   const std::string d = FreshDir("host");
   const std::string config = d + "/host.toml";
-  std::ofstream(config) << "[service]\nloop = \"realtime\"\ndomain = 103\n"
+  // A generous command deadline: this test is about cueing, and ctest runs it beside others
+  // on two cores (the deadline itself is the kill test's subject).
+  std::ofstream(config) << "[service]\nloop = \"realtime\"\ndomain = 103\ncommand_deadline = 0.25\n"
                            "[modes]\nengage_duration = 0.5\n"
                            "[cueing]\nsource = \"demand\"\n"
                            "[scenario]\nmetrics_start = 1.0\n";
