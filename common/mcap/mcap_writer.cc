@@ -130,14 +130,19 @@ void McapWriter::Close() {
     std::uint64_t start, length;
   };
   std::vector<Group> groups;
-  auto write_summary = [&](std::uint8_t opcode, const std::string& content) {
-    const std::uint64_t before = offset_;
+  // A record of the summary or summary-offset sections: it counts in the summary CRC.
+  auto write_crc_record = [&](std::uint8_t opcode, const std::string& content) {
     record_.clear();
     PutU8(&record_, opcode);
     PutU64(&record_, content.size());
     record_.append(content);
     WriteRaw(record_.data(), record_.size());
     summary_crc = Crc32(record_.data(), record_.size(), summary_crc);
+  };
+  // A summary-section record, grouped by opcode for the Summary Offset section.
+  auto write_summary = [&](std::uint8_t opcode, const std::string& content) {
+    const std::uint64_t before = offset_;
+    write_crc_record(opcode, content);
     if (groups.empty() || groups.back().opcode != opcode) {
       groups.push_back({opcode, before, 0});
     }
@@ -178,7 +183,7 @@ void McapWriter::Close() {
     PutU8(&so, g.opcode);
     PutU64(&so, g.start);
     PutU64(&so, g.length);
-    write_summary(kSummaryOffset, so);
+    write_crc_record(kSummaryOffset, so);
   }
   // Footer: the CRC covers the summary and summary offset sections and the footer's fields
   // up to and including summary_offset_start.

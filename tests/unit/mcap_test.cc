@@ -83,8 +83,31 @@ TEST(McapTest, RoundTripWithSummaryAndCrcs) {
   EXPECT_EQ(r.statistics.message_end_time, 1099u);
   ASSERT_EQ(r.metadata.size(), 1u);
   EXPECT_EQ(r.metadata[0].second.at("config_toml"), "[plant]\ndt = 0.001\n");
-  // Ends with the magic; the footer points at the summary.
+  // Ends with the magic; the footer points at the summary, and each Summary Offset record
+  // points at a group of records of its opcode inside the summary section.
   EXPECT_EQ(bytes.substr(bytes.size() - 8), std::string(kMagic, 8));
+  auto u64 = [&](size_t at) {
+    uint64_t v = 0;
+    for (int k = 0; k < 8; ++k)
+      v |= static_cast<uint64_t>(static_cast<unsigned char>(bytes[at + static_cast<size_t>(k)]))
+           << (8 * k);
+    return v;
+  };
+  const size_t footer = bytes.size() - 8 - (9 + 20);
+  ASSERT_EQ(static_cast<uint8_t>(bytes[footer]), kFooter);
+  const uint64_t summary_start = u64(footer + 9), offsets_start = u64(footer + 17);
+  ASSERT_LT(summary_start, offsets_start);
+  int groups = 0;
+  for (size_t i = offsets_start; i < footer; ++groups) {
+    ASSERT_EQ(static_cast<uint8_t>(bytes[i]), kSummaryOffset);
+    const uint8_t opcode = static_cast<uint8_t>(bytes[i + 9]);
+    const uint64_t start = u64(i + 10), length = u64(i + 18);
+    EXPECT_GE(start, summary_start);
+    EXPECT_LE(start + length, offsets_start);
+    EXPECT_EQ(static_cast<uint8_t>(bytes[start]), opcode);
+    i += 9 + u64(i + 1);
+  }
+  EXPECT_EQ(groups, 4);  // schemas, channels, statistics, metadata index
 }
 
 // A killed recorder: flushed but never closed. Every message is read; the file is truncated.
