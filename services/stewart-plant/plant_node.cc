@@ -139,7 +139,9 @@ class PlantNode {
       in.request = HighestPriority(requests_, config_.service.platform_id);
       in.sensing_ok = sensed_.valid;
       in.command_received = received;
-      in.command_fresh = have_command_ && CommandAge() <= config_.service.command_deadline;
+      // The newest command's age, measured once: the same value decides and is reported.
+      tick_command_age_ = have_command_ ? CommandAge() : -1.0;
+      in.command_fresh = have_command_ && tick_command_age_ <= config_.service.command_deadline;
       in.command_bad = have_command_ && !FromIdl6(command_.leg_force).allFinite();
       in.pose = sensed_.pose;
       in.pose_dot = sensed_.pose_dot;
@@ -147,6 +149,7 @@ class PlantNode {
       step_ = k;
       const ModeOutputs out = StepModeMachine(mode_params_, in, &mode_);
       if (out.changed) OnModeChange(before, in.t);
+      previous_tick_command_age_ = tick_command_age_;
 
       // 3. Forces.
       Vector6d forces = Vector6d::Zero();
@@ -325,7 +328,8 @@ class PlantNode {
       stats_->mode_changes.emplace_back(t, ToString(mode_.mode));
     }
     if (mode_.mode == PlatformMode::kFault && before != PlatformMode::kFault && have_command_) {
-      stats_->fault_detect_latency = CommandAge();
+      stats_->fault_detect_latency = tick_command_age_;
+      stats_->fault_previous_tick_age = previous_tick_command_age_;
       stats_->fault_detect_ticks = step_ - command_rx_step_;
       spdlog::warn("fault detected {:.1f} ms after the last actuator command",
                    stats_->fault_detect_latency * 1e3);
@@ -356,6 +360,8 @@ class PlantNode {
   bool have_command_ = false;
   int64_t command_rx_mono_ = 0;
   std::int64_t command_rx_step_ = 0;
+  double tick_command_age_ = -1.0;           // s, this tick's newest-command age (-1: none)
+  double previous_tick_command_age_ = -1.0;  // s, the same at the previous tick
   std::int64_t step_ = 0;
   uint64_t mode_seq_ = 0;
   PlatformMode published_mode_ = PlatformMode::kPowerUp;
@@ -401,6 +407,7 @@ std::string FormatPlantStatsJson(const PlantRunStats& s) {
   w.Key("fault_bits").Value(static_cast<long long>(s.faults));
   w.Key("fault_detect_latency").Value(s.fault_detect_latency);
   w.Key("fault_detect_ticks").Value(s.fault_detect_ticks);
+  w.Key("fault_previous_tick_age").Value(s.fault_previous_tick_age);
   w.Key("peak_applied_force").Value(s.peak_applied_force);
   w.Key("nonfinite_forces").Value(static_cast<long long>(s.nonfinite_forces));
   w.Key("fk_max_iterations").Value(s.fk_max_iterations);

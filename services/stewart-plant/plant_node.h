@@ -33,9 +33,10 @@ struct PlantRunStats {
   std::int64_t lockstep_retries = 0;
   std::uint32_t faults = 0;
   std::int64_t commands = 0;
-  std::int64_t stale_commands = 0;     // commands answering an older state than the last one
-  double fault_detect_latency = -1.0;  // s from the last command to the fault, -1: none
-  long long fault_detect_ticks = -1;   // periods from the last command to the fault
+  std::int64_t stale_commands = 0;        // commands answering an older state than the last one
+  double fault_detect_latency = -1.0;     // s from the last command to the fault, -1: none
+  long long fault_detect_ticks = -1;      // ticks from the last command to the fault
+  double fault_previous_tick_age = -1.0;  // s, the command age one tick before the fault
   double peak_applied_force = 0.0;
   std::int64_t nonfinite_forces = 0;
   int fk_max_iterations = 0;

@@ -129,9 +129,12 @@ TEST(DeploymentTest, ControllerKillParksThePlatformAndLatchesTheFault) {
   const JsonValue plant = JsonValue::Parse(ReadText(d + "/run/plant.json"));
   const auto faults = static_cast<uint32_t>(plant["fault_bits"].number());
   EXPECT_TRUE(faults & 1u) << "command-timeout fault latched";
-  // Detected within the deadline plus one period (counted in plant periods).
-  EXPECT_GE(plant["fault_detect_ticks"].number(), 0);
-  EXPECT_LE(plant["fault_detect_ticks"].number(), 0.02 / 0.001 + 1);
+  // Detected at the first tick after the deadline passed: one tick earlier the newest command
+  // was still within the deadline, at the fault tick it was not. Ticks are one period apart,
+  // so the loss is detected within the deadline plus one period (plus that tick's jitter).
+  EXPECT_GT(plant["fault_detect_latency"].number(), 0.02);
+  EXPECT_GE(plant["fault_previous_tick_age"].number(), 0.0);
+  EXPECT_LE(plant["fault_previous_tick_age"].number(), 0.02);
   EXPECT_EQ(plant["nonfinite_forces"].number(), 0);
   EXPECT_LE(plant["peak_applied_force"].number(), 5000.0);
 
