@@ -46,11 +46,21 @@ StopSignal::~StopSignal() {
   delete impl_;
 }
 
-void StopSignal::OnStop(std::function<void()> wake) { wakes_.push_back(std::move(wake)); }
+int StopSignal::OnStop(std::function<void()> wake) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  wakes_[next_id_] = std::move(wake);
+  return next_id_++;
+}
+
+void StopSignal::RemoveOnStop(int id) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  wakes_.erase(id);
+}
 
 void StopSignal::RequestStop() {
   stop_.store(true);
-  for (auto& w : wakes_) w();
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (auto& [id, w] : wakes_) w();
 }
 
 void AddServiceOptions(CLI::App* app, ServiceOptions* o) {

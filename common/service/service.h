@@ -9,6 +9,8 @@
 
 #include <atomic>
 #include <functional>
+#include <map>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -27,16 +29,35 @@ class StopSignal {
   StopSignal& operator=(const StopSignal&) = delete;
 
   bool stop_requested() const { return stop_.load(std::memory_order_relaxed); }
-  // Called (from the signal thread) when a stop is requested.
-  void OnStop(std::function<void()> wake);
+  // Called (from the signal thread) when a stop is requested. The returned id removes it
+  // again (RemoveOnStop), which an object must do before it is destroyed.
+  int OnStop(std::function<void()> wake);
+  void RemoveOnStop(int id);
   // Requests a stop from inside the process.
   void RequestStop();
 
  private:
   std::atomic<bool> stop_{false};
-  std::vector<std::function<void()>> wakes_;
+  std::mutex mutex_;
+  std::map<int, std::function<void()>> wakes_;
+  int next_id_ = 0;
   struct Impl;
   Impl* impl_;
+};
+
+// Registers a wake-up with a StopSignal for the lifetime of this object (declare it after the
+// things the wake-up touches, so that it is removed before they are destroyed).
+class StopWake {
+ public:
+  StopWake(StopSignal* stop, std::function<void()> wake)
+      : stop_(stop), id_(stop->OnStop(std::move(wake))) {}
+  ~StopWake() { stop_->RemoveOnStop(id_); }
+  StopWake(const StopWake&) = delete;
+  StopWake& operator=(const StopWake&) = delete;
+
+ private:
+  StopSignal* stop_;
+  int id_;
 };
 
 struct ServiceOptions {

@@ -37,6 +37,7 @@ class ControllerNode {
                        dds::TopicQos(dds::kControllerStatusTopic, dds::Role::kWriter)),
         guard_(participant_),
         waitset_(participant_),
+        stop_wake_(stop, [this] { guard_.Trigger(); }),
         // Readers last: their listeners may fire as soon as they exist, and everything they
         // touch is constructed before them (and destroyed after them).
         state_reader_(participant_, topics_.platform_state,
@@ -46,7 +47,6 @@ class ControllerNode {
                           dds::TopicQos(dds::kReferenceTopic, dds::Role::kControl),
                           [this] { OnReference(); }) {
     waitset_.Attach(guard_.get(), 1);
-    stop_->OnStop([this] { guard_.Trigger(); });
   }
 
   int Run() {
@@ -184,6 +184,7 @@ class ControllerNode {
   dds::Writer<stewart_msg_ControllerStatus> status_writer_;
   dds::GuardCondition guard_;
   dds::WaitSet waitset_;
+  StopWake stop_wake_;  // after guard_: removed before it is destroyed
   dds::Reader<stewart_msg_PlatformState> state_reader_;
   dds::Reader<stewart_msg_Reference> reference_reader_;
 };

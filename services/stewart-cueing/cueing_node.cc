@@ -29,10 +29,10 @@ class CueingNode {
                           dds::TopicQos(dds::kReferenceTopic, dds::Role::kWriter)),
         guard_(participant_),
         waitset_(participant_),
+        stop_wake_(stop, [this] { guard_.Trigger(); }),
         demand_reader_(participant_, topics_.pose_demand,
                        dds::TopicQos(dds::kPoseDemandTopic, dds::Role::kControl)) {
     waitset_.Attach(guard_.get(), 2);
-    stop_->OnStop([this] { guard_.Trigger(); });
     follower_params_.envelope = config.geometry.envelope;
     follower_params_.envelope_margin = config.cueing.envelope_margin;
     follower_params_.bandwidth = config.cueing.bandwidth;
@@ -156,6 +156,7 @@ class CueingNode {
   dds::Writer<stewart_msg_Reference> reference_writer_;
   dds::GuardCondition guard_;
   dds::WaitSet waitset_;
+  StopWake stop_wake_;  // after guard_: removed before it is destroyed
   dds::Reader<stewart_msg_PoseDemand> demand_reader_;
 
   DemandFollowerParams follower_params_;

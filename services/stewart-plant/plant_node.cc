@@ -76,10 +76,10 @@ class PlantNode {
         request_reader_(participant_, topics_.mode_request,
                         dds::TopicQos(dds::kModeRequestTopic, dds::Role::kControl)),
         guard_(participant_),
-        waitset_(participant_) {
+        waitset_(participant_),
+        stop_wake_(stop, [this] { guard_.Trigger(); }) {
     waitset_.Attach(command_reader_.condition(), 1);
     waitset_.Attach(guard_.get(), 2);
-    stop_->OnStop([this] { guard_.Trigger(); });
 
     const ScenarioConfig scenario = MakeScenarioConfig(config);
     backend_ = std::make_unique<SimulatedPlatform>(
@@ -347,6 +347,7 @@ class PlantNode {
   dds::Reader<stewart_msg_ModeRequest> request_reader_;
   dds::GuardCondition guard_;
   dds::WaitSet waitset_;
+  StopWake stop_wake_;  // after guard_: removed before it is destroyed
 
   std::unique_ptr<ActuatorBackend> backend_;
   ControllerModel local_law_;

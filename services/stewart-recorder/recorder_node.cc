@@ -91,7 +91,7 @@ int RunRecorder(const StewartConfig& config, const std::string& path, StopSignal
   dds::Topics topics(participant);
   dds::GuardCondition guard(participant);
   dds::WaitSet waitset(participant);
-  stop->OnStop([&guard] { guard.Trigger(); });
+  const StopWake stop_wake(stop, [&guard] { guard.Trigger(); });
 
   mcap::McapWriter writer(path, "", std::string("stewart-recorder ") + STEWART_VERSION);
   writer.WriteMetadata("stewart_run", {{"software_version", STEWART_VERSION},
