@@ -65,7 +65,7 @@ std::string At(std::size_t offset) {
 }
 
 bool ParseOne(std::uint8_t op, Cursor c, ReadResult* r, const MessageCallback& on_message,
-              std::size_t at, bool* saw_footer) {
+              std::size_t at) {
   switch (op) {
     case kHeader:
       return c.Str(&r->profile) && c.Str(&r->library);
@@ -126,8 +126,7 @@ bool ParseOne(std::uint8_t op, Cursor c, ReadResult* r, const MessageCallback& o
       r->has_statistics = true;
       return true;
     }
-    case kFooter:
-      *saw_footer = true;
+    case kFooter:  // its fields are checked by the caller
       return c.remaining() >= 20;
     default:  // other records (indexes, attachments, data end, summary offsets) are skipped
       return true;
@@ -145,7 +144,7 @@ ReadResult ReadMcap(const std::string& bytes, const MessageCallback& on_message)
   }
   std::size_t i = sizeof kMagic;
   r.last_good_offset = i;
-  bool saw_footer = false, saw_header = false;
+  bool saw_header = false;
   std::uint32_t crc_before = Crc32(bytes.data(), i);
   std::size_t summary_start = 0;
   while (i < n) {
@@ -211,14 +210,13 @@ ReadResult ReadMcap(const std::string& bytes, const MessageCallback& on_message)
                       static_cast<unsigned char>(recs[j + 1 + static_cast<std::size_t>(k)]))
                   << (8 * k);
         if (ilen > rlen - j - 9) break;
-        bool dummy = false;
-        if (!ParseOne(iop, Cursor(recs + j + 9, ilen), &r, on_message, i, &dummy)) {
+        if (!ParseOne(iop, Cursor(recs + j + 9, ilen), &r, on_message, i)) {
           if (r.error.empty()) r.error = "malformed record in chunk" + At(i);
           return r;
         }
         j += 9 + ilen;
       }
-    } else if (!ParseOne(op, Cursor(content, len), &r, on_message, i, &saw_footer)) {
+    } else if (!ParseOne(op, Cursor(content, len), &r, on_message, i)) {
       if (r.error.empty()) r.error = "malformed record (opcode " + std::to_string(op) + ")" + At(i);
       return r;
     }
@@ -259,7 +257,6 @@ ReadResult ReadMcap(const std::string& bytes, const MessageCallback& on_message)
   r.ok = true;
   r.truncated = true;
   if (r.error.empty()) r.error = "file ends before the footer";
-  (void)saw_footer;
   return r;
 }
 
