@@ -36,7 +36,7 @@ int main(int argc, char** argv) {
       w.Key("bytes").Value(static_cast<long long>(stats.bytes)).Key("topics").BeginObject();
       for (const auto& [name, t] : stats.topics) {
         w.Key(name).BeginObject().Key("samples").Value(t.samples).Key("lost").Value(t.lost);
-        w.Key("restarts").Value(t.restarts).EndObject();
+        w.Key("duplicates").Value(t.duplicates).Key("restarts").Value(t.restarts).EndObject();
       }
       w.EndObject().EndObject();
       if (!stewart::WriteSummaryFile(summary_path, w.str())) return 1;

@@ -66,6 +66,8 @@ class RecordedTopic final : public RecordedTopicBase {
     if (it != next_seq_.end()) {
       if (seq > it->second) {
         stats_->lost += static_cast<long long>(seq - it->second);
+      } else if (seq + 1 == it->second) {
+        ++stats_->duplicates;
       } else if (seq < it->second) {
         ++stats_->restarts;
       }

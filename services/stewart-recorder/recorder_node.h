@@ -21,8 +21,9 @@ namespace stewart {
 
 struct TopicRecordStats {
   long long samples = 0;
-  long long lost = 0;      // gaps in the publishers' sequence numbers
-  long long restarts = 0;  // sequence went backwards (a publisher restarted)
+  long long lost = 0;        // gaps in the publishers' sequence numbers
+  long long duplicates = 0;  // the previous sequence number again (a lockstep re-publish)
+  long long restarts = 0;    // sequence went further backwards (a publisher restarted)
 };
 
 struct RecorderRunStats {

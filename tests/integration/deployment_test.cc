@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <map>
+#include <set>
 
 #include <gtest/gtest.h>
 
@@ -83,19 +84,24 @@ TEST(DeploymentTest, LockstepRunMatchesStewartSim) {
   EXPECT_EQ(actual["steps"].number(), 20000);
   ExpectJsonNear(expected, actual, "summary");
 
-  // Every state, reference and command was recorded, none lost.
+  // Every state, reference and command was recorded, none lost. (A state re-published when
+  // its answer is late, and the repeated answers, are duplicates, not new samples.)
   const JsonValue rec = JsonValue::Parse(ReadText(d + "/run/recorder.json"));
   for (const char* t : {"stewart_platform_state", "stewart_reference", "stewart_actuator_cmd",
                         "stewart_controller_status"}) {
-    EXPECT_EQ(rec["topics"][t]["samples"].number(), 20000) << t;
-    EXPECT_EQ(rec["topics"][t]["lost"].number(), 0) << t;
+    const JsonValue& topic = rec["topics"][t];
+    EXPECT_EQ(topic["samples"].number() - topic["duplicates"].number(), 20000) << t;
+    EXPECT_EQ(topic["lost"].number(), 0) << t;
+    EXPECT_EQ(topic["restarts"].number(), 0) << t;
   }
   mcap::ReadResult r;
   const auto states =
       Messages<msg::PlatformState>(d + "/run/run.mcap", "stewart_platform_state", &r);
   EXPECT_TRUE(r.ok && r.complete) << r.error;
-  ASSERT_EQ(states.size(), 20000u);
-  EXPECT_EQ(states.back().second.seq(), 19999u);
+  std::set<uint64_t> seqs;
+  for (const auto& [t, s] : states) seqs.insert(s.seq());
+  ASSERT_EQ(seqs.size(), 20000u);
+  EXPECT_EQ(*seqs.rbegin(), 19999u);
 }
 
 // Must show: SIGKILL of the controller mid-run: the plant detects the loss within its deadline
