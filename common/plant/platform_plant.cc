@@ -12,6 +12,10 @@ namespace stewart {
 
 Vector6d ApplyLegForceLimits(const PlantModel& model, const Vector6d& commanded,
                              unsigned* saturated_mask) {
+  return ClampLegForces(commanded, model.leg_force_limit, saturated_mask);
+}
+
+Vector6d ClampLegForces(const Vector6d& commanded, double limit, unsigned* saturated_mask) {
   Vector6d applied;
   unsigned mask = 0;
   for (int i = 0; i < kNumLegs; ++i) {
@@ -19,8 +23,8 @@ Vector6d ApplyLegForceLimits(const PlantModel& model, const Vector6d& commanded,
     if (!std::isfinite(f)) {
       applied[i] = 0.0;
       mask |= 1u << i;
-    } else if (std::abs(f) > model.leg_force_limit) {
-      applied[i] = std::copysign(model.leg_force_limit, f);
+    } else if (std::abs(f) > limit) {
+      applied[i] = std::copysign(limit, f);
       mask |= 1u << i;
     } else {
       applied[i] = f;

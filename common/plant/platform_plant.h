@@ -52,6 +52,9 @@ struct ExternalWrench {
 Vector6d ApplyLegForceLimits(const PlantModel& model, const Vector6d& commanded,
                              unsigned* saturated_mask);
 
+// The same with the limit given directly (N, symmetric): for actuator backends.
+Vector6d ClampLegForces(const Vector6d& commanded, double limit, unsigned* saturated_mask);
+
 // ẍ part of the state derivative: P̈ for given applied leg forces. `legs` is the inverse
 // kinematics at state.pose.
 Vector6d CalcPoseAcceleration(const PlantModel& model, const PlantState& state,

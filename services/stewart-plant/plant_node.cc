@@ -178,8 +178,7 @@ class PlantNode {
         forces.setZero();
         brakes = true;
       }
-      const double limit = backend_->LegForceLimit();
-      forces = forces.cwiseMax(-limit).cwiseMin(limit);
+      forces = ClampLegForces(forces, backend_->LegForceLimit(), nullptr);
       applied_ = brakes ? Vector6d::Zero() : forces;
       stats_->peak_applied_force =
           std::max(stats_->peak_applied_force, applied_.cwiseAbs().maxCoeff());
