@@ -178,45 +178,39 @@ class Reader {
         condition_(Check(dds_create_readcondition(entity_.get(), DDS_ANY_STATE),
                          "create read condition")) {}
 
-  // Takes up to out->size() valid samples into *out (resized to the count). Returns the count
-  // or a negative DDS return code. Samples without data (disposals) are skipped.
+  // Takes up to max samples and copies the valid ones into *out and *infos (cleared first; no
+  // allocation once they have grown to max). Returns the count or a negative DDS return code.
+  // Samples without data (disposals) are skipped. Cyclone writes into buffers sized once:
+  // resizing them per call would value-initialise max samples each time (for the recorder's
+  // 256 that was most of its CPU).
   int Take(std::vector<T>* out, std::vector<dds_sample_info_t>* infos, size_t max) {
-    out->resize(max);
-    infos->resize(max);
-    ptrs_.resize(max);
-    for (size_t i = 0; i < max; ++i) ptrs_[i] = &(*out)[i];
-    const dds_return_t n =
-        dds_take(entity_.get(), ptrs_.data(), infos->data(), max, static_cast<uint32_t>(max));
-    if (n < 0) {
-      out->clear();
-      infos->clear();
-      return n;
-    }
-    size_t valid = 0;
+    out->clear();
+    infos->clear();
+    const dds_return_t n = TakeRaw(max);
+    if (n < 0) return n;
     for (size_t i = 0; i < static_cast<size_t>(n); ++i) {
-      if (!(*infos)[i].valid_data) continue;
-      if (valid != i) {
-        (*out)[valid] = (*out)[i];
-        (*infos)[valid] = (*infos)[i];
-      }
-      ++valid;
+      if (!taken_infos_[i].valid_data) continue;
+      out->push_back(taken_[i]);
+      infos->push_back(taken_infos_[i]);
     }
-    out->resize(valid);
-    infos->resize(valid);
-    return static_cast<int>(valid);
+    return static_cast<int>(out->size());
   }
 
   // Takes everything available and keeps the newest valid sample in *latest. Returns the
   // number of valid samples taken (0: *latest untouched).
   int TakeLatest(T* latest, dds_sample_info_t* info = nullptr) {
+    constexpr size_t kBatch = 16;
     int total = 0;
     for (;;) {
-      const int n = Take(&batch_, &infos_, 16);
+      const dds_return_t n = TakeRaw(kBatch);
       if (n <= 0) break;
-      *latest = batch_[static_cast<size_t>(n - 1)];
-      if (info != nullptr) *info = infos_[static_cast<size_t>(n - 1)];
-      total += n;
-      if (n < 16) break;
+      for (size_t i = 0; i < static_cast<size_t>(n); ++i) {
+        if (!taken_infos_[i].valid_data) continue;
+        *latest = taken_[i];
+        if (info != nullptr) *info = taken_infos_[i];
+        ++total;
+      }
+      if (static_cast<size_t>(n) < kBatch) break;
     }
     return total;
   }
@@ -238,8 +232,20 @@ class Reader {
   std::unique_ptr<DataListener> listener_;  // outlives entity_ (declared first)
   Entity entity_;
   Entity condition_;
-  std::vector<T> batch_;
-  std::vector<dds_sample_info_t> infos_;
+  // dds_take into taken_[0, max) (grown, never shrunk: the pointers stay valid).
+  dds_return_t TakeRaw(size_t max) {
+    if (taken_.size() < max) {
+      taken_.resize(max);
+      taken_infos_.resize(max);
+      ptrs_.resize(max);
+      for (size_t i = 0; i < max; ++i) ptrs_[i] = &taken_[i];
+    }
+    return dds_take(entity_.get(), ptrs_.data(), taken_infos_.data(), max,
+                    static_cast<uint32_t>(max));
+  }
+
+  std::vector<T> taken_;
+  std::vector<dds_sample_info_t> taken_infos_;
   std::vector<void*> ptrs_;
 };
 
