@@ -334,6 +334,7 @@ StewartConfig ParseConfig(std::string_view toml_text, std::string_view source_na
     r.Number("realtime_priority", &priority, 0, 99);
     c.service.realtime_priority = static_cast<int>(priority);
     r.Number("spin_margin", &c.service.spin_margin, 0.0, 0.01);
+    r.Number("telemetry_interval", &c.service.telemetry_interval, 0.0, 1.0, true);
     r.RejectUnknownKeys();
   }
   {

@@ -17,7 +17,8 @@
 //   [scenario]    duration, omega, metrics_start, radius, centre_height, heave_amplitude
 //   [service]     platform_id, domain, loop ("realtime" | "lockstep"), command_deadline,
 //                 state_max_age, reference_max_age, startup_timeout, lockstep_timeout,
-//                 wait_for_readers, realtime_priority, spin_margin
+//                 wait_for_readers, realtime_priority, spin_margin,
+//                 telemetry_interval
 //   [modes]       start_engaged, engage_duration, park_duration, park_pose, fallback_duration,
 //                 settle_position, settle_velocity
 //   [cueing]      source ("paper" | "demand"), max_velocity, max_acceleration, bandwidth,
@@ -57,14 +58,15 @@ struct ServiceConfig {
   uint32_t platform_id = 0;
   uint32_t domain = 0;
   LoopMode loop = LoopMode::kRealTime;
-  double command_deadline = 0.02;   // s: commands older than this -> fault, park locally
-  double state_max_age = 0.01;      // s: the controller never commands from an older state
-  double reference_max_age = 0.05;  // s: ... nor from a reference older than this
-  double startup_timeout = 5.0;     // s: no first command within this after engage -> fault
-  double lockstep_timeout = 2.0;    // s wall clock: lockstep answer missing -> fault
-  int wait_for_readers = 3;         // plant starts when its state has this many readers
-  int realtime_priority = 0;        // SCHED_FIFO priority of the real-time loops, 0: normal
-  double spin_margin = 0.0;         // s before each real-time tick polled instead of slept
+  double command_deadline = 0.02;     // s: commands older than this -> fault, park locally
+  double state_max_age = 0.01;        // s: the controller never commands from an older state
+  double reference_max_age = 0.05;    // s: ... nor from a reference older than this
+  double startup_timeout = 5.0;       // s: no first command within this after engage -> fault
+  double lockstep_timeout = 2.0;      // s wall clock: lockstep answer missing -> fault
+  int wait_for_readers = 3;           // plant starts when its state has this many readers
+  int realtime_priority = 0;          // SCHED_FIFO priority of the real-time loops, 0: normal
+  double spin_margin = 0.0;           // s before each real-time tick polled instead of slept
+  double telemetry_interval = 0.002;  // s: telemetry copies are sent in batches this often
 };
 
 // The mode machine's parameters (common/plant/mode_machine.h).

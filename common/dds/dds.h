@@ -126,7 +126,7 @@ class Topic {
   std::string name_;
 };
 
-// A typed writer; T is an idlc-generated struct without dynamic members.
+// A typed writer of an idlc-generated struct.
 template <typename T>
 class Writer {
  public:
@@ -178,11 +178,11 @@ class Reader {
         condition_(Check(dds_create_readcondition(entity_.get(), DDS_ANY_STATE),
                          "create read condition")) {}
 
-  // Takes up to max samples and copies the valid ones into *out and *infos (cleared first; no
-  // allocation once they have grown to max). Returns the count or a negative DDS return code.
-  // Samples without data (disposals) are skipped. Cyclone writes into buffers sized once:
-  // resizing them per call would value-initialise max samples each time (for the recorder's
-  // 256 that was most of its CPU).
+  // For types without sequences. Takes up to max samples and copies the valid ones into *out
+  // and *infos (cleared first; no allocation once they have grown to max). Returns the count
+  // or a negative DDS return code. Samples without data (disposals) are skipped. Cyclone writes
+  // into buffers sized once: resizing them per call would value-initialise max samples each time
+  // (for the recorder's 256 that was most of its CPU).
   int Take(std::vector<T>* out, std::vector<dds_sample_info_t>* infos, size_t max) {
     out->clear();
     infos->clear();
@@ -213,6 +213,27 @@ class Reader {
       if (static_cast<size_t>(n) < kBatch) break;
     }
     return total;
+  }
+
+  // Takes up to max samples on loan from Cyclone and calls visit(sample, info) for each valid
+  // one: for types with sequences (the telemetry batches), whose memory Cyclone owns until
+  // the loan is returned. Returns the number taken or a negative DDS return code.
+  template <typename Visit>
+  int TakeLoaned(size_t max, Visit&& visit) {
+    loan_ptrs_.assign(max, nullptr);
+    loan_infos_.resize(max);
+    const dds_return_t n = dds_take(entity_.get(), loan_ptrs_.data(), loan_infos_.data(), max,
+                                    static_cast<uint32_t>(max));
+    if (n <= 0) return n;
+    struct ReturnLoan {
+      Reader* r;
+      int32_t n;
+      ~ReturnLoan() { dds_return_loan(r->entity_.get(), r->loan_ptrs_.data(), n); }
+    } guard{this, n};
+    for (size_t i = 0; i < static_cast<size_t>(n); ++i) {
+      if (loan_infos_[i].valid_data) visit(*static_cast<const T*>(loan_ptrs_[i]), loan_infos_[i]);
+    }
+    return n;
   }
 
   uint32_t MissedDeadlines() const {
@@ -247,6 +268,8 @@ class Reader {
   std::vector<T> taken_;
   std::vector<dds_sample_info_t> taken_infos_;
   std::vector<void*> ptrs_;
+  std::vector<void*> loan_ptrs_;
+  std::vector<dds_sample_info_t> loan_infos_;
 };
 
 // A guard condition: another thread triggers it to wake a waitset (e.g. on SIGTERM).

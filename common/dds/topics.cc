@@ -16,9 +16,15 @@ Qos TopicQos(const std::string& topic, Role role, std::chrono::nanoseconds comma
   q.Volatile();
   switch (role) {
     case Role::kWriter:
-      // Deep enough that a recorder starved of CPU for up to a second at 1 kHz can still
-      // have every sample repaired (a reliable keep-last writer drops what it overwrites).
-      q.KeepLast(topic == kModeRequestTopic ? 16 : 1000);
+      // The control loop's outputs keep 16: their readers act on the newest sample, and the
+      // recorder takes them from the telemetry batches (common/dds/telemetry.h), not from
+      // here (a deeper history only costs the loop: 3000 took 40 % of the lockstep rate).
+      // The inputs from hosts keep 1000, so that a recorder starved of CPU for up to a
+      // second at 1 kHz can still have every sample repaired (a reliable keep-last writer
+      // drops what it overwrites); mode requests 16.
+      q.KeepLast(control_loop || topic == kControllerStatusTopic || topic == kModeRequestTopic
+                     ? 16
+                     : 1000);
       break;
     case Role::kControl:
       // References come a step ahead (the cueing answers state k with step k + 1's), so the
@@ -42,6 +48,14 @@ Topics::Topics(const Participant& p)
       actuator_command(p, &stewart_msg_ActuatorCommand_desc, kActuatorCommandTopic),
       controller_status(p, &stewart_msg_ControllerStatus_desc, kControllerStatusTopic),
       mode_request(p, &stewart_msg_ModeRequest_desc, kModeRequestTopic),
-      platform_mode(p, &stewart_msg_PlatformMode_desc, kPlatformModeTopic) {}
+      platform_mode(p, &stewart_msg_PlatformMode_desc, kPlatformModeTopic),
+      reference_telemetry(p, &stewart_msg_ReferenceBatch_desc,
+                          std::string(kReferenceTopic) + kTelemetrySuffix),
+      platform_state_telemetry(p, &stewart_msg_PlatformStateBatch_desc,
+                               std::string(kPlatformStateTopic) + kTelemetrySuffix),
+      actuator_command_telemetry(p, &stewart_msg_ActuatorCommandBatch_desc,
+                                 std::string(kActuatorCommandTopic) + kTelemetrySuffix),
+      controller_status_telemetry(p, &stewart_msg_ControllerStatusBatch_desc,
+                                  std::string(kControllerStatusTopic) + kTelemetrySuffix) {}
 
 }  // namespace stewart::dds

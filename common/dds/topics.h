@@ -38,6 +38,8 @@ inline constexpr const char* kActuatorCommandTopic = "stewart_actuator_cmd";
 inline constexpr const char* kControllerStatusTopic = "stewart_controller_status";
 inline constexpr const char* kModeRequestTopic = "stewart_mode_request";
 inline constexpr const char* kPlatformModeTopic = "stewart_platform_mode";
+// Appended to a topic's name for its telemetry batches.
+inline constexpr const char* kTelemetrySuffix = "_telemetry";
 
 enum class Role {
   kWriter,    // publishes the topic
@@ -60,6 +62,12 @@ struct Topics {
   Topic controller_status;
   Topic mode_request;
   Topic platform_mode;
+  // Telemetry batches of the four high-rate outputs (common/dds/telemetry.h), named
+  // "<topic>_telemetry".
+  Topic reference_telemetry;
+  Topic platform_state_telemetry;
+  Topic actuator_command_telemetry;
+  Topic controller_status_telemetry;
 };
 
 }  // namespace stewart::dds

@@ -5,7 +5,9 @@
 #include <signal.h>
 #include <sys/mman.h>
 #include <sys/prctl.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <cstring>
 
 #include <fstream>
@@ -71,7 +73,23 @@ void AddServiceOptions(CLI::App* app, ServiceOptions* o) {
   app->add_option("--loop", o->loop, "loop timing")->check(CLI::IsMember({"realtime", "lockstep"}));
   app->add_option("--log-level", o->log_level, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
+  app->add_option("--ready-fd", o->ready_fd,
+                  "write one byte to this file descriptor once on the DDS domain (stewart-launch "
+                  "orders start-up with it)")
+      ->check(CLI::Range(0, 1023));
   app->set_version_flag("--version", std::string(app->get_name()) + " " + STEWART_VERSION);
+}
+
+namespace {
+std::atomic<int> g_ready_fd{-1};
+}  // namespace
+
+void NotifyReady() {
+  const int fd = g_ready_fd.exchange(-1);
+  if (fd < 0) return;
+  const char byte = 1;
+  if (write(fd, &byte, 1) != 1) spdlog::warn("--ready-fd {}: {}", fd, std::strerror(errno));
+  close(fd);
 }
 
 StewartConfig LoadServiceConfig(const ServiceOptions& o) {
@@ -119,6 +137,7 @@ int RunService(CLI::App* app, ServiceOptions* options, int argc, char** argv,
   }
   spdlog::set_level(spdlog::level::from_str(options->log_level));
   spdlog::set_pattern(std::string("[%H:%M:%S.%e] [") + app->get_name() + "] [%l] %v");
+  g_ready_fd = options->ready_fd;
   try {
     return body(LoadServiceConfig(*options));
   } catch (const std::exception& e) {

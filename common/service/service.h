@@ -66,6 +66,7 @@ struct ServiceOptions {
   long long domain = -1;
   std::string loop;
   std::string log_level = "info";
+  int ready_fd = -1;  // --ready-fd: NotifyReady writes here
 };
 
 // Adds the shared options to `app`.
@@ -83,6 +84,13 @@ std::string PrepareRealTimeThread(int priority);
 // Writes a service's run statistics to `path` (nothing when path is empty); a failure is
 // logged and returned as false, so the caller can exit non-zero.
 bool WriteSummaryFile(const std::string& path, const std::string& text);
+
+// Tells whoever started the service (--ready-fd N: one byte written to file descriptor N,
+// which is then closed) that it has joined the DDS domain with all its readers and writers.
+// stewart-launch starts the services one after the other with it, so that their participant
+// indices, and with them the order in which Cyclone sends a sample to its readers, are the
+// same in every run. Does nothing without --ready-fd, or after the first call.
+void NotifyReady();
 
 // Runs `body` with the parsed config, turning exceptions into a log line and exit code 2 and
 // CLI errors into CLI11's usual exit. `app` must already hold the service's own options.

@@ -7,6 +7,7 @@
 #include <spdlog/spdlog.h>
 
 #include "common/control/sliding_mode_controller.h"
+#include "common/dds/telemetry.h"
 #include "common/dds/topics.h"
 #include "common/dds/translate.h"
 #include "common/sim/tracking_metrics.h"
@@ -36,6 +37,11 @@ class ControllerNode {
             dds::TopicQos(dds::kActuatorCommandTopic, dds::Role::kWriter, CommandDeadline(config))),
         status_writer_(participant_, topics_.controller_status,
                        dds::TopicQos(dds::kControllerStatusTopic, dds::Role::kWriter)),
+        telemetry_(participant_, config.service.telemetry_interval),
+        command_telemetry_(
+            telemetry_.Add<stewart_msg_ActuatorCommand>(topics_.actuator_command_telemetry)),
+        status_telemetry_(
+            telemetry_.Add<stewart_msg_ControllerStatus>(topics_.controller_status_telemetry)),
         guard_(participant_),
         waitset_(participant_),
         stop_wake_(stop, [this] { guard_.Trigger(); }),
@@ -48,9 +54,11 @@ class ControllerNode {
                           dds::TopicQos(dds::kReferenceTopic, dds::Role::kControl),
                           [this] { OnReference(); }) {
     waitset_.Attach(guard_.get(), 1);
+    telemetry_.Start();
   }
 
   int Run() {
+    NotifyReady();
     spdlog::info("controller ready (platform {}, domain {}, {} switching)",
                  config_.service.platform_id, config_.service.domain,
                  ToString(model_.gains.switching));
@@ -58,6 +66,7 @@ class ControllerNode {
     while (!stop_->stop_requested()) waitset_.Wait(std::chrono::milliseconds(200));
     std::lock_guard<std::mutex> lock(mutex_);
     stats_->tracking.summary = metrics_.Summary();
+    stats_->telemetry_dropped = static_cast<long long>(telemetry_.dropped());
     return 0;
   }
 
@@ -92,7 +101,7 @@ class ControllerNode {
     if (!have_pending_) return;
     if (have_answered_ && pending_.seq == answered_seq_) {
       // The plant asked again (lost at start-up): answer again, identically.
-      if (last_command_valid_) command_writer_.Write(last_command_);
+      if (last_command_valid_) WriteCommand(last_command_);
       have_pending_ = false;
       return;
     }
@@ -148,8 +157,7 @@ class ControllerNode {
         cmd.state_seq = state.seq;
         ToIdl(out.leg_forces, cmd.leg_force);
         cmd.stamp_ns = dds::WallClockNs();
-        const dds_return_t rc = command_writer_.Write(cmd);
-        if (rc != DDS_RETCODE_OK) spdlog::warn("command not written: {}", dds_strretcode(rc));
+        WriteCommand(cmd);
         last_command_ = cmd;
         last_command_valid_ = true;
         ++stats_->commands;
@@ -168,6 +176,14 @@ class ControllerNode {
     have_answered_ = true;
     status.stamp_ns = dds::WallClockNs();
     status_writer_.Write(status);
+    status_telemetry_.Push(status);
+  }
+
+  // To the plant at once, and a copy for telemetry.
+  void WriteCommand(const stewart_msg_ActuatorCommand& cmd) {
+    const dds_return_t rc = command_writer_.Write(cmd);
+    if (rc != DDS_RETCODE_OK) spdlog::warn("command not written: {}", dds_strretcode(rc));
+    command_telemetry_.Push(cmd);
   }
 
   const StewartConfig& config_;
@@ -196,6 +212,9 @@ class ControllerNode {
   dds::Topics topics_;
   dds::Writer<stewart_msg_ActuatorCommand> command_writer_;
   dds::Writer<stewart_msg_ControllerStatus> status_writer_;
+  dds::TelemetryPublisher telemetry_;  // before the readers whose listeners push to it
+  dds::TelemetryQueue<stewart_msg_ActuatorCommand>& command_telemetry_;
+  dds::TelemetryQueue<stewart_msg_ControllerStatus>& status_telemetry_;
   dds::GuardCondition guard_;
   dds::WaitSet waitset_;
   StopWake stop_wake_;  // after guard_: removed before it is destroyed

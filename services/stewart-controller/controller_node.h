@@ -28,6 +28,7 @@ struct ControllerRunStats {
   long long stale_states = 0;
   long long stale_references = 0;
   long long law_faults = 0;
+  long long telemetry_dropped = 0;  // telemetry copies dropped (common/dds/telemetry.h)
 };
 
 int RunController(const StewartConfig& config, StopSignal* stop, ControllerRunStats* stats);

@@ -24,9 +24,11 @@ int main(int argc, char** argv) {
             summary_path,
             stewart::FormatSummaryJson(stats.tracking, stewart::MakeScenarioConfig(c))))
       return 1;
-    spdlog::info("{} states, {} commands, {} stale states, {} stale references, {} law faults",
-                 stats.states, stats.commands, stats.stale_states, stats.stale_references,
-                 stats.law_faults);
+    spdlog::info(
+        "{} states, {} commands, {} stale states, {} stale references, {} law faults, {} "
+        "telemetry copies dropped",
+        stats.states, stats.commands, stats.stale_states, stats.stale_references, stats.law_faults,
+        stats.telemetry_dropped);
     return rc;
   });
 }

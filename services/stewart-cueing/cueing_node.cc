@@ -12,6 +12,7 @@
 
 #include "common/cueing/cueing.h"
 #include "common/cueing/washout.h"
+#include "common/dds/telemetry.h"
 #include "common/dds/topics.h"
 #include "common/dds/translate.h"
 #include "common/plant/mode_machine.h"
@@ -33,10 +34,13 @@ class CueingNode {
         topics_(participant_),
         reference_writer_(participant_, topics_.reference,
                           dds::TopicQos(dds::kReferenceTopic, dds::Role::kWriter)),
+        telemetry_(participant_, config.service.telemetry_interval),
+        reference_telemetry_(telemetry_.Add<stewart_msg_Reference>(topics_.reference_telemetry)),
         guard_(participant_),
         waitset_(participant_),
         stop_wake_(stop, [this] { guard_.Trigger(); }) {
     waitset_.Attach(guard_.get(), 2);
+    telemetry_.Start();
     follower_params_.envelope = config.geometry.envelope;
     follower_params_.envelope_margin = config.cueing.envelope_margin;
     follower_params_.bandwidth = config.cueing.bandwidth;
@@ -73,6 +77,7 @@ class CueingNode {
   }
 
   int Run() {
+    NotifyReady();
     spdlog::info("cueing ready (source {}, platform {}, domain {})",
                  config_.cueing.source == CueSource::kPaper ? "paper" : "demand",
                  config_.service.platform_id, config_.service.domain);
@@ -83,10 +88,17 @@ class CueingNode {
     motion_reader_.reset();
     stats_->washout_envelope_clamps = washout_.envelope_clamps;
     stats_->tilt_rate_limited = washout_.tilt_rate_limited;
+    stats_->telemetry_dropped = static_cast<long long>(telemetry_.dropped());
     return 0;
   }
 
  private:
+  // To the controller at once, and a copy for telemetry.
+  void Write(const stewart_msg_Reference& msg) {
+    reference_writer_.Write(msg);
+    reference_telemetry_.Push(msg);
+  }
+
   // State k is answered with the reference for step k + 1 (and, when state k - 1 was not
   // seen, for step k too): the reference for a step is then waiting at the controller when
   // its state arrives, so the cueing is off the plant -> controller -> plant critical path.
@@ -100,7 +112,7 @@ class CueingNode {
     if (state.platform_id != config_.service.platform_id) return;
     if (have_state_ && state.seq == last_state_seq_) {
       // The plant asked again (a sample lost at start-up): the same answer.
-      for (const auto& msg : last_) reference_writer_.Write(msg);
+      for (const auto& msg : last_) Write(msg);
       return;
     }
     if (config_.cueing.host_lockstep) {
@@ -177,7 +189,7 @@ class CueingNode {
     ToIdl(ref.pose_ddot, msg.pose_ddot);
     msg.demand_seq = demand_seq_;
     msg.stamp_ns = dds::WallClockNs();
-    reference_writer_.Write(msg);
+    Write(msg);
     ++stats_->references;
     last_.push_back(msg);
   }
@@ -305,6 +317,8 @@ class CueingNode {
   dds::Participant participant_;
   dds::Topics topics_;
   dds::Writer<stewart_msg_Reference> reference_writer_;
+  dds::TelemetryPublisher telemetry_;  // before the readers whose listeners push to it
+  dds::TelemetryQueue<stewart_msg_Reference>& reference_telemetry_;
   dds::GuardCondition guard_;
   dds::WaitSet waitset_;
   StopWake stop_wake_;  // after guard_: removed before it is destroyed

@@ -30,6 +30,7 @@ struct CueingRunStats {
   long long source_switches = 0;  // source "host": demand <-> washout
   long long washout_envelope_clamps = 0;
   long long tilt_rate_limited = 0;
+  long long telemetry_dropped = 0;  // telemetry copies dropped (common/dds/telemetry.h)
 };
 
 int RunCueing(const StewartConfig& config, StopSignal* stop, CueingRunStats* stats);

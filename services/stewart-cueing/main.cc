@@ -51,6 +51,8 @@ int main(int argc, char** argv) {
           .Value(stats.washout_envelope_clamps)
           .Key("tilt_rate_limited")
           .Value(stats.tilt_rate_limited)
+          .Key("telemetry_dropped")
+          .Value(stats.telemetry_dropped)
           .EndObject();
       if (!stewart::WriteSummaryFile(summary_path, w.str())) return 1;
     }

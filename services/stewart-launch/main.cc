@@ -1,5 +1,6 @@
-// stewart-launch: the loopback deployment. Starts the recorder, controller, cueing and plant on
-// one DDS domain (the plant starts its loop only once it has discovered its peers), runs the
+// stewart-launch: the loopback deployment. Starts the controller, cueing, recorder and plant on
+// one DDS domain, each once the one before is on the domain (the plant starts its loop only
+// once it has discovered its peers), runs the
 // scenario for the given time (real time) or to its end (lockstep) or until interrupted,
 // stops the processes cleanly (SIGTERM; SIGKILL after a grace period), and prints the run's
 // summary: tracking error per axis, samples per topic, missed deadlines.
@@ -8,6 +9,7 @@
 // run.mcap (the recording) and summary.json (all of it in one object).
 
 #include <fcntl.h>
+#include <poll.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -39,12 +41,18 @@ struct Child {
   bool exited = false;
 };
 
-pid_t Spawn(const std::string& exe, const std::vector<std::string>& args, const std::string& log) {
+// The child's end of its ready pipe (--ready-fd).
+constexpr int kReadyFd = 3;
+
+// Starts `exe` with its output in `log`; ready_write_fd (>= 0) becomes the child's kReadyFd.
+pid_t Spawn(const std::string& exe, const std::vector<std::string>& args, const std::string& log,
+            int ready_write_fd = -1) {
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
   posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
                                    0644);
   posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
+  if (ready_write_fd >= 0) posix_spawn_file_actions_adddup2(&fa, ready_write_fd, kReadyFd);
   posix_spawnattr_t attr;
   posix_spawnattr_init(&attr);
   sigset_t none;
@@ -61,6 +69,41 @@ pid_t Spawn(const std::string& exe, const std::vector<std::string>& args, const 
   posix_spawnattr_destroy(&attr);
   if (rc != 0) throw std::runtime_error(exe + ": cannot start: " + std::strerror(rc));
   return pid;
+}
+
+bool Reap(Child* c);
+
+// Starts a service and waits (up to timeout_s) until it reports that it is on the DDS domain
+// (NotifyReady), has died, or the launcher is stopped. Sequential start-up gives every run the
+// same participant indices: Cyclone sends a sample to its readers in the order of their
+// ports, so the controller, started first, gets each platform state before the cueing.
+void StartInOrder(Child* c, const std::string& exe, std::vector<std::string> args,
+                  const std::string& log, double timeout_s, const stewart::StopSignal& stop) {
+  int fds[2];
+  if (pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error(std::string("pipe: ") + strerror(errno));
+  args.insert(args.end(), {"--ready-fd", std::to_string(kReadyFd)});
+  try {
+    c->pid = Spawn(exe, args, log, fds[1]);
+  } catch (...) {
+    close(fds[0]);
+    close(fds[1]);
+    throw;
+  }
+  close(fds[1]);
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  bool ready = false;
+  while (!ready && !stop.stop_requested() && std::chrono::steady_clock::now() < until) {
+    pollfd p{fds[0], POLLIN, 0};
+    if (poll(&p, 1, 20) > 0) {
+      char byte = 0;
+      ready = read(fds[0], &byte, 1) == 1;
+      if (!ready) break;  // closed without a byte: it exited (Reap below tells)
+    }
+  }
+  close(fds[0]);
+  if (!ready && !Reap(c)) {
+    spdlog::warn("{} not ready after {} s; starting the others anyway", c->name, timeout_s);
+  }
 }
 
 bool Reap(Child* c) {
@@ -142,13 +185,15 @@ int main(int argc, char** argv) {
 
     std::vector<Child> kids = {
         {"stewart-recorder"}, {"stewart-controller"}, {"stewart-cueing"}, {"stewart-plant"}};
-    kids[0].pid = Spawn(exe("stewart-recorder"),
-                        args({"--output", d + "run.mcap", "--summary", d + "recorder.json"}),
-                        d + "recorder.log");
-    kids[1].pid = Spawn(exe("stewart-controller"), args({"--summary", d + "controller.json"}),
-                        d + "controller.log");
-    kids[2].pid =
-        Spawn(exe("stewart-cueing"), args({"--summary", d + "cueing.json"}), d + "cueing.log");
+    // Controller first, then cueing, recorder, plant (which waits for its peers).
+    const double ready_timeout = c.service.startup_timeout;
+    StartInOrder(&kids[1], exe("stewart-controller"), args({"--summary", d + "controller.json"}),
+                 d + "controller.log", ready_timeout, stop);
+    StartInOrder(&kids[2], exe("stewart-cueing"), args({"--summary", d + "cueing.json"}),
+                 d + "cueing.log", ready_timeout, stop);
+    StartInOrder(&kids[0], exe("stewart-recorder"),
+                 args({"--output", d + "run.mcap", "--summary", d + "recorder.json"}),
+                 d + "recorder.log", ready_timeout, stop);
     std::vector<std::string> plant_extra = {"--summary", d + "plant.json"};
     if (!lockstep && duration > 0.0) {
       plant_extra.insert(plant_extra.end(), {"--duration", std::to_string(duration)});

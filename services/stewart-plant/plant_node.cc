@@ -10,6 +10,7 @@
 #include <spdlog/spdlog.h>
 
 #include "common/control/sliding_mode_controller.h"
+#include "common/dds/telemetry.h"
 #include "common/dds/topics.h"
 #include "common/dds/translate.h"
 #include "common/plant/mode_machine.h"
@@ -70,6 +71,9 @@ class PlantNode {
         topics_(participant_),
         state_writer_(participant_, topics_.platform_state,
                       dds::TopicQos(dds::kPlatformStateTopic, dds::Role::kWriter)),
+        telemetry_(participant_, config.service.telemetry_interval),
+        state_telemetry_(
+            telemetry_.Add<stewart_msg_PlatformState>(topics_.platform_state_telemetry)),
         mode_writer_(participant_, topics_.platform_mode,
                      dds::TopicQos(dds::kPlatformModeTopic, dds::Role::kWriter)),
         command_reader_(
@@ -86,6 +90,7 @@ class PlantNode {
         }) {
     waitset_.Attach(command_reader_.condition(), 1);
     waitset_.Attach(guard_.get(), 2);
+    telemetry_.Start();
 
     const ScenarioConfig scenario = MakeScenarioConfig(config);
     backend_ = std::make_unique<SimulatedPlatform>(
@@ -101,6 +106,7 @@ class PlantNode {
   }
 
   int Run(double wall_duration) {
+    NotifyReady();
     if (!WaitForPeers()) return 3;
     const bool lockstep = config_.service.loop == LoopMode::kLockstep;
     spdlog::info("plant {} running {} at {} Hz (platform {}, domain {})",
@@ -125,6 +131,7 @@ class PlantNode {
     stats_->platform_time = static_cast<double>(k_) * config_.dt;
     stats_->faults = mode_.faults;
     stats_->dds_missed_deadlines = command_reader_.MissedDeadlines();
+    stats_->telemetry_dropped = telemetry_.dropped();
     return 0;
   }
 
@@ -288,17 +295,22 @@ class PlantNode {
     const auto wanted = static_cast<uint32_t>(config_.service.wait_for_readers);
     const bool need_controller =
         config_.service.loop == LoopMode::kLockstep || config_.modes.start_engaged;
+    // State readers in both partitions: control (cueing, controller) and telemetry (recorder).
+    auto state_readers = [this] {
+      return state_writer_.MatchedReaders() + state_telemetry_.MatchedReaders();
+    };
     while (!stop_->stop_requested()) {
-      const bool readers = state_writer_.MatchedReaders() >= wanted;
+      const bool readers = state_readers() >= wanted;
       const bool controller = !need_controller || command_reader_.MatchedWriters() >= 1;
       if (readers && controller) {
-        spdlog::info("peers discovered: {} state readers, {} command writers",
-                     state_writer_.MatchedReaders(), command_reader_.MatchedWriters());
+        spdlog::info("peers discovered: {} state readers ({} telemetry), {} command writers",
+                     state_readers(), state_telemetry_.MatchedReaders(),
+                     command_reader_.MatchedWriters());
         return true;
       }
       if (MonotonicNs() > deadline) {
         spdlog::error("startup timeout: {} of {} state readers, {} command writers after {} s",
-                      state_writer_.MatchedReaders(), wanted, command_reader_.MatchedWriters(),
+                      state_readers(), wanted, command_reader_.MatchedWriters(),
                       config_.service.startup_timeout);
         return config_.service.loop == LoopMode::kRealTime && !need_controller;
       }
@@ -357,6 +369,7 @@ class PlantNode {
     msg.fault_bits = mode_.faults;
     const dds_return_t rc = state_writer_.Write(msg);
     if (rc != DDS_RETCODE_OK) spdlog::warn("state {} not written: {}", k, dds_strretcode(rc));
+    state_telemetry_.Push(msg);
   }
 
   void PublishModeIfChanged(bool force) {
@@ -400,6 +413,8 @@ class PlantNode {
   dds::Participant participant_;
   dds::Topics topics_;
   dds::Writer<stewart_msg_PlatformState> state_writer_;
+  dds::TelemetryPublisher telemetry_;  // before the readers whose listeners push to it
+  dds::TelemetryQueue<stewart_msg_PlatformState>& state_telemetry_;
   dds::Writer<stewart_msg_PlatformMode> mode_writer_;
   dds::Reader<stewart_msg_ActuatorCommand> command_reader_;
   dds::Reader<stewart_msg_ModeRequest> request_reader_;
@@ -460,6 +475,7 @@ std::string FormatPlantStatsJson(const PlantRunStats& s) {
   w.Key("ticks").Value(static_cast<long long>(s.jitter_us.count()));
   w.EndObject();
   w.Key("dds_missed_deadlines").Value(static_cast<long long>(s.dds_missed_deadlines));
+  w.Key("telemetry_dropped").Value(static_cast<long long>(s.telemetry_dropped));
   w.Key("lockstep_retries").Value(static_cast<long long>(s.lockstep_retries));
   w.Key("commands").Value(static_cast<long long>(s.commands));
   w.Key("stale_commands").Value(static_cast<long long>(s.stale_commands));

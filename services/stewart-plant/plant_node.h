@@ -30,6 +30,7 @@ struct PlantRunStats {
   std::int64_t overruns = 0;    // real time: ticks whose work ended after the next tick
   LatencyHistogram jitter_us;   // real time: wake-up minus deadline, per tick (µs)
   std::uint32_t dds_missed_deadlines = 0;
+  std::uint64_t telemetry_dropped = 0;  // telemetry copies dropped (common/dds/telemetry.h)
   std::int64_t lockstep_retries = 0;
   std::uint32_t faults = 0;
   std::int64_t commands = 0;

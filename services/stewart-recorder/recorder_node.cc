@@ -4,12 +4,12 @@
 
 #include <functional>
 #include <memory>
-#include <mutex>
 #include <vector>
 
 #include <google/protobuf/descriptor.pb.h>
 #include <spdlog/spdlog.h>
 
+#include "common/dds/telemetry.h"
 #include "common/dds/topics.h"
 #include "common/mcap/mcap_writer.h"
 #include "common/util/sequence_tracker.h"
@@ -20,66 +20,33 @@ namespace {
 
 using dds::MonotonicNs;
 
-// What the topics' listeners share: the file, the run's counts, and the mutex around both
-// (listeners of different topics may run on different Cyclone threads; the main thread
-// flushes).
-struct RecordingSink {
-  std::mutex mutex;
-  mcap::McapWriter* writer;
-  RecorderRunStats* stats;
-  bool closed = false;  // the file is closed: listeners still running write nothing
-};
-
-// One recorded topic: its reader, its channel, and the per-platform sequence tracking. Samples
-// are taken and written in the reader's data-available listener, on the Cyclone thread that
-// delivered them: no wake-up of another thread per sample (at ~10 000 lockstep steps/s the
-// recorder takes 40 000 samples/s; a waitset wake-up for each cost a context switch each and
-// took CPU from the control loop on a 2-core machine).
+// One recorded topic: its channel and the per-platform sequence tracking of its samples.
+// The readers have no listener: the main thread takes from all of them every
+// service.telemetry_interval (the cadence at which the telemetry batches arrive). Per-sample
+// listeners or waitset wake-ups cost a call or a context switch per sample, at ~10 000
+// lockstep steps/s 40 000 of them a second, on the cores the control loop runs on.
 class RecordedTopicBase {
  public:
   virtual ~RecordedTopicBase() = default;
-  // Takes and writes whatever is waiting (the caller holds the sink's mutex).
-  virtual void DrainLocked() = 0;
+  // Takes and writes whatever is waiting; returns the number of samples written.
+  virtual long long Drain(mcap::McapWriter* writer) = 0;
 };
 
 template <typename Idl, typename Proto>
-class RecordedTopic final : public RecordedTopicBase {
+class ChannelWriter {
  public:
-  // `channel` and `stats` are made before any reader exists (listeners start at once).
-  RecordedTopic(const dds::Participant& p, const dds::Topic& topic, RecordingSink* sink,
-                uint16_t channel, TopicRecordStats* stats)
-      : sink_(sink),
-        stats_(stats),
-        channel_(channel),
-        reader_(p, topic, dds::TopicQos(topic.name(), dds::Role::kRecorder), [this] {
-          const std::lock_guard<std::mutex> lock(sink_->mutex);
-          DrainLocked();
-        }) {}
+  ChannelWriter(uint16_t channel, TopicRecordStats* stats) : channel_(channel), stats_(stats) {}
 
-  void DrainLocked() override {
-    if (sink_->closed) return;
-    for (;;) {
-      const int n = reader_.Take(&samples_, &infos_, kBatch);
-      if (n < 0) break;
-      const auto now = static_cast<uint64_t>(dds::WallClockNs());
-      for (size_t i = 0; i < static_cast<size_t>(n); ++i) {
-        const Idl& s = samples_[i];
-        Track(s.platform_id, s.seq);
-        proto_.Clear();
-        ToProto(s, &proto_);
-        proto_.SerializeToString(&buffer_);
-        const auto published = static_cast<uint64_t>(infos_[i].source_timestamp);
-        sink_->writer->WriteMessage(channel_, static_cast<uint32_t>(s.seq), now, published,
-                                    buffer_);
-      }
-      sink_->stats->messages += n;
-      if (static_cast<size_t>(n) < kBatch) break;
-    }
+  // One MCAP message: log_time the time it was taken, publish_time `published`.
+  void Write(mcap::McapWriter* writer, const Idl& s, uint64_t now, uint64_t published) {
+    Track(s.platform_id, s.seq);
+    proto_.Clear();
+    ToProto(s, &proto_);
+    proto_.SerializeToString(&buffer_);
+    writer->WriteMessage(channel_, static_cast<uint32_t>(s.seq), now, published, buffer_);
   }
 
  private:
-  static constexpr size_t kBatch = 64;
-
   void Track(uint32_t platform_id, uint64_t seq) {
     SequenceTracker& t = trackers_[platform_id];
     const SequenceCounts before = t.counts();
@@ -91,15 +58,78 @@ class RecordedTopic final : public RecordedTopicBase {
     stats_->restarts += after.restarts - before.restarts;
   }
 
-  RecordingSink* sink_;
-  TopicRecordStats* stats_;
   uint16_t channel_;
-  std::vector<Idl> samples_;
-  std::vector<dds_sample_info_t> infos_;
+  TopicRecordStats* stats_;
   Proto proto_;
   std::string buffer_;
   std::map<uint32_t, SequenceTracker> trackers_;  // per platform id
-  dds::Reader<Idl> reader_;                       // last: its listener uses everything above
+};
+
+// A topic published sample by sample (hosts' inputs, mode requests, the platform mode):
+// publish_time is the sample's DDS source timestamp.
+template <typename Idl, typename Proto>
+class RecordedTopic final : public RecordedTopicBase {
+ public:
+  RecordedTopic(const dds::Participant& p, const dds::Topic& topic, uint16_t channel,
+                TopicRecordStats* stats)
+      : out_(channel, stats),
+        reader_(p, topic, dds::TopicQos(topic.name(), dds::Role::kRecorder)) {}
+
+  long long Drain(mcap::McapWriter* writer) override {
+    long long total = 0;
+    for (;;) {
+      const int n = reader_.Take(&samples_, &infos_, kTake);
+      if (n < 0) break;
+      const auto now = static_cast<uint64_t>(dds::WallClockNs());
+      for (size_t i = 0; i < static_cast<size_t>(n); ++i) {
+        out_.Write(writer, samples_[i], now, static_cast<uint64_t>(infos_[i].source_timestamp));
+      }
+      total += n;
+      if (static_cast<size_t>(n) < kTake) break;
+    }
+    return total;
+  }
+
+ private:
+  static constexpr size_t kTake = 64;
+  ChannelWriter<Idl, Proto> out_;
+  std::vector<Idl> samples_;
+  std::vector<dds_sample_info_t> infos_;
+  dds::Reader<Idl> reader_;
+};
+
+// A service output, recorded from its telemetry batches (common/dds/telemetry.h) on the
+// channel of the output's own topic, one message per sample: publish_time is the sample's
+// stamp_ns (taken just before the service published it), not the batch's time.
+template <typename Idl, typename Proto>
+class RecordedBatchTopic final : public RecordedTopicBase {
+ public:
+  using Batch = typename dds::TelemetryBatch<Idl>::type;
+
+  RecordedBatchTopic(const dds::Participant& p, const dds::Topic& batch_topic, uint16_t channel,
+                     TopicRecordStats* stats)
+      : out_(channel, stats), reader_(p, batch_topic, dds::TelemetryQos()) {}
+
+  long long Drain(mcap::McapWriter* writer) override {
+    long long total = 0;
+    for (;;) {
+      const auto now = static_cast<uint64_t>(dds::WallClockNs());
+      const int n = reader_.TakeLoaned(kTake, [&](const Batch& b, const dds_sample_info_t&) {
+        for (uint32_t i = 0; i < b.samples._length; ++i) {
+          const Idl& s = b.samples._buffer[i];
+          out_.Write(writer, s, now, static_cast<uint64_t>(s.stamp_ns));
+        }
+        total += b.samples._length;
+      });
+      if (n < static_cast<int>(kTake)) break;
+    }
+    return total;
+  }
+
+ private:
+  static constexpr size_t kTake = 16;
+  ChannelWriter<Idl, Proto> out_;
+  dds::Reader<Batch> reader_;
 };
 
 }  // namespace
@@ -127,46 +157,54 @@ int RunRecorder(const StewartConfig& config, const std::string& path, StopSignal
     d->file()->CopyTo(set.add_file());
     return writer.AddSchema(d->full_name(), "protobuf", set.SerializeAsString());
   };
-  // Every channel (and its counts) exists before the first reader, whose listener may run at
-  // once on a Cyclone thread.
-  RecordingSink sink{{}, &writer, stats};
-  std::vector<std::function<std::unique_ptr<RecordedTopicBase>()>> readers;
+  // The services' high-rate outputs are recorded from their telemetry batches
+  // (common/dds/telemetry.h); the inputs from hosts and operators and the platform mode from
+  // their own topics.
+  std::vector<std::unique_ptr<RecordedTopicBase>> recorded;
+  auto channel = [&](const dds::Topic& t, const google::protobuf::Descriptor* d) {
+    return writer.AddChannel(schema_for(d), t.name(), "protobuf",
+                             {{"dds_topic", t.name()}, {"proto_type", d->full_name()}});
+  };
   auto add = [&]<typename Idl, typename Proto>(const dds::Topic& t) {
-    const uint16_t channel = writer.AddChannel(
-        schema_for(Proto::descriptor()), t.name(), "protobuf",
-        {{"dds_topic", t.name()}, {"proto_type", Proto::descriptor()->full_name()}});
-    TopicRecordStats* topic_stats = &stats->topics[t.name()];
-    readers.push_back([&participant, &t, &sink, channel, topic_stats] {
-      return std::make_unique<RecordedTopic<Idl, Proto>>(participant, t, &sink, channel,
-                                                         topic_stats);
-    });
+    recorded.push_back(std::make_unique<RecordedTopic<Idl, Proto>>(
+        participant, t, channel(t, Proto::descriptor()), &stats->topics[t.name()]));
+  };
+  auto add_batched = [&]<typename Idl, typename Proto>(const dds::Topic& t,
+                                                       const dds::Topic& batch_topic) {
+    recorded.push_back(std::make_unique<RecordedBatchTopic<Idl, Proto>>(
+        participant, batch_topic, channel(t, Proto::descriptor()), &stats->topics[t.name()]));
   };
   add.operator()<stewart_msg_PoseDemand, msg::PoseDemand>(topics.pose_demand);
   add.operator()<stewart_msg_VehicleMotion, msg::VehicleMotion>(topics.vehicle_motion);
-  add.operator()<stewart_msg_Reference, msg::Reference>(topics.reference);
-  add.operator()<stewart_msg_PlatformState, msg::PlatformState>(topics.platform_state);
-  add.operator()<stewart_msg_ActuatorCommand, msg::ActuatorCommand>(topics.actuator_command);
-  add.operator()<stewart_msg_ControllerStatus, msg::ControllerStatus>(topics.controller_status);
+  add_batched.operator()<stewart_msg_Reference, msg::Reference>(topics.reference,
+                                                                topics.reference_telemetry);
+  add_batched.operator()<stewart_msg_PlatformState, msg::PlatformState>(
+      topics.platform_state, topics.platform_state_telemetry);
+  add_batched.operator()<stewart_msg_ActuatorCommand, msg::ActuatorCommand>(
+      topics.actuator_command, topics.actuator_command_telemetry);
+  add_batched.operator()<stewart_msg_ControllerStatus, msg::ControllerStatus>(
+      topics.controller_status, topics.controller_status_telemetry);
   add.operator()<stewart_msg_ModeRequest, msg::ModeRequest>(topics.mode_request);
   add.operator()<stewart_msg_PlatformMode, msg::PlatformMode>(topics.platform_mode);
   writer.Flush();
-  std::vector<std::unique_ptr<RecordedTopicBase>> recorded;
-  for (const auto& make : readers) recorded.push_back(make());
   waitset.Attach(guard.get(), -1);
   spdlog::info("recording domain {} to {}", config.service.domain, path);
+  NotifyReady();
 
-  // The main thread only flushes: every flush_interval, and at a stop.
-  const auto flush_interval =
-      std::chrono::nanoseconds(static_cast<int64_t>(config.recorder.flush_interval * 1e9));
+  const auto poll =
+      std::chrono::nanoseconds(static_cast<int64_t>(config.service.telemetry_interval * 1e9));
+  const auto flush_ns = static_cast<int64_t>(config.recorder.flush_interval * 1e9);
+  int64_t next_flush = MonotonicNs() + flush_ns;
   while (!stop->stop_requested()) {
-    waitset.Wait(flush_interval);
-    const std::lock_guard<std::mutex> lock(sink.mutex);
-    writer.Flush();
+    waitset.Wait(poll);  // only the stop's guard condition wakes it early
+    for (auto& r : recorded) stats->messages += r->Drain(&writer);
+    if (MonotonicNs() >= next_flush) {
+      writer.Flush();
+      next_flush = MonotonicNs() + flush_ns;
+    }
   }
-  const std::lock_guard<std::mutex> lock(sink.mutex);
-  for (auto& r : recorded) r->DrainLocked();  // what arrived last
+  for (auto& r : recorded) stats->messages += r->Drain(&writer);  // what arrived last
   writer.Close();
-  sink.closed = true;
   stats->bytes = writer.bytes_written();
   return 0;
 }

@@ -1,7 +1,9 @@
 // recorder_load: a synthetic domain for the recorder benchmark (deploy/bench-recorder.sh).
 // Publishes, for P platforms at R Hz for D seconds on absolute deadlines, what one running
 // platform publishes each period: PlatformState, Reference, ActuatorCommand and
-// ControllerStatus, filled like real ones, with the real-time services' writer QoS.
+// ControllerStatus, filled like real ones, with the real-time services' writer QoS, and their
+// telemetry batches (one TelemetryPublisher per platform, as each platform's services have
+// their own), which the recorder records.
 // Usage: recorder_load DOMAIN PLATFORMS RATE_HZ DURATION_S   (prints samples written, JSON)
 
 #include <time.h>
@@ -11,6 +13,9 @@
 #include <cstdlib>
 #include <vector>
 
+#include <memory>
+
+#include "common/dds/telemetry.h"
 #include "common/dds/topics.h"
 
 namespace {
@@ -46,10 +51,29 @@ int main(int argc, char** argv) {
       p, topics.actuator_command, TopicQos(dds::kActuatorCommandTopic, Role::kWriter));
   dds::Writer<stewart_msg_ControllerStatus> status(
       p, topics.controller_status, TopicQos(dds::kControllerStatusTopic, Role::kWriter));
+  struct PlatformTelemetry {
+    explicit PlatformTelemetry(const dds::Participant& p, const dds::Topics& topics)
+        : publisher(p, 0.002),
+          states(publisher.Add<stewart_msg_PlatformState>(topics.platform_state_telemetry)),
+          refs(publisher.Add<stewart_msg_Reference>(topics.reference_telemetry)),
+          cmds(publisher.Add<stewart_msg_ActuatorCommand>(topics.actuator_command_telemetry)),
+          status(publisher.Add<stewart_msg_ControllerStatus>(topics.controller_status_telemetry)) {
+      publisher.Start();
+    }
+    dds::TelemetryPublisher publisher;
+    dds::TelemetryQueue<stewart_msg_PlatformState>& states;
+    dds::TelemetryQueue<stewart_msg_Reference>& refs;
+    dds::TelemetryQueue<stewart_msg_ActuatorCommand>& cmds;
+    dds::TelemetryQueue<stewart_msg_ControllerStatus>& status;
+  };
+  std::vector<std::unique_ptr<PlatformTelemetry>> telemetry;
+  for (int id = 0; id < platforms; ++id) {
+    telemetry.push_back(std::make_unique<PlatformTelemetry>(p, topics));
+  }
   // Wait for the recorder.
-  for (int i = 0; i < 500 && states.MatchedReaders() < 1; ++i)
-    SleepUntil(dds::MonotonicNs() + 10000000);
-  if (states.MatchedReaders() < 1) {
+  auto matched = [&] { return telemetry[0]->states.MatchedReaders(); };
+  for (int i = 0; i < 500 && matched() < 1; ++i) SleepUntil(dds::MonotonicNs() + 10000000);
+  if (matched() < 1) {
     std::fprintf(stderr, "recorder_load: no recorder on domain %u\n", domain);
     return 1;
   }
@@ -111,10 +135,12 @@ int main(int argc, char** argv) {
       failed += refs.Write(r) != DDS_RETCODE_OK;
       failed += cmds.Write(c) != DDS_RETCODE_OK;
       failed += status.Write(st) != DDS_RETCODE_OK;
+      PlatformTelemetry& tm = *telemetry[static_cast<size_t>(id)];
+      failed += !tm.states.Push(s) + !tm.refs.Push(r) + !tm.cmds.Push(c) + !tm.status.Push(st);
       written += 4;
     }
   }
-  dds_wait_for_acks(states.get(), DDS_SECS(5));
+  telemetry.clear();  // sends what is still queued; the writers linger until acknowledged
   std::printf(
       "{\"platforms\":%d,\"rate_hz\":%g,\"duration_s\":%g,\"written\":%lld,\"failed\":%lld}\n",
       platforms, rate, duration, written, failed);

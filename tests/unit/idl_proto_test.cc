@@ -16,7 +16,7 @@ namespace {
 
 struct IdlField {
   std::string type, name;
-  int array = 0;  // length of a fixed array, 0 for a scalar
+  int array = 0;  // length of a fixed array or bound of a sequence, 0 for a scalar
 };
 
 struct IdlModel {
@@ -31,12 +31,18 @@ IdlModel ParseIdl(const std::string& path) {
   std::string text = std::regex_replace(ss.str(), std::regex("//[^\n]*"), "");
   IdlModel m;
   const std::regex struct_re(R"(struct\s+(\w+)\s*\{([^}]*)\})");
-  const std::regex field_re(R"((?:@key\s+)?(\w+)\s+(\w+)\s*(?:\[(\d+)\])?\s*;)");
+  // "type name;", "type name[N];" or "sequence<type, N> name;".
+  const std::regex field_re(
+      R"((?:@key\s+)?(?:sequence\s*<\s*(\w+)\s*,\s*(\d+)\s*>|(\w+))\s+(\w+)\s*(?:\[(\d+)\])?\s*;)");
   for (std::sregex_iterator it(text.begin(), text.end(), struct_re), end; it != end; ++it) {
     const std::string body = (*it)[2];
     auto& fields = m.structs[(*it)[1]];
     for (std::sregex_iterator f(body.begin(), body.end(), field_re); f != end; ++f) {
-      fields.push_back({(*f)[1], (*f)[2], (*f)[3].matched ? std::stoi((*f)[3]) : 0});
+      if ((*f)[1].matched) {
+        fields.push_back({(*f)[1], (*f)[4], std::stoi((*f)[2])});
+      } else {
+        fields.push_back({(*f)[3], (*f)[4], (*f)[5].matched ? std::stoi((*f)[5]) : 0});
+      }
     }
   }
   const std::regex enum_re(R"(enum\s+(\w+)\s*\{([^}]*)\})");
@@ -57,6 +63,7 @@ std::string ExpectedProtoType(const IdlModel& idl, const std::string& t) {
       {"double", "double"}, {"boolean", "bool"},  {"uint8", "uint32"}};
   if (auto it = scalars.find(t); it != scalars.end()) return it->second;
   if (idl.enums.count(t)) return "enum " + t;
+  if (idl.structs.count(t)) return "message " + t;
   return "unknown " + t;
 }
 
@@ -64,12 +71,15 @@ std::string ProtoType(const google::protobuf::FieldDescriptor* f) {
   if (f->type() == google::protobuf::FieldDescriptor::TYPE_ENUM) {
     return "enum " + f->enum_type()->name();
   }
+  if (f->type() == google::protobuf::FieldDescriptor::TYPE_MESSAGE) {
+    return "message " + f->message_type()->name();
+  }
   return f->type_name();
 }
 
 TEST(IdlProtoTest, EveryStructMatchesItsMessageFieldByField) {
   const IdlModel idl = ParseIdl(std::string(STEWART_SOURCE_DIR) + "/idl/stewart.idl");
-  ASSERT_EQ(idl.structs.size(), 8u);
+  ASSERT_EQ(idl.structs.size(), 12u);  // 8 topic types, 4 telemetry batches
   const auto* file = msg::PlatformState::descriptor()->file();
   EXPECT_EQ(file->message_type_count(), static_cast<int>(idl.structs.size()));
   for (const auto& [name, fields] : idl.structs) {

@@ -56,6 +56,31 @@ TEST(Crc32Test, KnownVectorAndChaining) {
   EXPECT_EQ(Crc32("6789", 4, Crc32("12345", 5)), 0xCBF43926u);
 }
 
+// The eight-bytes-at-a-time CRC against the definition, one bit at a time: every length up to
+// 300 at every alignment, and split anywhere.
+TEST(Crc32Test, SlicedEqualsBitwiseDefinition) {
+  auto bitwise = [](const unsigned char* p, std::size_t n) {
+    std::uint32_t crc = 0xFFFFFFFFu;
+    for (std::size_t i = 0; i < n; ++i) {
+      crc ^= p[i];
+      for (int b = 0; b < 8; ++b) crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
+    }
+    return ~crc;
+  };
+  std::mt19937 rng(7);
+  std::vector<unsigned char> buf(320);
+  for (auto& b : buf) b = static_cast<unsigned char>(rng());
+  for (std::size_t offset = 0; offset < 8; ++offset) {
+    for (std::size_t n = 0; n <= 300; ++n) {
+      const unsigned char* p = buf.data() + offset;
+      const std::uint32_t want = bitwise(p, n);
+      ASSERT_EQ(Crc32(p, n), want) << "offset " << offset << " length " << n;
+      const std::size_t cut = n == 0 ? 0 : rng() % n;
+      ASSERT_EQ(Crc32(p + cut, n - cut, Crc32(p, cut)), want) << "cut at " << cut;
+    }
+  }
+}
+
 TEST(McapTest, RoundTripWithSummaryAndCrcs) {
   const std::string bytes = WriteSample(TempPath("rt.mcap"), 100);
   std::vector<Message> got;

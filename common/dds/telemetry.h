@@ -1,0 +1,179 @@
+#pragma once
+
+// Telemetry batches of a service's high-rate outputs.
+//
+// The services write their control outputs (reference, platform state, actuator command,
+// controller status) at once, one DDS sample each, to the processes that act on them. Each
+// such sample is also pushed here: a copy goes into a bounded in-process queue, and one thread
+// per process sends the queued copies every `interval` as batches (the *Batch types of
+// idl/stewart.idl, up to kTelemetryBatchMax samples of one platform each) on the topic
+// "<topic>_telemetry", from reliable keep-all writers. The recorder and other telemetry
+// subscribers read those topics. A sample then costs the control loop one copy instead of a
+// send (and the subscriber a receive, a delivery and a wake-up); a DDS sample and a datagram
+// carry ~20 of them in a lockstep run. A slow subscriber makes the sending thread wait, never
+// the control loop.
+//
+// What is lost: a queue that reaches its capacity (the batch writer blocked that long by a
+// subscriber that does not acknowledge) drops new copies and counts them (dropped()); the
+// recorder sees those as gaps in the sequence numbers.
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "common/dds/dds.h"
+#include "stewart.h"
+
+namespace stewart::dds {
+
+// The IDL bound of every *Batch sequence.
+inline constexpr size_t kTelemetryBatchMax = 32;
+
+// The batch type of a topic type.
+template <typename T>
+struct TelemetryBatch;
+template <>
+struct TelemetryBatch<stewart_msg_Reference> {
+  using type = stewart_msg_ReferenceBatch;
+};
+template <>
+struct TelemetryBatch<stewart_msg_PlatformState> {
+  using type = stewart_msg_PlatformStateBatch;
+};
+template <>
+struct TelemetryBatch<stewart_msg_ActuatorCommand> {
+  using type = stewart_msg_ActuatorCommandBatch;
+};
+template <>
+struct TelemetryBatch<stewart_msg_ControllerStatus> {
+  using type = stewart_msg_ControllerStatusBatch;
+};
+
+// The QoS of the batch writers and of their subscribers: reliable (a write may wait up to
+// 1 s for acknowledgements), keep-all, volatile.
+Qos TelemetryQos();
+
+class TelemetryQueueBase {
+ public:
+  virtual ~TelemetryQueueBase() = default;
+  // Writes everything queued as batches; called by the sending thread only.
+  virtual void Send() = 0;
+  virtual uint64_t dropped() const = 0;
+};
+
+template <typename T>
+class TelemetryQueue final : public TelemetryQueueBase {
+ public:
+  using Batch = typename TelemetryBatch<T>::type;
+
+  // batch_topic: the "<topic>_telemetry" topic of Batch.
+  TelemetryQueue(const Participant& participant, const Topic& batch_topic, size_t capacity)
+      : writer_(participant, batch_topic, TelemetryQos()), capacity_(capacity) {
+    pending_.reserve(capacity);
+    sending_.reserve(capacity);
+  }
+
+  // Queues a copy of `sample`: no allocation, no system call, never blocks for long (the
+  // sending thread holds the lock only to swap buffers). Returns false when the queue is
+  // full and the copy was dropped.
+  bool Push(const T& sample) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    if (pending_.size() >= capacity_) {
+      dropped_.fetch_add(1, std::memory_order_relaxed);
+      return false;
+    }
+    pending_.push_back(sample);
+    return true;
+  }
+
+  void Send() override {
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      pending_.swap(sending_);
+    }
+    size_t i = 0;
+    while (i < sending_.size()) {
+      // A run of at most kTelemetryBatchMax consecutive samples of one platform.
+      size_t n = 1;
+      while (i + n < sending_.size() && n < kTelemetryBatchMax &&
+             sending_[i + n].platform_id == sending_[i].platform_id) {
+        ++n;
+      }
+      Batch batch{};
+      batch.platform_id = sending_[i].platform_id;
+      batch.samples._buffer = &sending_[i];
+      batch.samples._length = static_cast<uint32_t>(n);
+      batch.samples._maximum = static_cast<uint32_t>(n);
+      batch.samples._release = false;  // the buffer is ours
+      // Reliable keep-all: a write waits (up to the QoS max blocking time) while the
+      // subscribers' acknowledgements lag; one that still fails loses its samples.
+      if (writer_.Write(batch) != DDS_RETCODE_OK) {
+        dropped_.fetch_add(n, std::memory_order_relaxed);
+      }
+      i += n;
+    }
+    sending_.clear();
+  }
+
+  uint64_t dropped() const override { return dropped_.load(std::memory_order_relaxed); }
+  // Telemetry subscribers currently matched.
+  uint32_t MatchedReaders() const { return writer_.MatchedReaders(); }
+
+ private:
+  Writer<Batch> writer_;
+  const size_t capacity_;
+  std::mutex mutex_;
+  std::vector<T> pending_;  // filled by Push
+  std::vector<T> sending_;  // emptied by Send
+  std::atomic<uint64_t> dropped_{0};
+};
+
+class TelemetryPublisher {
+ public:
+  // Queues hold `capacity` copies each: with the defaults, 2 s of a lockstep run (~15 000
+  // steps/s) or 32 s at 1 kHz before a stalled subscriber costs a copy.
+  static constexpr size_t kDefaultCapacity = 32768;
+
+  TelemetryPublisher(const Participant& participant, std::chrono::nanoseconds interval);
+  // interval_s: seconds (the config's service.telemetry_interval).
+  TelemetryPublisher(const Participant& participant, double interval_s)
+      : TelemetryPublisher(participant,
+                           std::chrono::nanoseconds(static_cast<int64_t>(interval_s * 1e9))) {}
+  // Stops the sending thread and sends what is still queued.
+  ~TelemetryPublisher();
+  TelemetryPublisher(const TelemetryPublisher&) = delete;
+  TelemetryPublisher& operator=(const TelemetryPublisher&) = delete;
+
+  // A queue of T sent on `batch_topic` (add them all before Start).
+  template <typename T>
+  TelemetryQueue<T>& Add(const Topic& batch_topic, size_t capacity = kDefaultCapacity) {
+    auto q = std::make_unique<TelemetryQueue<T>>(participant_, batch_topic, capacity);
+    TelemetryQueue<T>& ref = *q;
+    queues_.push_back(std::move(q));
+    return ref;
+  }
+  // Starts the sending thread (at normal scheduling priority, whatever the caller's).
+  void Start();
+  // Copies dropped so far, over all queues.
+  uint64_t dropped() const;
+
+ private:
+  void Run();
+  void SendAll();
+
+  const Participant& participant_;
+  std::chrono::nanoseconds interval_;
+  std::vector<std::unique_ptr<TelemetryQueueBase>> queues_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  bool stop_ = false;
+  std::thread thread_;
+};
+
+}  // namespace stewart::dds
