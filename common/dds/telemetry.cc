@@ -29,7 +29,7 @@ TelemetryPublisher::~TelemetryPublisher() {
 
 void TelemetryPublisher::Start() {
   if (thread_.joinable()) return;
-  thread_ = std::thread([this] { Run(); });
+  thread_ = std::thread([this] { Run(); });  // inherits the caller's scheduling
 }
 
 uint64_t TelemetryPublisher::dropped() const {
@@ -39,10 +39,13 @@ uint64_t TelemetryPublisher::dropped() const {
 }
 
 void TelemetryPublisher::Run() {
-  // Telemetry never competes with a SCHED_FIFO control loop: normal priority, whatever the
-  // thread that started it runs at.
-  sched_param normal{};
-  pthread_setschedparam(pthread_self(), SCHED_OTHER, &normal);
+  int policy = SCHED_OTHER;
+  sched_param sp{};
+  if (pthread_getschedparam(pthread_self(), &policy, &sp) == 0 && policy == SCHED_FIFO &&
+      sp.sched_priority > 1) {
+    --sp.sched_priority;
+    pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+  }
   auto next = std::chrono::steady_clock::now() + interval_;
   std::unique_lock<std::mutex> lock(mutex_);
   while (!stop_) {

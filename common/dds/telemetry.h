@@ -17,6 +17,8 @@
 // subscriber that does not acknowledge) drops new copies and counts them (dropped()); the
 // recorder sees those as gaps in the sequence numbers.
 
+#include <pthread.h>
+
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -59,6 +61,28 @@ struct TelemetryBatch<stewart_msg_ControllerStatus> {
 // 1 s for acknowledgements), keep-all, volatile.
 Qos TelemetryQos();
 
+// A mutex with priority inheritance: a SCHED_FIFO control thread that finds it held by the
+// lower-priority sending thread lends it its priority until it is released, instead of
+// waiting for the scheduler to run the sender (priority inversion).
+class PiMutex {
+ public:
+  PiMutex() {
+    pthread_mutexattr_t a;
+    pthread_mutexattr_init(&a);
+    pthread_mutexattr_setprotocol(&a, PTHREAD_PRIO_INHERIT);
+    pthread_mutex_init(&m_, &a);
+    pthread_mutexattr_destroy(&a);
+  }
+  ~PiMutex() { pthread_mutex_destroy(&m_); }
+  PiMutex(const PiMutex&) = delete;
+  PiMutex& operator=(const PiMutex&) = delete;
+  void lock() { pthread_mutex_lock(&m_); }
+  void unlock() { pthread_mutex_unlock(&m_); }
+
+ private:
+  pthread_mutex_t m_;
+};
+
 class TelemetryQueueBase {
  public:
   virtual ~TelemetryQueueBase() = default;
@@ -83,7 +107,7 @@ class TelemetryQueue final : public TelemetryQueueBase {
   // sending thread holds the lock only to swap buffers). Returns false when the queue is
   // full and the copy was dropped.
   bool Push(const T& sample) {
-    const std::lock_guard<std::mutex> lock(mutex_);
+    const std::lock_guard<PiMutex> lock(mutex_);
     if (pending_.size() >= capacity_) {
       dropped_.fetch_add(1, std::memory_order_relaxed);
       return false;
@@ -94,7 +118,7 @@ class TelemetryQueue final : public TelemetryQueueBase {
 
   void Send() override {
     {
-      const std::lock_guard<std::mutex> lock(mutex_);
+      const std::lock_guard<PiMutex> lock(mutex_);
       pending_.swap(sending_);
     }
     size_t i = 0;
@@ -128,7 +152,7 @@ class TelemetryQueue final : public TelemetryQueueBase {
  private:
   Writer<Batch> writer_;
   const size_t capacity_;
-  std::mutex mutex_;
+  PiMutex mutex_;
   std::vector<T> pending_;  // filled by Push
   std::vector<T> sending_;  // emptied by Send
   std::atomic<uint64_t> dropped_{0};
@@ -158,7 +182,9 @@ class TelemetryPublisher {
     queues_.push_back(std::move(q));
     return ref;
   }
-  // Starts the sending thread (at normal scheduling priority, whatever the caller's).
+  // Starts the sending thread. Under a SCHED_FIFO caller (the services' real-time mode) it runs
+  // one FIFO priority below it: never ahead of the control threads, never behind ordinary
+  // threads while it holds a lock (its own queues' or Cyclone's) that a control thread needs.
   void Start();
   // Copies dropped so far, over all queues.
   uint64_t dropped() const;

@@ -9,6 +9,7 @@ bool Decode(const mcap::Message& m, std::vector<Stamped<T>> PlatformData::*membe
             std::uint32_t* platform, std::uint64_t* seq) {
   Stamped<T> s;
   s.log_time_ns = m.log_time;
+  s.publish_time_ns = m.publish_time;
   if (!s.msg.ParseFromString(m.data)) return false;
   *platform = s.msg.platform_id();
   *seq = s.msg.seq();

@@ -21,7 +21,8 @@ namespace stewart::telemetry {
 
 template <typename T>
 struct Stamped {
-  std::uint64_t log_time_ns = 0;  // when the recorder received it (wall clock)
+  std::uint64_t log_time_ns = 0;      // when the recorder took it (its wall clock)
+  std::uint64_t publish_time_ns = 0;  // when it was published (its writer's wall clock)
   T msg;
 };
 

@@ -70,6 +70,7 @@ int Request(const stewart::StewartConfig& c, const std::string& what, stewart::S
   stewart::dds::Reader<stewart_msg_PlatformMode> modes(
       participant, topics.platform_mode,
       stewart::dds::TopicQos(stewart::dds::kPlatformModeTopic, Role::kControl));
+  stewart::NotifyReady();
   stewart_msg_ModeRequest r{};
   r.platform_id = c.service.platform_id;
   r.request = what == "engage"  ? stewart_msg_REQUEST_ENGAGE
@@ -116,6 +117,7 @@ int PublishManoeuvre(const stewart::StewartConfig& c, const stewart::dds::Partic
   stewart::dds::Writer<stewart_msg_VehicleMotion> writer(
       participant, topics.vehicle_motion,
       stewart::dds::TopicQos(stewart::dds::kVehicleMotionTopic, stewart::dds::Role::kWriter));
+  stewart::NotifyReady();
   for (int i = 0; i < 500 && writer.MatchedReaders() == 0 && !stop->stop_requested(); ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
@@ -176,6 +178,7 @@ int main(int argc, char** argv) {
     stewart::dds::Writer<stewart_msg_PoseDemand> writer(
         participant, topics.pose_demand,
         stewart::dds::TopicQos(stewart::dds::kPoseDemandTopic, stewart::dds::Role::kWriter));
+    stewart::NotifyReady();
     for (int i = 0; i < 500 && writer.MatchedReaders() == 0 && !stop.stop_requested(); ++i) {
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }

@@ -198,7 +198,9 @@ int main(int argc, char** argv) {
     if (!lockstep && duration > 0.0) {
       plant_extra.insert(plant_extra.end(), {"--duration", std::to_string(duration)});
     }
-    kids[3].pid = Spawn(exe("stewart-plant"), args(plant_extra), d + "plant.log");
+    StartInOrder(&kids[3], exe("stewart-plant"), args(plant_extra), d + "plant.log", ready_timeout,
+                 stop);
+    stewart::NotifyReady();  // the deployment is up (--ready-fd of the launcher itself)
     {
       std::ofstream pids(d + "pids.txt");
       for (const auto& k : kids) pids << k.name << ' ' << k.pid << '\n';

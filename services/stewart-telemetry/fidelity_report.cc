@@ -25,7 +25,7 @@ FidelityRun AnalyseFidelity(const PlatformData& data, double dt, const Eigen::Ve
   bool started = false;
   for (const auto& [seq, s] : states) {
     while (next < data.vehicle_motion.size() &&
-           data.vehicle_motion[next].log_time_ns <= s->log_time_ns) {
+           data.vehicle_motion[next].publish_time_ns <= s->publish_time_ns) {
       const auto& m = data.vehicle_motion[next].msg;
       held.specific_force = FixedVector<3>(m.specific_force());
       held.angular_velocity = FixedVector<3>(m.angular_velocity());

@@ -19,9 +19,10 @@ struct FidelityRun {
   std::string error;
 };
 
-// For each platform state (in order), the demanded motion is the newest VehicleMotion the
-// recorder had received by then (the cueing's hold), the felt motion is that of the states'
-// poses. dt: the platform period.
+// For each platform state (in order), the demanded motion is the newest VehicleMotion
+// published before it (the cueing's hold; publish times are the writers' wall clocks: one
+// host, or hosts with synchronised clocks), the felt motion is that of the states' poses.
+// dt: the platform period.
 FidelityRun AnalyseFidelity(const PlatformData& data, double dt, const Eigen::Vector3d& pilot_P,
                             const FidelityParams& params);
 

@@ -63,11 +63,12 @@ struct Item {
   std::uint32_t platform = 0;
 };
 
-// The platform time of the last state received before log time t_ns (0 before the first).
+// The platform time of the last state published before publish time t_ns (0 before the
+// first). Publish times, not the recorder's: platform states reach it in telemetry batches.
 double PlatformTimeAt(const PlatformData& p, std::uint64_t t_ns) {
   double t = 0.0;
   for (const auto& s : p.states) {
-    if (s.log_time_ns > t_ns) break;
+    if (s.publish_time_ns > t_ns) break;
     t = s.msg.platform_time();
   }
   return t;
@@ -96,9 +97,9 @@ int RunReplay(const Recording& rec, const ReplayOptions& o) {
   std::vector<Item> items;
   std::uint64_t first_ns = UINT64_MAX;
   for (const auto& [id, p] : rec.platforms) {
-    for (const auto& d : p.demands) first_ns = std::min(first_ns, d.log_time_ns);
-    for (const auto& v : p.vehicle_motion) first_ns = std::min(first_ns, v.log_time_ns);
-    for (const auto& m : p.mode_requests) first_ns = std::min(first_ns, m.log_time_ns);
+    for (const auto& d : p.demands) first_ns = std::min(first_ns, d.publish_time_ns);
+    for (const auto& v : p.vehicle_motion) first_ns = std::min(first_ns, v.publish_time_ns);
+    for (const auto& m : p.mode_requests) first_ns = std::min(first_ns, m.publish_time_ns);
   }
   long long superseded = 0;
   for (const auto& [id, p] : rec.platforms) {
@@ -117,23 +118,23 @@ int RunReplay(const Recording& rec, const ReplayOptions& o) {
         items.push_back({it->second, 0, i, id});
       }
       for (std::size_t i = 0; i < p.vehicle_motion.size(); ++i) {
-        items.push_back({PlatformTimeAt(p, p.vehicle_motion[i].log_time_ns), 1, i, id});
+        items.push_back({PlatformTimeAt(p, p.vehicle_motion[i].publish_time_ns), 1, i, id});
       }
       for (std::size_t i = 0; i < p.mode_requests.size(); ++i) {
-        items.push_back({PlatformTimeAt(p, p.mode_requests[i].log_time_ns), 2, i, id});
+        items.push_back({PlatformTimeAt(p, p.mode_requests[i].publish_time_ns), 2, i, id});
       }
     } else {
       auto rel = [&](std::uint64_t t) {
         return static_cast<double>(t - first_ns) * 1e-9 / o.speed;
       };
       for (std::size_t i = 0; i < p.demands.size(); ++i) {
-        items.push_back({rel(p.demands[i].log_time_ns), 0, i, id});
+        items.push_back({rel(p.demands[i].publish_time_ns), 0, i, id});
       }
       for (std::size_t i = 0; i < p.vehicle_motion.size(); ++i) {
-        items.push_back({rel(p.vehicle_motion[i].log_time_ns), 1, i, id});
+        items.push_back({rel(p.vehicle_motion[i].publish_time_ns), 1, i, id});
       }
       for (std::size_t i = 0; i < p.mode_requests.size(); ++i) {
-        items.push_back({rel(p.mode_requests[i].log_time_ns), 2, i, id});
+        items.push_back({rel(p.mode_requests[i].publish_time_ns), 2, i, id});
       }
     }
   }

@@ -25,17 +25,22 @@ endfunction()
 set(deployment_services stewart-sim stewart-launch stewart-plant stewart-controller
     stewart-cueing stewart-recorder stewart-host-demo stewart-telemetry)
 
-# The deployments run alone (LOCK): each is four or more busy processes, and a lockstep run at
-# ~10 000 steps/s sharing two cores with other tests can starve its recorder past the writers'
-# 1000-sample history (0.1 s of a lockstep run; the recorder counts such losses and the tests
-# require none; seen once with a unit test beside it). The domain ids still differ, so the
-# tests are also safe when run in parallel by hand.
+# The deployments run alone (LOCK): each is four or more busy processes on two cores, and the
+# tests check timings of the platform (fault detection within the command deadline plus a
+# period) and require a recorder that lost nothing. (Before the telemetry batches a lockstep
+# run beside a unit test once starved its recorder past the writers' history; the batch
+# queues now absorb ~2 s of a lockstep run.) The domain ids still differ, so the tests are also
+# safe when run in parallel by hand.
 stewart_integration_test(deployment_test LOCK TIMEOUT 300
   LIBS stewart_mcap stewart_proto stewart_util SERVICES ${deployment_services})
 
 # stewart-telemetry on real recordings.
 stewart_integration_test(telemetry_test LOCK TIMEOUT 300
   LIBS stewart_mcap stewart_util SERVICES ${deployment_services})
+
+# Telemetry batches in one process (domain 110) and a service's --ready-fd (domain 111).
+stewart_integration_test(telemetry_batch_test TIMEOUT 120
+  LIBS stewart_dds SERVICES stewart-controller)
 
 # The X-Plane UDP bridge as a process (loopback UDP port 49517, DDS domain 108).
 stewart_integration_test(xplane_bridge_test TIMEOUT 120

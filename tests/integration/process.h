@@ -14,6 +14,7 @@
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 extern char** environ;
@@ -22,12 +23,15 @@ namespace stewart::testing {
 
 class Process {
  public:
-  Process(const std::vector<std::string>& argv, const std::string& log_path) {
+  // dup_fds: (descriptor here, descriptor in the child) pairs passed on.
+  Process(const std::vector<std::string>& argv, const std::string& log_path,
+          const std::vector<std::pair<int, int>>& dup_fds = {}) {
     posix_spawn_file_actions_t fa;
     posix_spawn_file_actions_init(&fa);
     posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log_path.c_str(),
                                      O_WRONLY | O_CREAT | O_TRUNC, 0644);
     posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
+    for (const auto& [from, to] : dup_fds) posix_spawn_file_actions_adddup2(&fa, from, to);
     std::vector<char*> args;
     for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
     args.push_back(nullptr);

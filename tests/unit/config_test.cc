@@ -112,6 +112,10 @@ path = "x.mcap"
             std::string::npos);
   EXPECT_EQ(ErrorOf("[service]\nspin_margin = -0.1\n"),
             "test.toml:2: service.spin_margin: value -0.1 is outside [0, 0.01]");
+  EXPECT_EQ(ErrorOf("[service]\n\ntelemetry_interval = 0\n"),
+            "test.toml:3: service.telemetry_interval: value 0 is outside (0, 1]");
+  EXPECT_EQ(ErrorOf("[service]\ntelemetry_interval = nan\n"),
+            "test.toml:2: service.telemetry_interval: value nan is outside (0, 1]");
   // The shipped config parses and has every section.
   const StewartConfig paper =
       LoadConfigFile(std::string(STEWART_SOURCE_DIR) + "/deploy/config/paper.toml");
