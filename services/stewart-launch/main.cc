@@ -1,7 +1,7 @@
 // stewart-launch: the loopback deployment. Starts the controller, cueing, recorder and plant on
 // one DDS domain, each once the one before is on the domain (the plant starts its loop only
-// once it has discovered its peers), runs the
-// scenario for the given time (real time) or to its end (lockstep) or until interrupted,
+// once it has discovered its peers), runs the scenario for the given time (real time) or to
+// its end (lockstep) or until interrupted,
 // stops the processes cleanly (SIGTERM; SIGKILL after a grace period), and prints the run's
 // summary: tracking error per axis, samples per topic, missed deadlines.
 //

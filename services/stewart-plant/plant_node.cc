@@ -295,7 +295,7 @@ class PlantNode {
     const auto wanted = static_cast<uint32_t>(config_.service.wait_for_readers);
     const bool need_controller =
         config_.service.loop == LoopMode::kLockstep || config_.modes.start_engaged;
-    // State readers in both partitions: control (cueing, controller) and telemetry (recorder).
+    // Readers of the state (cueing, controller) and of its telemetry batches (recorder).
     auto state_readers = [this] {
       return state_writer_.MatchedReaders() + state_telemetry_.MatchedReaders();
     };

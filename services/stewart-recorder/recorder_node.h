@@ -4,11 +4,13 @@
 // of protobuf messages.
 //
 // Topics in: all eight service topics, reliable with keep-all history (the recorder must see
-// every sample). Out: nothing (the file).
+// every sample): the reference, state, command and status as their telemetry batches
+// (<topic>_telemetry, common/dds/telemetry.h), the others directly. Out: nothing (the file).
 //
 // Each sample becomes one MCAP Message on the channel named after its DDS topic; log_time is
-// the receive time (wall clock, ns), publish_time the sample's source timestamp. Samples
-// lost on the way are counted from the gaps in each (topic, platform_id) sequence. The file is
+// when the recorder took it (wall clock, ns), publish_time when it was published (the DDS
+// source timestamp; for samples from a batch their stamp_ns). Samples lost on the way are
+// counted from the gaps in each (topic, platform_id) sequence. The file is
 // flushed every flush_interval, so a killed recorder leaves everything up to the last flush.
 
 #include <map>
