@@ -38,7 +38,7 @@ stewart_integration_test(deployment_test LOCK TIMEOUT 300
 stewart_integration_test(telemetry_test LOCK TIMEOUT 300
   LIBS stewart_mcap stewart_util SERVICES ${deployment_services})
 
-# Telemetry batches in one process (domain 110) and a service's --ready-fd (domain 111).
+# Telemetry batches in one process (domains 110, 112) and a service's --ready-fd (domain 111).
 stewart_integration_test(telemetry_batch_test TIMEOUT 120
   LIBS stewart_dds SERVICES stewart-controller)
 

@@ -1,6 +1,6 @@
-// The telemetry batches (common/dds/telemetry.h) over DDS on loopback, in one process (domain
-// 110), and the services' start-up signal (--ready-fd) with a real stewart-controller (domain
-// 111).
+// The telemetry batches (common/dds/telemetry.h) over DDS on loopback, in one process (domains
+// 110 and 112: ctest may run the two tests at once), and the services' start-up signal
+// (--ready-fd) with a real stewart-controller (domain 111).
 
 #include <fcntl.h>
 #include <poll.h>
@@ -23,6 +23,7 @@ using namespace std::chrono_literals;
 
 constexpr uint32_t kDomain = 110;
 constexpr uint32_t kReadyDomain = 111;
+constexpr uint32_t kFullQueueDomain = 112;
 
 struct Received {
   uint32_t batch_platform = 0;
@@ -114,7 +115,7 @@ TEST(TelemetryBatchTest, EverySampleArrivesInOrderInBatchesOfOnePlatform) {
 }
 
 TEST(TelemetryBatchTest, AFullQueueDropsNewCopiesAndCountsThem) {
-  dds::Participant participant(kDomain);
+  dds::Participant participant(kFullQueueDomain);
   dds::Topics topics(participant);
   dds::Reader<stewart_msg_PlatformStateBatch> reader(participant, topics.platform_state_telemetry,
                                                      dds::TelemetryQos());
