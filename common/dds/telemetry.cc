@@ -27,9 +27,9 @@ TelemetryPublisher::~TelemetryPublisher() {
   SendAll();
 }
 
-void TelemetryPublisher::Start() {
+void TelemetryPublisher::Start(int realtime_priority) {
   if (thread_.joinable()) return;
-  thread_ = std::thread([this] { Run(); });  // inherits the caller's scheduling
+  thread_ = std::thread([this, realtime_priority] { Run(realtime_priority); });
 }
 
 uint64_t TelemetryPublisher::dropped() const {
@@ -38,13 +38,17 @@ uint64_t TelemetryPublisher::dropped() const {
   return n;
 }
 
-void TelemetryPublisher::Run() {
-  int policy = SCHED_OTHER;
+void TelemetryPublisher::Run(int realtime_priority) {
+  // Set, not inherited: the thread that starts it may run at any priority.
   sched_param sp{};
-  if (pthread_getschedparam(pthread_self(), &policy, &sp) == 0 && policy == SCHED_FIFO &&
-      sp.sched_priority > 1) {
-    --sp.sched_priority;
-    pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+  if (realtime_priority > 1) {
+    sp.sched_priority = realtime_priority - 1;
+    if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) != 0) {
+      sp.sched_priority = 0;
+      pthread_setschedparam(pthread_self(), SCHED_OTHER, &sp);
+    }
+  } else {
+    pthread_setschedparam(pthread_self(), SCHED_OTHER, &sp);
   }
   auto next = std::chrono::steady_clock::now() + interval_;
   std::unique_lock<std::mutex> lock(mutex_);

@@ -182,15 +182,17 @@ class TelemetryPublisher {
     queues_.push_back(std::move(q));
     return ref;
   }
-  // Starts the sending thread. Under a SCHED_FIFO caller (the services' real-time mode) it runs
-  // one FIFO priority below it: never ahead of the control threads, never behind ordinary
-  // threads while it holds a lock (its own queues' or Cyclone's) that a control thread needs.
-  void Start();
+  // Starts the sending thread. realtime_priority > 1 (the services' service.realtime_priority):
+  // it runs under SCHED_FIFO one below that, i.e. below every control thread of every service
+  // (the plant's run 5 above it), but never behind ordinary threads while it holds a lock (its
+  // own queues' or Cyclone's) that a control thread needs. Otherwise it runs at normal
+  // priority.
+  void Start(int realtime_priority = 0);
   // Copies dropped so far, over all queues.
   uint64_t dropped() const;
 
  private:
-  void Run();
+  void Run(int realtime_priority);
   void SendAll();
 
   const Participant& participant_;

@@ -102,6 +102,10 @@ StewartConfig LoadServiceConfig(const ServiceOptions& o) {
   return c;
 }
 
+int LoopPriority(const StewartConfig& config) {
+  return config.service.loop == LoopMode::kRealTime ? config.service.realtime_priority : 0;
+}
+
 std::string PrepareRealTimeThread(int priority) {
   std::string what = prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL) == 0 ? "timer slack 1 ns"
                                                                        : "timer slack unchanged";

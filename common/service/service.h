@@ -81,6 +81,10 @@ StewartConfig LoadServiceConfig(const ServiceOptions& options);
 // get SCHED_FIFO are reported there, not thrown (the loop still runs, less precisely).
 std::string PrepareRealTimeThread(int priority);
 
+// The SCHED_FIFO priority the services' loops run at: service.realtime_priority in real-time
+// mode, 0 (normal scheduling) in lockstep.
+int LoopPriority(const StewartConfig& config);
+
 // Writes a service's run statistics to `path` (nothing when path is empty); a failure is
 // logged and returned as false, so the caller can exit non-zero.
 bool WriteSummaryFile(const std::string& path, const std::string& text);

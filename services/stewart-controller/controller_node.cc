@@ -54,7 +54,7 @@ class ControllerNode {
                           dds::TopicQos(dds::kReferenceTopic, dds::Role::kControl),
                           [this] { OnReference(); }) {
     waitset_.Attach(guard_.get(), 1);
-    telemetry_.Start();
+    telemetry_.Start(LoopPriority(config));
   }
 
   int Run() {

@@ -40,7 +40,7 @@ class CueingNode {
         waitset_(participant_),
         stop_wake_(stop, [this] { guard_.Trigger(); }) {
     waitset_.Attach(guard_.get(), 2);
-    telemetry_.Start();
+    telemetry_.Start(LoopPriority(config));
     follower_params_.envelope = config.geometry.envelope;
     follower_params_.envelope_margin = config.cueing.envelope_margin;
     follower_params_.bandwidth = config.cueing.bandwidth;

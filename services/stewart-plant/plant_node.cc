@@ -90,7 +90,7 @@ class PlantNode {
         }) {
     waitset_.Attach(command_reader_.condition(), 1);
     waitset_.Attach(guard_.get(), 2);
-    telemetry_.Start();
+    telemetry_.Start(LoopPriority(config));
 
     const ScenarioConfig scenario = MakeScenarioConfig(config);
     backend_ = std::make_unique<SimulatedPlatform>(
