@@ -1,9 +1,8 @@
 #include "services/stewart-recorder/recorder_node.h"
 
-#include <time.h>
-
-#include <functional>
+#include <map>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include <google/protobuf/descriptor.pb.h>
