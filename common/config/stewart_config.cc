@@ -45,6 +45,21 @@ class TableReader {
     CheckRange(node, key, *out, lo, hi, open_lo);
   }
 
+  // An integer in [lo, hi]: key = 3 (3.0 or 0.7 are errors, not truncated).
+  template <typename T>
+  void Integer(const std::string& key, T* out, long long lo, long long hi) {
+    const toml::node* node = Find(key);
+    if (node == nullptr) return;
+    if (!node->is_integer()) Fail(node, key, "expected an integer");
+    const long long v = *node->value<long long>();
+    if (v < lo || v > hi) {
+      Fail(node, key,
+           "value " + std::to_string(v) + " is outside [" + std::to_string(lo) + ", " +
+               std::to_string(hi) + "]");
+    }
+    *out = static_cast<T>(v);
+  }
+
   // A scalar applied to all six axes, or an array of six numbers.
   void Vector6(const std::string& key, Vector6d* out, double lo, double hi, bool open_lo) {
     const toml::node* node = Find(key);
@@ -213,8 +228,17 @@ void ValidateConfig(const StewartConfig& c, std::string_view origin) {
   if (!c.geometry.envelope.Contains(c.modes.park_pose)) {
     fail("modes.park_pose must lie inside the envelope");
   }
-  if (c.service.command_deadline < c.dt) {
-    fail("service.command_deadline must be at least one period (plant.dt)");
+  if (!(c.service.command_deadline >= c.dt && c.service.command_deadline <= kMaxCommandDeadline)) {
+    std::ostringstream os;
+    os << "service.command_deadline = " << c.service.command_deadline
+       << " s must be in [plant.dt = " << c.dt << " s, " << kMaxCommandDeadline << " s]";
+    fail(os.str());
+  }
+  if (!(c.gains.leg_force_limit > 0.0 && c.gains.leg_force_limit <= c.actuator_rated_force)) {
+    std::ostringstream os;
+    os << "limits.leg_force = " << c.gains.leg_force_limit
+       << " N must be in (0, actuator.rated_force = " << c.actuator_rated_force << " N]";
+    fail(os.str());
   }
   if (c.service.spin_margin >= c.dt) {
     fail("service.spin_margin must be shorter than one period (plant.dt)");
@@ -237,9 +261,10 @@ StewartConfig ParseConfig(std::string_view toml_text, std::string_view source_na
   StewartConfig c = DefaultConfig();
   c.source = std::string(source_name);
 
-  static const std::set<std::string> kTables = {"geometry", "envelope", "inertia",  "controller",
-                                                "limits",   "plant",    "scenario", "service",
-                                                "modes",    "cueing",   "washout",  "recorder"};
+  static const std::set<std::string> kTables = {
+      "geometry", "envelope", "inertia", "controller", "limits",  "actuator",
+      "plant",    "scenario", "service", "modes",      "cueing", "washout", "recorder"};
+  const toml::node* leg_force_node = nullptr;
   std::map<std::string, const toml::table*> tables;
   for (const auto& [k, v] : root) {
     const std::string key(k.str());
@@ -289,6 +314,19 @@ StewartConfig ParseConfig(std::string_view toml_text, std::string_view source_na
     TableReader r = table("limits");
     r.Number("leg_force", &c.gains.leg_force_limit, 0.0, 1e7, true);
     r.RejectUnknownKeys();
+    // Checked against [actuator] below, with this key's line.
+    leg_force_node = r.NodeOf("leg_force");
+  }
+  {
+    TableReader r = table("actuator");
+    r.Number("rated_force", &c.actuator_rated_force, 0.0, 1e6, true);
+    r.RejectUnknownKeys();
+    if (c.gains.leg_force_limit > c.actuator_rated_force) {
+      std::ostringstream os;
+      os << "value " << c.gains.leg_force_limit << " N is above actuator.rated_force = "
+         << c.actuator_rated_force << " N";
+      table("limits").Fail(leg_force_node, "leg_force", os.str());
+    }
   }
   {
     TableReader r = table("plant");
@@ -313,26 +351,20 @@ StewartConfig ParseConfig(std::string_view toml_text, std::string_view source_na
   }
   {
     TableReader r = table("service");
-    double id = c.service.platform_id, domain = c.service.domain;
-    r.Number("platform_id", &id, 0, 1e9);
-    r.Number("domain", &domain, 0, 230);
-    c.service.platform_id = static_cast<uint32_t>(id);
-    c.service.domain = static_cast<uint32_t>(domain);
+    r.Integer("platform_id", &c.service.platform_id, 0, 1000000000);
+    r.Integer("domain", &c.service.domain, 0, 230);
     r.Choice<LoopMode>("loop",
                        {{"realtime", LoopMode::kRealTime}, {"lockstep", LoopMode::kLockstep}},
                        &c.service.loop);
-    r.Number("command_deadline", &c.service.command_deadline, 0.0, 10.0, true);
+    r.Number("command_deadline", &c.service.command_deadline, 0.0, kMaxCommandDeadline, true);
     r.Number("state_max_age", &c.service.state_max_age, 0.0, 10.0, true);
     r.Number("reference_max_age", &c.service.reference_max_age, 0.0, 10.0, true);
     r.Number("startup_timeout", &c.service.startup_timeout, 0.0, 600.0, true);
     c.modes.startup_timeout = c.service.startup_timeout;
     r.Number("lockstep_timeout", &c.service.lockstep_timeout, 0.0, 600.0, true);
-    double readers = c.service.wait_for_readers;
-    r.Number("wait_for_readers", &readers, 0, 100);
-    c.service.wait_for_readers = static_cast<int>(readers);
-    double priority = c.service.realtime_priority;
-    r.Number("realtime_priority", &priority, 0, 99);
-    c.service.realtime_priority = static_cast<int>(priority);
+    r.Integer("wait_for_readers", &c.service.wait_for_readers, 0, 100);
+    r.Integer("realtime_priority", &c.service.realtime_priority, 0, 99);
+    r.Integer("engage_answers", &c.service.engage_answers, 1, 10000);
     r.Number("spin_margin", &c.service.spin_margin, 0.0, 0.01);
     r.Number("telemetry_interval", &c.service.telemetry_interval, 0.0, 1.0, true);
     r.RejectUnknownKeys();
@@ -364,6 +396,7 @@ StewartConfig ParseConfig(std::string_view toml_text, std::string_view source_na
     r.Number("switch_duration", &c.cueing.switch_duration, 0.0, 60.0, true);
     r.Vector6("max_velocity", &c.cueing.max_velocity, 0.0, 100.0, true);
     r.Vector6("max_acceleration", &c.cueing.max_acceleration, 0.0, 1000.0, true);
+    r.Vector6("max_jerk", &c.cueing.max_jerk, 0.0, 1e5, true);
     r.Number("bandwidth", &c.cueing.bandwidth, 0.0, 200.0, true);
     r.Number("envelope_margin", &c.cueing.envelope_margin, 0.0, 1.0);
     r.Number("demand_timeout", &c.cueing.demand_timeout, 0.0, 600.0, true);

@@ -12,16 +12,18 @@
 //   [inertia]     mass, ixx, iyy, izz, gravity            the controller's nominal model
 //   [controller]  lambda, k, phi (scalar or 6 values), switching, smooth_delta
 //   [limits]      leg_force (N), applied by the controller and by the actuators
+//   [actuator]    rated_force (N): what the actuators are rated for; leg_force may not exceed it
 //   [plant]       dt, mass_scale, inertia_scale, disturbance_force, disturbance_torque,
 //                 end_stop_stiffness, end_stop_damping
 //   [scenario]    duration, omega, metrics_start, radius, centre_height, heave_amplitude
 //   [service]     platform_id, domain, loop ("realtime" | "lockstep"), command_deadline,
 //                 state_max_age, reference_max_age, startup_timeout, lockstep_timeout,
 //                 wait_for_readers, realtime_priority, spin_margin,
-//                 telemetry_interval
+//                 telemetry_interval, engage_answers
 //   [modes]       start_engaged, engage_duration, park_duration, park_pose, fallback_duration,
 //                 settle_position, settle_velocity
-//   [cueing]      source ("paper" | "demand"), max_velocity, max_acceleration, bandwidth,
+//   [cueing]      source ("paper" | "demand" | "washout" | "host"), max_velocity,
+//                 max_acceleration, max_jerk, bandwidth,
 //                 envelope_margin, demand_timeout
 //   [washout]     translational_gain, specific_force_limit, hp_frequency, hp_damping, hp_break
 //                 (x y z), tilt_lp_frequency, tilt_lp_damping, tilt_max, tilt_rate_max,
@@ -58,7 +60,8 @@ struct ServiceConfig {
   uint32_t platform_id = 0;
   uint32_t domain = 0;
   LoopMode loop = LoopMode::kRealTime;
-  double command_deadline = 0.02;     // s: commands older than this -> fault, park locally
+  double command_deadline = 0.02;     // s, at most kMaxCommandDeadline: no accepted command
+                                      // for this long -> fault, park on the local law
   double state_max_age = 0.01;        // s: the controller never commands from an older state
   double reference_max_age = 0.05;    // s: ... nor from a reference older than this
   double startup_timeout = 5.0;       // s: no first command within this after engage -> fault
@@ -67,7 +70,12 @@ struct ServiceConfig {
   int realtime_priority = 0;          // SCHED_FIFO priority of the real-time loops, 0: normal
   double spin_margin = 0.0;           // s before each real-time tick polled instead of slept
   double telemetry_interval = 0.002;  // s: telemetry copies are sent in batches this often
+  int engage_answers = 50;  // states in a row a controller and a cueing answer before ENGAGE
 };
+
+// The longest command deadline accepted (s): ride-through on the plant's own law covers a late
+// controller for at most this long before the fault parks the platform.
+inline constexpr double kMaxCommandDeadline = 0.1;
 
 // The mode machine's parameters (common/plant/mode_machine.h).
 using ModeConfig = ModeParams;
@@ -80,6 +88,7 @@ struct CueingConfig {
   CueSource source = CueSource::kPaper;
   Vector6d max_velocity = (Vector6d() << 0.5, 0.5, 0.5, 0.8, 0.8, 0.8).finished();
   Vector6d max_acceleration = (Vector6d() << 4.0, 4.0, 4.0, 6.0, 6.0, 6.0).finished();
+  Vector6d max_jerk = (Vector6d() << 40.0, 40.0, 40.0, 60.0, 60.0, 60.0).finished();  // /s³
   double bandwidth = 6.0;          // rad/s, natural frequency of the demand follower
   double envelope_margin = 0.005;  // m/rad kept inside the envelope
   double demand_timeout = 0.5;     // s: after this without demands, hold the last one
@@ -99,6 +108,7 @@ struct StewartConfig {
   PlatformGeometry geometry;
   RigidBodyInertia nominal_inertia;  // the controller's model
   SmcGains gains;
+  double actuator_rated_force = 5000.0;  // N, [actuator] rated_force: bounds limits.leg_force
   PlantScaling scaling;
   double end_stop_stiffness = 2.0e6;  // N/m
   double end_stop_damping = 2.0e4;    // N·s/m

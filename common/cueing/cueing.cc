@@ -2,39 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace stewart {
-
-Smoothstep CalcSmoothstep(double u) {
-  if (u <= 0.0) return {0.0, 0.0, 0.0};
-  if (u >= 1.0) return {1.0, 0.0, 0.0};
-  const double u2 = u * u, u3 = u2 * u;
-  return {u3 * (10.0 - 15.0 * u + 6.0 * u2), 30.0 * u2 * (1.0 - 2.0 * u + u2),
-          60.0 * u * (1.0 - 3.0 * u + 2.0 * u2)};
-}
-
-PoseReference BlendReferences(const PoseReference& from, const PoseReference& to, double t,
-                              double t0, double duration) {
-  const double u = duration > 0.0 ? (t - t0) / duration : 1.0;
-  const Smoothstep s = CalcSmoothstep(u);
-  const bool inside = u > 0.0 && u < 1.0;
-  const double rate = inside ? 1.0 / duration : 0.0;
-  const Vector6d diff = to.pose - from.pose;
-  const Vector6d diff_dot = to.pose_dot - from.pose_dot;
-  const Vector6d diff_ddot = to.pose_ddot - from.pose_ddot;
-  PoseReference r;
-  r.pose = from.pose + s.value * diff;
-  r.pose_dot = from.pose_dot + s.d1 * rate * diff + s.value * diff_dot;
-  r.pose_ddot = from.pose_ddot + s.d2 * rate * rate * diff + 2.0 * s.d1 * rate * diff_dot +
-                s.value * diff_ddot;
-  return r;
-}
-
-PoseReference StillReference(const Vector6d& pose) {
-  PoseReference r;
-  r.pose = pose;
-  return r;
-}
 
 Vector6d ClampDemand(const DemandFollowerParams& p, const Vector6d& demand,
                      const Vector6d& previous_target) {
@@ -47,33 +18,106 @@ Vector6d ClampDemand(const DemandFollowerParams& p, const Vector6d& demand,
   return out;
 }
 
-const PoseReference& StepDemandFollower(const DemandFollowerParams& p, double dt,
-                                        DemandFollowerState* s) {
-  PoseReference& r = s->output;
-  if (!(dt > 0.0)) return r;
-  const double w = p.bandwidth;
+void ValidateDemandFollowerParams(const DemandFollowerParams& p) {
+  auto fail = [](const std::string& what) { throw std::invalid_argument(what); };
+  if (!(std::isfinite(p.dt) && p.dt > 0.0)) fail("demand follower: dt must be > 0 s");
+  if (!(std::isfinite(p.bandwidth) && p.bandwidth > 0.0)) fail("demand follower: bandwidth > 0");
   for (int i = 0; i < 6; ++i) {
-    const double vmax = p.max_velocity[i], amax = p.max_acceleration[i];
-    // Critically damped follower, then the limits. Braking distance: the velocity is also
-    // limited to what can still be stopped before the target, sqrt(2·amax·|Δ|).
-    const double delta = s->target[i] - r.pose[i];
-    double a = w * w * delta - 2.0 * w * r.pose_dot[i];
-    a = std::clamp(a, -amax, amax);
-    double v = r.pose_dot[i] + a * dt;
-    const double v_stop = std::sqrt(2.0 * amax * std::abs(delta));
-    v = std::clamp(v, -std::min(vmax, v_stop + amax * dt), std::min(vmax, v_stop + amax * dt));
-    a = (v - r.pose_dot[i]) / dt;
-    double x = r.pose[i] + 0.5 * (r.pose_dot[i] + v) * dt;
-    const double lo = p.envelope.min[i] + p.envelope_margin;
-    const double hi = p.envelope.max[i] - p.envelope_margin;
-    if (x < lo || x > hi) {  // never leave the envelope, whatever the limits did
-      x = std::clamp(x, lo, hi);
-      v = 0.0;
-      a = 0.0;
+    if (!(p.max_velocity[i] > 0.0 && p.max_acceleration[i] > 0.0 && p.max_jerk[i] > 0.0 &&
+          std::isfinite(p.max_velocity[i]) && std::isfinite(p.max_acceleration[i]) &&
+          std::isfinite(p.max_jerk[i]))) {
+      fail("demand follower: velocity, acceleration and jerk limits must be finite and > 0 (axis " +
+           std::to_string(i) + ")");
     }
-    r.pose[i] = x;
-    r.pose_dot[i] = v;
-    r.pose_ddot[i] = a;
+    if (!(p.envelope.max[i] - p.envelope_margin > p.envelope.min[i] + p.envelope_margin)) {
+      fail("demand follower: envelope_margin leaves no room on axis " + std::to_string(i));
+    }
+  }
+}
+
+namespace {
+
+struct AxisLimits {
+  double lo, hi, v_max, a_max, j_max, dt;
+};
+
+struct AxisState {
+  double x, v, a;
+};
+
+// One step of constant jerk j, integrated exactly.
+AxisState Integrate(const AxisState& s, double j, double dt) {
+  return {s.x + s.v * dt + 0.5 * s.a * dt * dt + j * dt * dt * dt / 6.0,
+          s.v + s.a * dt + 0.5 * j * dt * dt, s.a + j * dt};
+}
+
+bool WithinLimits(const AxisState& s, const AxisLimits& l) {
+  return s.x >= l.lo && s.x <= l.hi && std::abs(s.v) <= l.v_max && std::abs(s.a) <= l.a_max;
+}
+
+// At rest for the braking policy: velocity and acceleration below what one step of full jerk
+// changes; what is left moves the axis by less than v·dt per step, and the next braking brings
+// it back.
+bool AtRest(const AxisState& s, const AxisLimits& l) {
+  return std::abs(s.v) <= l.j_max * l.dt * l.dt && std::abs(s.a) <= l.j_max * l.dt;
+}
+
+// Whether the braking policy, simulated from s with the follower's own steps, comes to rest
+// within the limits. Bounded: a stop takes at most about v/a + 2a/j; beyond kMaxSteps the state
+// is treated as not recoverable.
+bool Recoverable(AxisState s, const AxisLimits& l) {
+  constexpr int kMaxSteps = 20000;
+  for (int n = 0; n < kMaxSteps; ++n) {
+    if (!WithinLimits(s, l)) return false;
+    if (AtRest(s, l)) return true;
+    s = Integrate(s, CalcBrakingJerk(s.v, s.a, l.a_max, l.j_max, l.dt), l.dt);
+  }
+  return false;
+}
+
+}  // namespace
+
+double CalcBrakingJerk(double v, double a, double a_max, double j_max, double dt) {
+  // The velocity reached if the acceleration were ramped to zero now at full jerk.
+  const double v_end = v + a * std::abs(a) / (2.0 * j_max);
+  const double dead_band = j_max * dt * dt;
+  double a_goal = 0.0;
+  if (v_end > dead_band) {
+    a_goal = -a_max;
+  } else if (v_end < -dead_band) {
+    a_goal = a_max;
+  }
+  return std::clamp((a_goal - a) / dt, -j_max, j_max);
+}
+
+const PoseReference& StepDemandFollower(const DemandFollowerParams& p, DemandFollowerState* s) {
+  PoseReference& r = s->output;
+  const double dt = p.dt, w = p.bandwidth;
+  for (int i = 0; i < 6; ++i) {
+    const AxisLimits l{p.envelope.min[i] + p.envelope_margin, p.envelope.max[i] - p.envelope_margin,
+                       p.max_velocity[i], p.max_acceleration[i], p.max_jerk[i], dt};
+    const AxisState now{r.pose[i], r.pose_dot[i], r.pose_ddot[i]};
+    // Critically damped demand, limited in acceleration and by the velocity governor.
+    double a_goal = w * w * (s->target[i] - now.x) - 2.0 * w * now.v;
+    a_goal = std::clamp(a_goal, -l.a_max, l.a_max);
+    a_goal = std::min(a_goal, std::sqrt(2.0 * l.j_max * std::max(l.v_max - now.v, 0.0)));
+    a_goal = std::max(a_goal, -std::sqrt(2.0 * l.j_max * std::max(l.v_max + now.v, 0.0)));
+    const double j_track = std::clamp((a_goal - now.a) / dt, -l.j_max, l.j_max);
+    AxisState next = Integrate(now, j_track, dt);
+    if (!Recoverable(next, l)) {
+      ++s->braking_steps;
+      next = Integrate(now, CalcBrakingJerk(now.v, now.a, l.a_max, l.j_max, dt), dt);
+    }
+    // The guard: the limits hold whatever happened above.
+    if (!WithinLimits(next, l)) {
+      ++s->limit_overrides;
+      next.a = std::clamp(next.a, -l.a_max, l.a_max);
+      next.v = std::clamp(next.v, -l.v_max, l.v_max);
+      if (next.x < l.lo || next.x > l.hi) next = AxisState{std::clamp(next.x, l.lo, l.hi), 0, 0};
+    }
+    r.pose[i] = next.x;
+    r.pose_dot[i] = next.v;
+    r.pose_ddot[i] = next.a;
   }
   return r;
 }

@@ -1,53 +1,60 @@
 #pragma once
 
-// Motion cueing from pose demands, and the blends used by the mode machine. Pure functions
-// and caller-owned state; the stewart-cueing service runs them once per platform state.
+// Motion cueing from pose demands (the blends are in common/trajectory/blend.h). Pure
+// functions and caller-owned state; the stewart-cueing service runs them once per platform state.
 
 #include "common/geometry/platform_geometry.h"
-#include "common/trajectory/reference.h"
+#include "common/trajectory/blend.h"
 
 namespace stewart {
 
-// Quintic smoothstep σ(u) = 10u³ − 15u⁴ + 6u⁵ on [0, 1] with its first two derivatives in u;
-// σ', σ'' vanish at both ends, so a blend starts and ends with continuous acceleration.
-struct Smoothstep {
-  double value, d1, d2;
-};
-Smoothstep CalcSmoothstep(double u);
-
-// from + σ(u)·(to − from) with u = (t − t0)/duration, derivatives by the chain rule (both
-// references may move). u is clamped to [0, 1].
-PoseReference BlendReferences(const PoseReference& from, const PoseReference& to, double t,
-                              double t0, double duration);
-
-// A still reference at `pose`.
-PoseReference StillReference(const Vector6d& pose);
-
-// Turns jittery, possibly out-of-envelope pose demands (30-100 Hz) into a smooth reference at
-// the control rate: the demand is clamped to the envelope shrunk by `envelope_margin`, then
-// followed by a critically damped second-order filter (natural frequency `bandwidth`) whose
-// velocity and acceleration are limited per axis. The output is integrated from the limited
-// acceleration, so P_d, Ṗ_d, P̈_d are consistent; a final clamp keeps P_d inside the shrunk
-// envelope. With no new demand the last one is held.
+// Turns jittery, possibly out-of-envelope pose demands (30-1000 Hz) into a smooth reference at
+// the control rate, per axis: the demand is clamped to the envelope shrunk by
+// `envelope_margin` (ClampDemand), then followed by a jerk-limited second-order follower. It
+// promises, on every step and whatever the demands do:
+//   |P̈_d| ≤ max_acceleration, |Ṗ_d| ≤ max_velocity, P_d inside the shrunk envelope,
+//   |ΔP̈_d|/dt ≤ max_jerk, and P_d, Ṗ_d, P̈_d consistent: each step integrates a constant jerk
+//   j exactly (P̈' = P̈ + j·dt, Ṗ' = Ṗ + P̈·dt + j·dt²/2, P' = P + Ṗ·dt + P̈·dt²/2 + j·dt³/6).
+// The law: the acceleration follows a critically damped demand a* = ω²(P_t − P) − 2ωṖ
+// (ω = bandwidth), clamped to ±max_acceleration and to the velocity governor
+// ±sqrt(2·max_jerk·(max_velocity ∓ Ṗ)) (from which the acceleration can still be ramped to zero
+// before the velocity limit), as fast as the jerk limit allows. Each candidate step is checked
+// for recoverability: from the state it leads to, the jerk-limited braking policy
+// (CalcBrakingJerk) must bring the axis to rest within the velocity limit and the shrunk
+// envelope, simulated with the same steps; otherwise the braking policy's own jerk is taken,
+// which keeps the axis recoverable (the rest of that simulation is what follows from it). A
+// guard that clamps velocity or position (`limit_overrides`, never seen in the property tests)
+// stands behind it. The follower steps at the fixed period `dt`: call it once per period.
 struct DemandFollowerParams {
   PoseBounds envelope;
   double envelope_margin = 0.005;
   double bandwidth = 6.0;  // rad/s
+  double dt = 0.001;       // s, the step
   Vector6d max_velocity = Vector6d::Constant(0.5);
   Vector6d max_acceleration = Vector6d::Constant(4.0);
+  Vector6d max_jerk = Vector6d::Constant(40.0);
 };
+
+// Throws std::invalid_argument naming the bad value.
+void ValidateDemandFollowerParams(const DemandFollowerParams& params);
 
 struct DemandFollowerState {
   PoseReference output;                // the last reference produced
   Vector6d target = Vector6d::Zero();  // the clamped demand being followed
+  long long braking_steps = 0;         // steps on which the braking policy was taken
+  long long limit_overrides = 0;       // steps on which the guard clamped (never expected)
 };
 
 // Clamps a demand into the shrunk envelope (non-finite entries keep the previous target).
 Vector6d ClampDemand(const DemandFollowerParams& params, const Vector6d& demand,
                      const Vector6d& previous_target);
 
-// Advances the follower by dt toward state->target; returns the new reference.
-const PoseReference& StepDemandFollower(const DemandFollowerParams& params, double dt,
+// The braking policy of one axis: the jerk (within ±max_jerk) that brings velocity and
+// acceleration to zero fastest with |a| ≤ max_acceleration, from velocity v and acceleration a.
+double CalcBrakingJerk(double v, double a, double max_acceleration, double max_jerk, double dt);
+
+// Advances the follower by params.dt toward state->target; returns the new reference.
+const PoseReference& StepDemandFollower(const DemandFollowerParams& params,
                                         DemandFollowerState* state);
 
 }  // namespace stewart

@@ -1,6 +1,6 @@
 #include "common/plant/mode_machine.h"
 
-#include "common/cueing/cueing.h"
+#include "common/trajectory/blend.h"
 
 namespace stewart {
 
@@ -58,9 +58,10 @@ bool Remote(PlatformMode m) {
 
 ModeOutputs StepModeMachine(const ModeParams& p, const ModeInputs& in, ModeMachineState* s) {
   ModeOutputs out;
+  const bool fk_latched = (s->faults & kFaultForwardKinematics) != 0;
   if (!in.sensing_ok) {
     // Without a pose no law can run: brakes, and a latched fault.
-    if ((s->faults & kFaultForwardKinematics) == 0 || s->mode != PlatformMode::kFault) {
+    if (!fk_latched || s->mode != PlatformMode::kFault) {
       Fault(s, kFaultForwardKinematics, in, &out);
     }
     out.source = ForceSource::kBrakes;
@@ -73,13 +74,17 @@ ModeOutputs StepModeMachine(const ModeParams& p, const ModeInputs& in, ModeMachi
     s->local_parking = false;
     Enter(s, PlatformMode::kEStop, in, &out);
   }
+  if (in.stop && Remote(s->mode) && !s->local_parking) {
+    s->local_parking = true;
+    Enter(s, PlatformMode::kParking, in, &out);
+  }
 
   switch (s->mode) {
     case PlatformMode::kPowerUp:
       Enter(s, PlatformMode::kIdle, in, &out);
       break;
     case PlatformMode::kIdle:
-      if (in.request == ModeRequest::kEngage) {
+      if (in.request == ModeRequest::kEngage && !in.stop) {
         s->command_seen = false;
         Enter(s, PlatformMode::kEngaging, in, &out);
       }
@@ -94,24 +99,24 @@ ModeOutputs StepModeMachine(const ModeParams& p, const ModeInputs& in, ModeMachi
       }
       break;
     case PlatformMode::kParking:
-      if (in.t - s->mode_since >= (s->local_parking ? p.fallback_duration : p.park_duration) &&
+      if (in.t - s->mode_since >= p.park_duration &&
           Settled(p, in)) {
         s->local_parking = false;
         Enter(s, PlatformMode::kIdle, in, &out);
       }
       break;
     case PlatformMode::kFault:
-      if (in.request == ModeRequest::kReset && in.t - s->mode_since >= p.fallback_duration &&
-          Settled(p, in)) {
-        s->faults = 0;
-        Enter(s, PlatformMode::kIdle, in, &out);
-      }
-      break;
     case PlatformMode::kEStop:
       if (in.request == ModeRequest::kReset) {
-        s->faults &= ~static_cast<std::uint32_t>(kFaultEStop);
-        s->local_parking = true;
-        Enter(s, PlatformMode::kParking, in, &out);
+        if (fk_latched) {
+          // Braked where the pose was lost; sensing is back: park from there on the local law.
+          s->faults = 0;
+          s->local_parking = true;
+          Enter(s, PlatformMode::kParking, in, &out);
+        } else if (in.t - s->mode_since >= p.fallback_duration && Settled(p, in)) {
+          s->faults = 0;  // parked on the brakes
+          Enter(s, PlatformMode::kIdle, in, &out);
+        }
       }
       break;
   }
@@ -127,6 +132,10 @@ ModeOutputs StepModeMachine(const ModeParams& p, const ModeInputs& in, ModeMachi
     }
   }
 
+  const PoseReference to_park = BlendReferences(
+      StillReference(s->local_from), StillReference(p.park_pose), in.t, s->mode_since,
+      s->mode == PlatformMode::kParking ? p.park_duration : p.fallback_duration);
+  const bool parked = in.t - s->mode_since >= p.fallback_duration && Settled(p, in);
   switch (s->mode) {
     case PlatformMode::kPowerUp:
     case PlatformMode::kIdle:
@@ -139,26 +148,19 @@ ModeOutputs StepModeMachine(const ModeParams& p, const ModeInputs& in, ModeMachi
     case PlatformMode::kParking:
       if (s->local_parking) {
         out.source = ForceSource::kLocal;
-        out.local_reference =
-            BlendReferences(StillReference(s->local_from), StillReference(p.park_pose), in.t,
-                            s->mode_since, p.fallback_duration);
+        out.local_reference = to_park;
       } else {
         out.source = ForceSource::kRemote;
       }
       break;
     case PlatformMode::kFault:
-      if (in.t - s->mode_since >= p.fallback_duration && Settled(p, in)) {
-        out.source = ForceSource::kBrakes;  // parked: hold the latched fault on the brakes
+    case PlatformMode::kEStop:
+      if ((s->faults & kFaultForwardKinematics) != 0 || parked) {
+        out.source = ForceSource::kBrakes;  // parked (or no trusted pose): hold on the brakes
       } else {
         out.source = ForceSource::kLocal;
-        out.local_reference =
-            BlendReferences(StillReference(s->local_from), StillReference(p.park_pose), in.t,
-                            s->mode_since, p.fallback_duration);
+        out.local_reference = to_park;
       }
-      break;
-    case PlatformMode::kEStop:
-      out.source = ForceSource::kLocal;
-      out.local_reference = StillReference(s->local_from);
       break;
   }
   return out;

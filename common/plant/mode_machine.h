@@ -1,16 +1,23 @@
 #pragma once
 
-// The platform's mode machine, as commercial motion bases expose it. Pure: the plant calls
-// StepModeMachine once per period with what it knows and applies the force source it returns.
+// The platform's mode machine, as commercial motion bases expose it. Pure: the safety
+// supervisor (common/plant/safety_supervisor.h) calls StepModeMachine once per period with what
+// it knows and applies the force source it returns. Requests reach it already filtered by the
+// supervisor's interlocks (ENGAGE only with a bound controller and cueing, RESET only braked).
 //
 //   POWER_UP --sensing ok--> IDLE --engage--> ENGAGING --engage_duration--> ENGAGED
 //   ENGAGING/ENGAGED --park--> PARKING --park_duration, settled at park_pose--> IDLE
-//   any --e-stop--> ESTOP (local law holds the pose where it stopped)
-//   ESTOP --reset--> PARKING on the local law --settled--> IDLE
+//   any --e-stop--> ESTOP: the local law brings the platform from where it was to park_pose over
+//          fallback_duration, then the brakes hold it (IEC 60204-1 stop category 1)
+//   ESTOP, braked --reset--> IDLE
 //   ENGAGING/ENGAGED/PARKING --commands stale or never started or bad--> FAULT
 //   FAULT: local law ramps to park_pose over fallback_duration, then holds on the brakes; the
-//          fault bits stay latched until a reset, accepted once parked.
-//   forward kinematics failing in any mode --> FAULT on the brakes (no pose to control).
+//          fault bits stay latched until a reset, accepted once braked.
+//   forward kinematics failing in any mode --> FAULT on the brakes (no pose to control), which
+//          stay on, even when sensing recovers, until a reset: then PARKING on the local law
+//          from where the brakes held it (the pose is trusted again) --settled--> IDLE.
+//   stop (SIGTERM, end of a run): ENGAGING/ENGAGED/PARKING --> PARKING on the local law over
+//          park_duration --settled--> IDLE; an engage is no longer taken (category 1 stop).
 //
 // Force sources: kBrakes (drives off, brakes on: the platform does not move), kRemote (the
 // controller's ActuatorCommand), kLocal (the plant's own sliding-mode law on local_reference).
@@ -62,7 +69,7 @@ struct ModeMachineState {
   PlatformMode mode = PlatformMode::kPowerUp;
   std::uint32_t faults = 0;
   double mode_since = 0.0;                 // s, platform time of the last mode change
-  bool local_parking = false;              // PARKING driven by the local law (after an e-stop)
+  bool local_parking = false;              // PARKING driven by the local law (reset, stop)
   bool command_seen = false;               // a command arrived since the last engage
   Vector6d local_from = Vector6d::Zero();  // where the local law's ramp or hold started
 };
@@ -73,7 +80,8 @@ struct ModeInputs {
   bool sensing_ok = true;         // forward kinematics succeeded
   bool command_received = false;  // a command arrived since the last step
   bool command_fresh = false;     // the newest command is within the deadline
-  bool command_bad = false;       // the newest command had a non-finite force
+  bool command_bad = false;       // the bound controller commanded a non-finite force
+  bool stop = false;              // a controlled stop is under way (SIGTERM, end of the run)
   Vector6d pose = Vector6d::Zero();
   Vector6d pose_dot = Vector6d::Zero();
 };

@@ -137,7 +137,8 @@ int RunService(CLI::App* app, ServiceOptions* options, int argc, char** argv,
   try {
     app->parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app->exit(e);
+    // --help and --version exit 0; every usage error exits 2 (CLI11's own codes vary: 105, 106...).
+    return app->exit(e) == 0 ? 0 : 2;
   }
   spdlog::set_level(spdlog::level::from_str(options->log_level));
   spdlog::set_pattern(std::string("[%H:%M:%S.%e] [") + app->get_name() + "] [%l] %v");

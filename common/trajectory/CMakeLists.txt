@@ -1,3 +1,3 @@
-add_library(stewart_trajectory paper_trajectory.cc)
+add_library(stewart_trajectory paper_trajectory.cc blend.cc)
 target_link_libraries(stewart_trajectory PUBLIC stewart_math)
 stewart_set_warnings(stewart_trajectory)

@@ -46,6 +46,9 @@ class CueingNode {
     follower_params_.bandwidth = config.cueing.bandwidth;
     follower_params_.max_velocity = config.cueing.max_velocity;
     follower_params_.max_acceleration = config.cueing.max_acceleration;
+    follower_params_.max_jerk = config.cueing.max_jerk;
+    follower_params_.dt = config.dt;
+    ValidateDemandFollowerParams(follower_params_);
     const Vector6d start =
         config.modes.start_engaged ? config.geometry.neutral_pose : config.modes.park_pose;
     follower_.output = StillReference(start);
@@ -253,11 +256,13 @@ class CueingNode {
       motion_.specific_force.z() = -washout_params_.gravity;
       spdlog::warn("no vehicle motion for {} s: fading to neutral", config_.cueing.demand_timeout);
     }
-    if (uses_demand) demand_ref_ = StepDemandFollower(follower_params_, dt, &follower_);
+    // The follower and the washout step at plant.dt: one step per period (several if states
+    // were skipped, none for a repeated time).
+    const auto steps = static_cast<int>(std::lround(dt / config_.dt));
+    if (uses_demand) {
+      for (int i = 0; i < steps; ++i) demand_ref_ = StepDemandFollower(follower_params_, &follower_);
+    }
     if (uses_washout) {
-      // The washout is discretised for plant.dt: one step per period (several if states were
-      // skipped, none for a repeated time).
-      const auto steps = static_cast<int>(std::lround(dt / config_.dt));
       for (int i = 0; i < steps; ++i)
         washout_ref_ = StepWashout(washout_params_, motion_, &washout_);
     }

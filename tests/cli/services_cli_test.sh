@@ -17,14 +17,29 @@ for s in stewart-plant stewart-controller stewart-cueing stewart-recorder stewar
   "$exe" --help > "$work/out" 2>&1; check "$s --help" test $? -eq 0
   check "$s --help names --config" grep -q -- "--config" "$work/out"
   "$exe" --version > "$work/out" 2>&1; check "$s --version" grep -q "$s 0\." "$work/out"
-  "$exe" --bogus > "$work/out" 2>&1; check "$s --bogus fails" test $? -ne 0
-  "$exe" --domain 999 > "$work/out" 2>&1; check "$s --domain 999 fails" test $? -ne 0
+  "$exe" --bogus > "$work/out" 2>&1; check "$s --bogus exits 2" test $? -eq 2
+  "$exe" --domain 999 > "$work/out" 2>&1; check "$s --domain 999 exits 2" test $? -eq 2
+  "$exe" --platform-id 0.7 > "$work/out" 2>&1; check "$s --platform-id 0.7 exits 2" test $? -eq 2
   "$exe" --config "$work/bad.toml" > "$work/out" 2>&1; rc=$?
   check "$s bad config exits 2" test $rc -eq 2
   check "$s bad config names file:line" grep -q "bad.toml:2: service.loop" "$work/out"
   "$exe" --config "$work/typo.toml" > "$work/out" 2>&1
   check "$s unknown section names file:line" grep -q "typo.toml:1: controler: unknown section" "$work/out"
 done
+# Integer keys must be integers; the force limit is bounded by the actuators' rating; the command
+# deadline by 0.1 s.
+printf '[service]\nplatform_id = 0.7\n' > "$work/id.toml"
+"$bin/stewart-plant/stewart-plant" --config "$work/id.toml" > "$work/out" 2>&1; rc=$?
+check "platform_id = 0.7 exits 2" test $rc -eq 2
+check "platform_id = 0.7 names file:line" grep -q "id.toml:2: service.platform_id: expected an integer" "$work/out"
+printf '[limits]\nleg_force = 1e7\n' > "$work/force.toml"
+"$bin/stewart-plant/stewart-plant" --config "$work/force.toml" > "$work/out" 2>&1; rc=$?
+check "leg_force = 1e7 exits 2" test $rc -eq 2
+check "leg_force = 1e7 names file:line and the rating" grep -q "force.toml:2: limits.leg_force: .*rated_force" "$work/out"
+printf '[service]\ncommand_deadline = 10\n' > "$work/deadline.toml"
+"$bin/stewart-plant/stewart-plant" --config "$work/deadline.toml" > "$work/out" 2>&1; rc=$?
+check "command_deadline = 10 exits 2" test $rc -eq 2
+check "command_deadline = 10 names file:line" grep -q "deadline.toml:2: service.command_deadline: value 10 is outside (0, 0.1\]" "$work/out"
 # [washout] values are checked with file:line too.
 printf '[washout]\nhp_break = [0.25, 0.0, 0.5]\n' > "$work/washout.toml"
 "$bin/stewart-cueing/stewart-cueing" --config "$work/washout.toml" > "$work/out" 2>&1; rc=$?

@@ -113,7 +113,9 @@ TEST(ModeMachineTest, NeverStartedAndBadCommandAndSensingFaults) {
   EXPECT_EQ(o.source, ForceSource::kBrakes);
 }
 
-TEST(ModeMachineTest, EStopHoldsThenResetParksLocally) {
+// IEC 60204-1 category 1: the e-stop brings the platform to the park pose on the local law,
+// then the brakes hold it; a reset is taken only then.
+TEST(ModeMachineTest, EStopParksOnTheLocalLawThenBrakesAndResetsOnlyBraked) {
   ModeParams p = Params();
   p.start_engaged = true;
   ModeMachineState s = InitialModeState(p);
@@ -122,15 +124,75 @@ TEST(ModeMachineTest, EStopHoldsThenResetParksLocally) {
   ModeOutputs o = StepModeMachine(p, At(1.0, pose, ModeRequest::kEStop), &s);
   EXPECT_EQ(s.mode, PlatformMode::kEStop);
   EXPECT_EQ(o.source, ForceSource::kLocal);
-  EXPECT_EQ(o.local_reference.pose, pose);  // holds where it stopped
+  EXPECT_EQ(o.local_reference.pose, pose);  // the ramp starts where it stopped
   EXPECT_EQ(o.local_reference.pose_dot, Vector6d::Zero());
   EXPECT_TRUE(s.faults & kFaultEStop);
   o = StepModeMachine(p, At(2.0, pose, ModeRequest::kReset, false), &s);
-  EXPECT_EQ(s.mode, PlatformMode::kParking);
-  EXPECT_EQ(o.source, ForceSource::kLocal);  // no controller needed to park after an e-stop
-  EXPECT_EQ(s.faults & kFaultEStop, 0u);
-  StepModeMachine(p, At(4.1, p.park_pose, ModeRequest::kNone, false), &s);
+  EXPECT_EQ(s.mode, PlatformMode::kEStop) << "a reset before the brakes hold is not taken";
+  EXPECT_NEAR(o.local_reference.pose[kX], 0.05, 1e-12);  // halfway to park
+  o = StepModeMachine(p, At(3.1, p.park_pose, ModeRequest::kNone, false), &s);
+  EXPECT_EQ(o.source, ForceSource::kBrakes);
+  EXPECT_TRUE(s.faults & kFaultEStop);
+  StepModeMachine(p, At(3.2, p.park_pose, ModeRequest::kReset, false), &s);
   EXPECT_EQ(s.mode, PlatformMode::kIdle);
+  EXPECT_EQ(s.faults, 0u);
+}
+
+// After a forward-kinematics failure the brakes hold, even once sensing is back (no local law
+// on a pose that was lost), until a reset; the reset parks on the local law from there.
+TEST(ModeMachineTest, ForwardKinematicsFaultHoldsTheBrakesUntilResetThenParksLocally) {
+  ModeParams p = Params();
+  p.start_engaged = true;
+  ModeMachineState s = InitialModeState(p);
+  Vector6d pose = p.park_pose;
+  pose[kZ] = 0.55;
+  StepModeMachine(p, At(0.0, pose), &s);
+  ModeInputs lost = At(0.001, pose);
+  lost.sensing_ok = false;
+  EXPECT_EQ(StepModeMachine(p, lost, &s).source, ForceSource::kBrakes);
+  EXPECT_EQ(s.mode, PlatformMode::kFault);
+  for (double t = 0.002; t < 5.0; t += 0.1) {
+    const ModeOutputs o = StepModeMachine(p, At(t, pose, ModeRequest::kNone, false), &s);
+    ASSERT_EQ(o.source, ForceSource::kBrakes) << "t = " << t;
+    ASSERT_EQ(s.mode, PlatformMode::kFault);
+  }
+  ModeOutputs o = StepModeMachine(p, At(5.0, pose, ModeRequest::kReset, false), &s);
+  EXPECT_EQ(s.mode, PlatformMode::kParking);
+  EXPECT_EQ(o.source, ForceSource::kLocal);
+  EXPECT_EQ(s.faults, 0u);
+  EXPECT_EQ(o.local_reference.pose, pose);
+  StepModeMachine(p, At(6.1, p.park_pose, ModeRequest::kNone, false), &s);
+  EXPECT_EQ(s.mode, PlatformMode::kIdle);
+}
+
+// A controlled stop (SIGTERM, end of a run) parks on the local law whatever the controller does,
+// and no engage is taken while it lasts.
+TEST(ModeMachineTest, StopParksOnTheLocalLawAndRefusesEngage) {
+  ModeParams p = Params();
+  p.start_engaged = true;
+  ModeMachineState s = InitialModeState(p);
+  Vector6d pose = p.park_pose;
+  pose[kZ] = 0.55;
+  ModeInputs in = At(1.0, pose);
+  in.stop = true;
+  ModeOutputs o = StepModeMachine(p, in, &s);
+  EXPECT_EQ(s.mode, PlatformMode::kParking);
+  EXPECT_EQ(o.source, ForceSource::kLocal);
+  in = At(1.5, pose, ModeRequest::kNone, /*fresh=*/false);  // controller gone: no fault
+  in.stop = true;
+  o = StepModeMachine(p, in, &s);
+  EXPECT_EQ(s.mode, PlatformMode::kParking);
+  EXPECT_NEAR(o.local_reference.pose[kZ], 0.475, 1e-12);
+  in = At(2.1, p.park_pose, ModeRequest::kNone, false);
+  in.stop = true;
+  o = StepModeMachine(p, in, &s);
+  EXPECT_EQ(s.mode, PlatformMode::kIdle);
+  EXPECT_EQ(o.source, ForceSource::kBrakes);
+  in = At(2.2, p.park_pose, ModeRequest::kEngage);
+  in.stop = true;
+  StepModeMachine(p, in, &s);
+  EXPECT_EQ(s.mode, PlatformMode::kIdle);
+  EXPECT_EQ(s.faults, 0u);
 }
 
 }  // namespace

@@ -1,0 +1,380 @@
+#include "common/plant/safety_supervisor.h"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "common/plant/platform_plant.h"
+#include "common/trajectory/blend.h"
+
+namespace stewart {
+namespace {
+
+bool IsRemote(PlatformMode m) {
+  return m == PlatformMode::kEngaging || m == PlatformMode::kEngaged || m == PlatformMode::kParking;
+}
+
+bool IsBrakedMode(PlatformMode m) { return m == PlatformMode::kPowerUp || m == PlatformMode::kIdle; }
+
+std::int64_t AsState(std::uint64_t seq) {
+  return seq > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())
+             ? std::numeric_limits<std::int64_t>::max()
+             : static_cast<std::int64_t>(seq);
+}
+
+}  // namespace
+
+const char* ToString(Refusal r) {
+  switch (r) {
+    case Refusal::kForeignWriter:
+      return "foreign writer";
+    case Refusal::kFutureState:
+      return "future state";
+    case Refusal::kLate:
+      return "late";
+    case Refusal::kNonFinite:
+      return "non-finite";
+    case Refusal::kOverLimit:
+      return "over the force limit";
+    case Refusal::kCount:
+      break;
+  }
+  return "unknown";
+}
+
+const char* ToString(AppliedSource s) {
+  switch (s) {
+    case AppliedSource::kBrakes:
+      return "brakes";
+    case AppliedSource::kController:
+      return "controller";
+    case AppliedSource::kLocalLaw:
+      return "local law";
+    case AppliedSource::kRideThrough:
+      return "ride-through";
+  }
+  return "unknown";
+}
+
+const char* ToString(RequestRefusal r) {
+  switch (r) {
+    case RequestRefusal::kNotIdle:
+      return "not idle";
+    case RequestRefusal::kNoController:
+      return "no controller answering";
+    case RequestRefusal::kSeveralControllers:
+      return "more than one controller answering";
+    case RequestRefusal::kNoCueing:
+      return "no cueing answering";
+    case RequestRefusal::kSeveralCueings:
+      return "more than one cueing answering";
+    case RequestRefusal::kStopping:
+      return "stopping";
+    case RequestRefusal::kNotBraked:
+      return "brakes not holding";
+  }
+  return "unknown";
+}
+
+void ValidateSupervisorParams(const SupervisorParams& p) {
+  auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
+  if (!positive(p.command_deadline)) {
+    throw std::invalid_argument("command_deadline must be finite and > 0 s, got " +
+                                std::to_string(p.command_deadline));
+  }
+  if (!positive(p.reference_max_age)) {
+    throw std::invalid_argument("reference_max_age must be finite and > 0 s, got " +
+                                std::to_string(p.reference_max_age));
+  }
+  if (!positive(p.leg_force_limit)) {
+    throw std::invalid_argument("leg_force_limit must be finite and > 0 N, got " +
+                                std::to_string(p.leg_force_limit));
+  }
+  if (p.engage_answers < 1 || p.engage_answers > 100000) {
+    throw std::invalid_argument("engage_answers must be in [1, 100000], got " +
+                                std::to_string(p.engage_answers));
+  }
+}
+
+bool AnswerCandidates::Note(WriterId writer, std::int64_t answered, std::int64_t newest) {
+  for (AnswerRun& r : runs_) {
+    if (r.writer != writer) continue;
+    if (answered == r.last_state + 1) {
+      ++r.run;
+      r.last_state = answered;
+    } else if (answered > r.last_state) {
+      r.run = 1;
+      r.last_state = answered;
+    }  // the same state again, or an older one: no change
+    return true;
+  }
+  for (AnswerRun& r : runs_) {
+    if (r.writer == 0 || r.last_state < newest - 2) {
+      r = AnswerRun{writer, answered, 1};
+      return true;
+    }
+  }
+  return false;
+}
+
+int AnswerCandidates::Qualified(int n, std::int64_t newest, WriterId* writer) const {
+  int count = 0;
+  for (const AnswerRun& r : runs_) {
+    if (r.writer == 0 || r.run < n || r.last_state < newest - 1) continue;
+    if (count++ == 0) *writer = r.writer;
+  }
+  return count;
+}
+
+SafetySupervisor::SafetySupervisor(const SupervisorParams& params)
+    : params_(params), mode_(InitialModeState(params.modes)) {
+  ValidateSupervisorParams(params_);
+  braked_ = !params_.modes.start_engaged;
+}
+
+void SafetySupervisor::Emit(SupervisorEvent::Kind kind, std::uint8_t reason, WriterId writer,
+                            std::uint64_t state_seq, std::uint64_t count) {
+  if (event_count_ >= kEventCapacity) {
+    ++counters_.events_dropped;
+    return;
+  }
+  events_[static_cast<std::size_t>(event_count_++)] =
+      SupervisorEvent{kind, reason, writer, state_seq, count};
+}
+
+bool SafetySupervisor::RefuseCommand(Refusal why, WriterId writer, std::uint64_t state_seq) {
+  const std::uint64_t n = ++counters_.commands_refused[static_cast<std::size_t>(why)];
+  if (why != Refusal::kLate) {
+    Emit(SupervisorEvent::Kind::kCommandRefused, static_cast<std::uint8_t>(why), writer,
+         state_seq, n);
+  }
+  return false;
+}
+
+void SafetySupervisor::RefuseReference(Refusal why, WriterId writer, std::uint64_t state_seq) {
+  const std::uint64_t n = ++counters_.references_refused[static_cast<std::size_t>(why)];
+  if (why != Refusal::kLate) {
+    Emit(SupervisorEvent::Kind::kReferenceRefused, static_cast<std::uint8_t>(why), writer,
+         state_seq, n);
+  }
+}
+
+void SafetySupervisor::BindController(WriterId writer) {
+  controller_ = writer;
+  Emit(SupervisorEvent::Kind::kBound, 0, writer, 0, 0);
+}
+
+bool SafetySupervisor::OfferCommand(WriterId writer, std::uint64_t state_seq,
+                                    const Vector6d& leg_forces, std::int64_t k, double now) {
+  const bool bound_writer = controller_ != 0 && writer == controller_;
+  if (!leg_forces.allFinite()) {
+    if (bound_writer) bad_command_ = true;  // a broken controller: the mode machine faults
+    return RefuseCommand(Refusal::kNonFinite, writer, state_seq);
+  }
+  if (leg_forces.cwiseAbs().maxCoeff() > params_.leg_force_limit) {
+    return RefuseCommand(Refusal::kOverLimit, writer, state_seq);
+  }
+  const std::int64_t answered = AsState(state_seq);
+  if (answered > k) return RefuseCommand(Refusal::kFutureState, writer, state_seq);
+  if (controller_ != 0 && !bound_writer) {
+    return RefuseCommand(Refusal::kForeignWriter, writer, state_seq);
+  }
+  if (answered < k) return RefuseCommand(Refusal::kLate, writer, state_seq);
+  if (controller_ == 0) {
+    // Braked: a candidate for the next ENGAGE, never applied.
+    if (!controller_candidates_.Note(writer, answered, k)) {
+      return RefuseCommand(Refusal::kForeignWriter, writer, state_seq);
+    }
+    return false;
+  }
+  accepted_state_ = k;
+  accepted_forces_ = leg_forces;
+  last_accept_time_ = now;
+  have_accepted_ = true;
+  ++counters_.commands_accepted;
+  return true;
+}
+
+void SafetySupervisor::OfferReference(WriterId writer, std::uint64_t state_seq,
+                                      double platform_time, const PoseReference& r,
+                                      std::int64_t k) {
+  if (!std::isfinite(platform_time) || !r.pose.allFinite() || !r.pose_dot.allFinite() ||
+      !r.pose_ddot.allFinite()) {
+    RefuseReference(Refusal::kNonFinite, writer, state_seq);
+    return;
+  }
+  const std::int64_t step = AsState(state_seq);
+  if (step > k + 1) {
+    RefuseReference(Refusal::kFutureState, writer, state_seq);
+    return;
+  }
+  if (cueing_ == 0 && RemoteInCharge()) {
+    // Started engaged: the first cueing to answer is bound (ENGAGE binds otherwise).
+    cueing_ = writer;
+    Emit(SupervisorEvent::Kind::kBound, 0, writer, 1, 0);
+  }
+  if (cueing_ == 0) {
+    if (!cueing_candidates_.Note(writer, step - 1, k)) {
+      RefuseReference(Refusal::kForeignWriter, writer, state_seq);
+    }
+    return;
+  }
+  if (writer != cueing_) {
+    RefuseReference(Refusal::kForeignWriter, writer, state_seq);
+    return;
+  }
+  const std::size_t slot = static_cast<std::size_t>(step) % kRing;
+  references_[slot] = r;
+  reference_state_[slot] = step;
+  reference_time_[slot] = platform_time;
+  if (step > newest_reference_) newest_reference_ = step;
+}
+
+ModeRequest SafetySupervisor::FilterRequest(const SupervisorTick& in) {
+  auto refuse = [&](SupervisorEvent::Kind kind, RequestRefusal why) {
+    const std::uint64_t n = kind == SupervisorEvent::Kind::kEngageRefused
+                                ? ++counters_.engage_refused
+                                : ++counters_.reset_refused;
+    Emit(kind, static_cast<std::uint8_t>(why), 0, static_cast<std::uint64_t>(in.k), n);
+    return ModeRequest::kNone;
+  };
+  const PlatformMode m = mode_.mode;
+  if (in.request == ModeRequest::kEngage) {
+    if (m == PlatformMode::kEngaging || m == PlatformMode::kEngaged) return ModeRequest::kNone;
+    if (stop_) return refuse(SupervisorEvent::Kind::kEngageRefused, RequestRefusal::kStopping);
+    if (m != PlatformMode::kIdle) {
+      return refuse(SupervisorEvent::Kind::kEngageRefused, RequestRefusal::kNotIdle);
+    }
+    WriterId controller = 0, cueing = 0;
+    const int controllers =
+        controller_candidates_.Qualified(params_.engage_answers, in.k, &controller);
+    const int cueings = cueing_candidates_.Qualified(params_.engage_answers, in.k, &cueing);
+    if (controllers == 0) {
+      return refuse(SupervisorEvent::Kind::kEngageRefused, RequestRefusal::kNoController);
+    }
+    if (controllers > 1) {
+      return refuse(SupervisorEvent::Kind::kEngageRefused, RequestRefusal::kSeveralControllers);
+    }
+    if (cueings == 0) {
+      return refuse(SupervisorEvent::Kind::kEngageRefused, RequestRefusal::kNoCueing);
+    }
+    if (cueings > 1) {
+      return refuse(SupervisorEvent::Kind::kEngageRefused, RequestRefusal::kSeveralCueings);
+    }
+    controller_ = controller;
+    cueing_ = cueing;
+    Emit(SupervisorEvent::Kind::kBound, 0, controller, 0, 0);
+    Emit(SupervisorEvent::Kind::kBound, 0, cueing, 1, 0);
+    controller_candidates_.Clear();
+    cueing_candidates_.Clear();
+    return ModeRequest::kEngage;
+  }
+  if (in.request == ModeRequest::kReset && !braked_) {
+    return refuse(SupervisorEvent::Kind::kResetRefused, RequestRefusal::kNotBraked);
+  }
+  return in.request;
+}
+
+const PoseReference* SafetySupervisor::RideThroughReference(const SupervisorTick& in) const {
+  const std::size_t slot = static_cast<std::size_t>(in.k) % kRing;
+  if (reference_state_[slot] == in.k) return &references_[slot];
+  if (newest_reference_ < 0) return nullptr;
+  const std::size_t newest = static_cast<std::size_t>(newest_reference_) % kRing;
+  if (std::abs(reference_time_[newest] - in.t) <= params_.reference_max_age) {
+    return &references_[newest];
+  }
+  return nullptr;
+}
+
+Vector6d SafetySupervisor::LocalLaw(const SupervisorTick& in, const PoseReference& r,
+                                    bool* ok) const {
+  const SmcInput law_in{in.pose, in.pose_dot, r.pose, r.pose_dot, r.pose_ddot};
+  const SmcOutput law = CalcSlidingModeControl(params_.local_law, law_in);
+  *ok = law.status == SmcStatus::kOk;
+  return law.leg_forces;
+}
+
+SupervisorOutput SafetySupervisor::Tick(const SupervisorTick& in) {
+  SupervisorOutput out;
+  ModeInputs mi;
+  mi.t = in.t;
+  mi.request = FilterRequest(in);
+  mi.sensing_ok = in.sensing_ok;
+  mi.command_received = HasCommandFor(in.k);
+  mi.command_fresh = have_accepted_ && !in.command_timed_out &&
+                     in.now - last_accept_time_ <= params_.command_deadline;
+  mi.command_bad = bad_command_;
+  mi.pose = in.pose;
+  mi.pose_dot = in.pose_dot;
+  mi.stop = stop_;
+  bad_command_ = false;
+  out.command_age = have_accepted_ ? in.now - last_accept_time_ : -1.0;
+
+  const PlatformMode before = mode_.mode;
+  const ModeOutputs mo = StepModeMachine(params_.modes, mi, &mode_);
+  out.mode_changed = mo.changed;
+  if (mode_.mode != before) {
+    if (IsBrakedMode(mode_.mode) && (controller_ != 0 || cueing_ != 0)) {
+      Emit(SupervisorEvent::Kind::kUnbound, 0, controller_, 0, 0);
+      controller_ = 0;
+      cueing_ = 0;
+      reference_state_.fill(-1);
+      newest_reference_ = -1;
+    }
+    // A new period of controller authority starts with no command in hand.
+    if (mode_.mode == PlatformMode::kEngaging || IsBrakedMode(mode_.mode)) have_accepted_ = false;
+  }
+
+  Vector6d forces = Vector6d::Zero();
+  bool brakes = false;
+  switch (mo.source) {
+    case ForceSource::kBrakes:
+      brakes = true;
+      out.source = AppliedSource::kBrakes;
+      break;
+    case ForceSource::kRemote:
+      if (HasCommandFor(in.k)) {
+        forces = accepted_forces_;
+        out.source = AppliedSource::kController;
+      } else {
+        const PoseReference* r = RideThroughReference(in);
+        const PoseReference hold = StillReference(in.pose);
+        bool ok = false;
+        forces = LocalLaw(in, r != nullptr ? *r : hold, &ok);
+        brakes = !ok;
+        out.source = ok ? AppliedSource::kRideThrough : AppliedSource::kBrakes;
+        if (ok) ++counters_.ride_through_ticks;
+      }
+      break;
+    case ForceSource::kLocal: {
+      bool ok = false;
+      forces = LocalLaw(in, mo.local_reference, &ok);
+      brakes = !ok;
+      out.source = ok ? AppliedSource::kLocalLaw : AppliedSource::kBrakes;
+      break;
+    }
+  }
+  if (!brakes && !forces.allFinite()) {
+    ++counters_.nonfinite_forces;
+    brakes = true;
+    out.source = AppliedSource::kBrakes;
+  }
+  out.brakes = brakes;
+  out.leg_forces =
+      brakes ? Vector6d::Zero() : ClampLegForces(forces, params_.leg_force_limit, nullptr);
+  braked_ = brakes;
+  accepted_state_ = -1;  // a command answers one state only
+  return out;
+}
+
+bool SafetySupervisor::Stopped() const {
+  return stop_ && braked_ && !IsRemote(mode_.mode);
+}
+
+bool SafetySupervisor::RemoteInCharge() const {
+  return mode_.mode == PlatformMode::kEngaging || mode_.mode == PlatformMode::kEngaged ||
+         (mode_.mode == PlatformMode::kParking && !mode_.local_parking);
+}
+
+}  // namespace stewart

@@ -1,0 +1,226 @@
+#pragma once
+
+// The plant's safety supervisor: it owns every decision about which force reaches the drives.
+// Pure and allocation-free: the plant node offers it every sample it took (with the writer's
+// opaque 64-bit DDS instance handle) and the times it read; once per period it asks for the
+// force. No DDS, no clock, no I/O. docs/safety.md lists the hazards and the rule that answers
+// each:
+//
+//  1. Command acceptance. A command is applied only when it comes from the bound controller,
+//     answers the state the plant published last (state_seq == k exactly: a command for an
+//     older state, a far-future state_seq or a command replayed after a mode change is never
+//     applied, and none of them changes what the plant accepts next), is finite and within the
+//     force limit. Every refusal is counted by reason; a foreign writer also raises an event.
+//  2. Binding. While braked, every writer answering the published states is a candidate
+//     (controllers with commands, cueing with references). ENGAGE binds the one controller and
+//     the one cueing that each answered the last `engage_answers` states in a row; none, or
+//     more than one, and the ENGAGE is refused. Back in IDLE the binding is released. With
+//     modes.start_engaged the node binds the one matched controller before the first state.
+//  3. Ride-through. In a controller-driven mode without the bound controller's answer to state
+//     k, the plant runs its own sliding-mode law (the controller's law, model and gains: the
+//     switch is bumpless) on the bound cueing's reference for step k, or the newest one within
+//     reference_max_age, else holding the sensed pose; counted. The command deadline (time
+//     since the last accepted command) still faults.
+//  4. Interlocks. ENGAGE only from IDLE with both bound and no stop under way; RESET only while
+//     the brakes hold; forward-kinematics failure: brakes until RESET (mode_machine.h).
+//  5. Controlled stop. RequestStop: a controller-driven mode parks on the local law, then the
+//     brakes hold; Stopped() says when the plant may exit.
+//  Always: a non-finite force never leaves (brakes instead), every force is clamped to the limit.
+
+#include <array>
+#include <cstdint>
+
+#include "common/control/sliding_mode_controller.h"
+#include "common/plant/mode_machine.h"
+
+namespace stewart {
+
+using WriterId = std::uint64_t;  // a writer's DDS instance handle; 0: none
+
+// Why a sample was not used. Values are published (SafetyEvent.reason in idl/stewart.idl).
+enum class Refusal : std::uint8_t {
+  kForeignWriter = 0,  // not the bound writer (or, unbound, no room for another candidate)
+  kFutureState = 1,    // answers a state the plant has not published
+  kLate = 2,           // answers an older state (late: the plant rode through that tick)
+  kNonFinite = 3,      // NaN or infinity in a force or reference field
+  kOverLimit = 4,      // a force beyond the actuators' limit
+  kCount = 5,
+};
+const char* ToString(Refusal refusal);
+
+// The force the drives got over one period. Values match stewart::msg::ForceSourceKind.
+enum class AppliedSource : std::uint8_t {
+  kBrakes = 0,       // drives off, brakes on
+  kController = 1,   // the bound controller's command for this state
+  kLocalLaw = 2,     // the plant's own law parking the platform (fault, e-stop, stop)
+  kRideThrough = 3,  // the plant's own law on the cueing's reference for one late answer
+};
+const char* ToString(AppliedSource source);
+
+// Why an ENGAGE or RESET request was not taken. Values are published (SafetyEvent.reason).
+enum class RequestRefusal : std::uint8_t {
+  kNotIdle = 0,           // ENGAGE outside IDLE
+  kNoController = 1,      // no controller answered engage_answers states in a row
+  kSeveralControllers = 2,
+  kNoCueing = 3,
+  kSeveralCueings = 4,
+  kStopping = 5,   // a controlled stop is under way
+  kNotBraked = 6,  // RESET while the brakes do not hold
+};
+const char* ToString(RequestRefusal refusal);
+
+struct SupervisorParams {
+  ModeParams modes;
+  ControllerModel local_law;     // the plant's own law: the nominal model, the same gains
+  double command_deadline = 0.02;  // s since the last accepted command -> fault
+  double reference_max_age = 0.05;  // s of platform time a ride-through reference may be old
+  double leg_force_limit = 5000.0;  // N, the actuators' limit
+  int engage_answers = 50;          // consecutive answered states to be bound on ENGAGE
+};
+
+// Throws std::invalid_argument naming the bad value.
+void ValidateSupervisorParams(const SupervisorParams& params);
+
+// A writer answering the published states: how many in a row, up to which state.
+struct AnswerRun {
+  WriterId writer = 0;
+  std::int64_t last_state = -1;
+  int run = 0;
+};
+
+// The writers answering one stream (commands or references) while unbound. Fixed capacity; a
+// writer that stops answering is replaced by a new one.
+class AnswerCandidates {
+ public:
+  static constexpr int kCapacity = 4;
+  // `writer` answered state `answered`, the plant's newest published state being `newest`.
+  // False: no room (every slot holds a writer that answered within the last two states).
+  bool Note(WriterId writer, std::int64_t answered, std::int64_t newest);
+  // Writers that answered `n` states in a row up to `newest` or the state before it; the first
+  // of them in *writer.
+  int Qualified(int n, std::int64_t newest, WriterId* writer) const;
+  void Clear() { runs_ = {}; }
+
+ private:
+  std::array<AnswerRun, kCapacity> runs_{};
+};
+
+// What happened, for the node to publish (SafetyEvent) and log. A small ring: the node drains
+// it after every call; events beyond its capacity are counted, never block.
+struct SupervisorEvent {
+  enum class Kind : std::uint8_t {
+    kCommandRefused = 0,
+    kReferenceRefused = 1,
+    kEngageRefused = 2,
+    kResetRefused = 3,
+    kBound = 4,    // writer: the controller (state_seq 0) or the cueing (state_seq 1) bound
+    kUnbound = 5,  // back in IDLE: the binding is released
+  };
+  Kind kind = Kind::kCommandRefused;
+  std::uint8_t reason = 0;  // Refusal or RequestRefusal
+  WriterId writer = 0;
+  std::uint64_t state_seq = 0;  // the sample's state_seq (refusals)
+  std::uint64_t count = 0;      // refusals of this kind and reason so far
+};
+
+struct SupervisorCounters {
+  std::array<std::uint64_t, static_cast<int>(Refusal::kCount)> commands_refused{};
+  std::array<std::uint64_t, static_cast<int>(Refusal::kCount)> references_refused{};
+  std::uint64_t commands_accepted = 0;
+  std::uint64_t engage_refused = 0;
+  std::uint64_t reset_refused = 0;
+  std::uint64_t ride_through_ticks = 0;
+  std::uint64_t nonfinite_forces = 0;  // a law produced a non-finite force: brakes instead
+  std::uint64_t events_dropped = 0;
+};
+
+struct SupervisorTick {
+  double t = 0.0;        // s, platform time of state k
+  std::int64_t k = 0;    // the state published last: the one commands must answer
+  double now = 0.0;      // s, the node's monotonic clock (command ages)
+  ModeRequest request = ModeRequest::kNone;  // the highest-priority request this period
+  bool sensing_ok = true;
+  Vector6d pose = Vector6d::Zero();      // sensed P (m, rad)
+  Vector6d pose_dot = Vector6d::Zero();  // sensed Ṗ
+  bool command_timed_out = false;        // lockstep: no answer within lockstep_timeout
+};
+
+struct SupervisorOutput {
+  AppliedSource source = AppliedSource::kBrakes;
+  Vector6d leg_forces = Vector6d::Zero();  // N, finite, within the limit; zero on the brakes
+  bool brakes = true;
+  bool mode_changed = false;  // the mode or the fault bits changed
+  double command_age = -1.0;  // s since the last accepted command at this tick, -1: none
+};
+
+class SafetySupervisor {
+ public:
+  explicit SafetySupervisor(const SupervisorParams& params);
+
+  // A command taken from DDS, received at `now` (s, monotonic), for the plant's newest
+  // published state k. Returns true when it is accepted for state k.
+  bool OfferCommand(WriterId writer, std::uint64_t state_seq, const Vector6d& leg_forces,
+                    std::int64_t k, double now);
+  // A reference taken from DDS (the cueing answers state k with step k + 1's).
+  void OfferReference(WriterId writer, std::uint64_t state_seq, double platform_time,
+                      const PoseReference& reference, std::int64_t k);
+  // With modes.start_engaged: the one controller the node found matched before the first state.
+  void BindController(WriterId writer);
+
+  // One period from state k: the force for the drives.
+  SupervisorOutput Tick(const SupervisorTick& in);
+
+  // A controlled stop: from now on the platform parks on the local law and stays braked.
+  void RequestStop() { stop_ = true; }
+  // Stop requested, and the brakes hold in a mode that will not move again by itself.
+  bool Stopped() const;
+
+  // True when the bound controller's answer to state k has been accepted.
+  bool HasCommandFor(std::int64_t k) const { return accepted_state_ == k; }
+  bool RemoteInCharge() const;
+  const ModeMachineState& mode() const { return mode_; }
+  WriterId bound_controller() const { return controller_; }
+  WriterId bound_cueing() const { return cueing_; }
+  const SupervisorCounters& counters() const { return counters_; }
+
+  // Events since the last call (at most kEventCapacity; the rest are counted as dropped).
+  static constexpr int kEventCapacity = 32;
+  int events() const { return event_count_; }
+  const SupervisorEvent& event(int i) const { return events_[static_cast<std::size_t>(i)]; }
+  void ClearEvents() { event_count_ = 0; }
+
+ private:
+  void Emit(SupervisorEvent::Kind kind, std::uint8_t reason, WriterId writer,
+            std::uint64_t state_seq, std::uint64_t count);
+  bool RefuseCommand(Refusal why, WriterId writer, std::uint64_t state_seq);
+  void RefuseReference(Refusal why, WriterId writer, std::uint64_t state_seq);
+  ModeRequest FilterRequest(const SupervisorTick& in);
+  const PoseReference* RideThroughReference(const SupervisorTick& in) const;
+  Vector6d LocalLaw(const SupervisorTick& in, const PoseReference& reference, bool* ok) const;
+
+  SupervisorParams params_;
+  ModeMachineState mode_;
+  bool stop_ = false;
+  bool braked_ = true;  // the brakes held over the last period
+  WriterId controller_ = 0;
+  WriterId cueing_ = 0;
+  AnswerCandidates controller_candidates_;
+  AnswerCandidates cueing_candidates_;
+  // The accepted command for state accepted_state_ (-1: none).
+  std::int64_t accepted_state_ = -1;
+  Vector6d accepted_forces_ = Vector6d::Zero();
+  double last_accept_time_ = 0.0;
+  bool have_accepted_ = false;
+  bool bad_command_ = false;  // the bound controller sent a non-finite force
+  // The bound cueing's references by state_seq % kRing.
+  static constexpr std::size_t kRing = 4;
+  std::array<PoseReference, kRing> references_{};
+  std::array<std::int64_t, kRing> reference_state_{-1, -1, -1, -1};
+  std::array<double, kRing> reference_time_{};
+  std::int64_t newest_reference_ = -1;
+  SupervisorCounters counters_;
+  std::array<SupervisorEvent, kEventCapacity> events_{};
+  int event_count_ = 0;
+};
+
+}  // namespace stewart
