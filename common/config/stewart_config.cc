@@ -323,9 +323,14 @@ StewartConfig ParseConfig(std::string_view toml_text, std::string_view source_na
     r.RejectUnknownKeys();
     if (c.gains.leg_force_limit > c.actuator_rated_force) {
       std::ostringstream os;
-      os << "value " << c.gains.leg_force_limit << " N is above actuator.rated_force = "
-         << c.actuator_rated_force << " N";
-      table("limits").Fail(leg_force_node, "leg_force", os.str());
+      if (leg_force_node != nullptr) {
+        os << "value " << c.gains.leg_force_limit << " N is above actuator.rated_force = "
+           << c.actuator_rated_force << " N";
+        table("limits").Fail(leg_force_node, "leg_force", os.str());
+      }
+      os << "value " << c.actuator_rated_force << " N is below limits.leg_force = "
+         << c.gains.leg_force_limit << " N";
+      r.Fail(r.NodeOf("rated_force"), "rated_force", os.str());
     }
   }
   {

@@ -64,4 +64,36 @@ int64_t WallClockNs() {
   return static_cast<int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
 }
 
+namespace {
+
+bool MatchedWriterGuid(dds_entity_t reader, dds_instance_handle_t writer, uint8_t out[16]) {
+  dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(reader, writer);
+  if (ep == nullptr) return false;
+  std::copy(ep->key.v, ep->key.v + 16, out);
+  dds_builtintopic_free_endpoint(ep);
+  return true;
+}
+
+}  // namespace
+
+std::string GuidOfMatchedWriter(dds_entity_t reader, dds_instance_handle_t writer) {
+  uint8_t g[16];
+  if (!MatchedWriterGuid(reader, writer, g)) return "?";
+  static const char* kHex = "0123456789abcdef";
+  std::string s;
+  for (uint8_t b : g) {
+    s += kHex[b >> 4];
+    s += kHex[b & 15];
+  }
+  return s;
+}
+
+void GuidHalvesOfMatchedWriter(dds_entity_t reader, dds_instance_handle_t writer,
+                               uint64_t halves[2]) {
+  uint8_t g[16];
+  halves[0] = halves[1] = 0;
+  if (!MatchedWriterGuid(reader, writer, g)) return;
+  for (int i = 0; i < 16; ++i) halves[i / 8] = (halves[i / 8] << 8) | g[i];
+}
+
 }  // namespace stewart::dds

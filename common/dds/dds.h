@@ -13,6 +13,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <algorithm>
 #include <utility>
 #include <vector>
 
@@ -103,6 +104,12 @@ class Qos {
  private:
   dds_qos_t* qos_;
 };
+
+// The GUID of the writer `writer` matched by `reader`, as 32 hex digits; "?" when unknown.
+std::string GuidOfMatchedWriter(dds_entity_t reader, dds_instance_handle_t writer);
+// The same GUID as two big-endian 64-bit halves (SafetyEvent.writer_guid); zeros when unknown.
+void GuidHalvesOfMatchedWriter(dds_entity_t reader, dds_instance_handle_t writer,
+                               uint64_t halves[2]);
 
 class Participant {
  public:
@@ -213,6 +220,46 @@ class Reader {
       if (static_cast<size_t>(n) < kBatch) break;
     }
     return total;
+  }
+
+  // Takes every sample available, batch by batch, and calls visit(sample, info) for each valid
+  // one in arrival order (no allocation once the buffers have grown). Returns the number.
+  template <typename Visit>
+  int TakeEach(Visit&& visit) {
+    constexpr size_t kBatch = 16;
+    int total = 0;
+    for (;;) {
+      const dds_return_t n = TakeRaw(kBatch);
+      if (n <= 0) break;
+      for (size_t i = 0; i < static_cast<size_t>(n); ++i) {
+        if (!taken_infos_[i].valid_data) continue;
+        visit(static_cast<const T&>(taken_[i]), static_cast<const dds_sample_info_t&>(taken_infos_[i]));
+        ++total;
+      }
+      if (static_cast<size_t>(n) < kBatch) break;
+    }
+    return total;
+  }
+
+  // The instance handles of the writers matched now (at most max).
+  std::vector<dds_instance_handle_t> MatchedWriterHandles(size_t max = 16) const {
+    std::vector<dds_instance_handle_t> h(max);
+    const dds_return_t n = dds_get_matched_publications(entity_.get(), h.data(), max);
+    h.resize(n > 0 ? std::min(static_cast<size_t>(n), max) : 0);
+    return h;
+  }
+  // Whether the writer with this instance handle is still matched (no allocation).
+  bool IsMatchedWriter(dds_instance_handle_t writer) const {
+    dds_instance_handle_t h[32];
+    const dds_return_t n = dds_get_matched_publications(entity_.get(), h, 32);
+    for (dds_return_t i = 0; i < std::min<dds_return_t>(n, 32); ++i) {
+      if (h[i] == writer) return true;
+    }
+    return false;
+  }
+  // The 16-byte GUID of a matched writer as 32 hex digits ("?" once it is gone).
+  std::string WriterGuid(dds_instance_handle_t writer) const {
+    return GuidOfMatchedWriter(entity_.get(), writer);
   }
 
   // Takes up to max samples on loan from Cyclone and calls visit(sample, info) for each valid

@@ -22,14 +22,17 @@ Qos TopicQos(const std::string& topic, Role role, std::chrono::nanoseconds comma
       // The inputs from hosts keep 1000, so that a recorder starved of CPU for up to a
       // second at 1 kHz can still have every sample repaired (a reliable keep-last writer
       // drops what it overwrites); mode requests 16.
-      q.KeepLast(control_loop || topic == kControllerStatusTopic || topic == kModeRequestTopic
+      q.KeepLast(control_loop || topic == kControllerStatusTopic || topic == kModeRequestTopic ||
+                         topic == kSafetyEventTopic
                      ? 16
                      : 1000);
       break;
     case Role::kControl:
       // References come a step ahead (the cueing answers state k with step k + 1's), so the
       // controller keeps the last few and picks the one for its state by state_seq.
-      q.KeepLast(topic == kModeRequestTopic ? 16 : topic == kReferenceTopic ? 4 : 1);
+      q.KeepLast(topic == kModeRequestTopic || topic == kActuatorCommandTopic ? 16
+                 : topic == kReferenceTopic                                  ? 4
+                                                                             : 1);
       break;
     case Role::kRecorder:
       q.KeepAll();
@@ -49,6 +52,7 @@ Topics::Topics(const Participant& p)
       controller_status(p, &stewart_msg_ControllerStatus_desc, kControllerStatusTopic),
       mode_request(p, &stewart_msg_ModeRequest_desc, kModeRequestTopic),
       platform_mode(p, &stewart_msg_PlatformMode_desc, kPlatformModeTopic),
+      safety_event(p, &stewart_msg_SafetyEvent_desc, kSafetyEventTopic),
       reference_telemetry(p, &stewart_msg_ReferenceBatch_desc,
                           std::string(kReferenceTopic) + kTelemetrySuffix),
       platform_state_telemetry(p, &stewart_msg_PlatformStateBatch_desc,

@@ -12,12 +12,13 @@
 //   stewart_controller_status  controller -> all      volatile         -
 //   stewart_mode_request       host/operator -> all   volatile         -
 //   stewart_platform_mode      plant -> all           transient local  -
+//   stewart_safety_event       plant -> all           volatile         -
 // clang-format on
-// All reliable. Writers keep the last 1000 samples per instance (mode requests 16, platform
-// mode 1): one second at 1 kHz, so the recorder (keep-all) can fall that far behind and still
-// have every sample repaired. Readers that act on data (controller, cueing, plant) keep only
-// the newest sample: a late sample is replaced, never queued behind a fresh one, and the
-// control code also refuses data older than a configured age. Mode requests are volatile: a
+// All reliable. Writers of the loop topics keep 16 (the recorder reads their telemetry
+// batches), host inputs 1000. Readers that act on data keep only the newest sample per
+// platform (the plant's command reader 16: every writer's samples are offered to the safety
+// supervisor, so a flood from a foreign writer cannot push the bound controller's answer out
+// unseen), and the control code also refuses data older than a configured age. Mode requests are volatile: a
 // platform that starts late must not engage on a stale request (hosts repeat a request until
 // the published mode shows it taken). The platform mode is transient-local so late joiners
 // learn it.
@@ -38,6 +39,7 @@ inline constexpr const char* kActuatorCommandTopic = "stewart_actuator_cmd";
 inline constexpr const char* kControllerStatusTopic = "stewart_controller_status";
 inline constexpr const char* kModeRequestTopic = "stewart_mode_request";
 inline constexpr const char* kPlatformModeTopic = "stewart_platform_mode";
+inline constexpr const char* kSafetyEventTopic = "stewart_safety_event";
 // Appended to a topic's name for its telemetry batches.
 inline constexpr const char* kTelemetrySuffix = "_telemetry";
 
@@ -62,6 +64,7 @@ struct Topics {
   Topic controller_status;
   Topic mode_request;
   Topic platform_mode;
+  Topic safety_event;
   // Telemetry batches of the four high-rate outputs (common/dds/telemetry.h), named
   // "<topic>_telemetry".
   Topic reference_telemetry;

@@ -24,6 +24,31 @@ const char* ToString(PlatformMode mode) {
   return "unknown";
 }
 
+ModeRequest ModeRequestFromWire(std::int64_t value) {
+  return value >= 0 && value <= static_cast<std::int64_t>(ModeRequest::kReset)
+             ? static_cast<ModeRequest>(value)
+             : ModeRequest::kNone;
+}
+
+ModeRequest MoreUrgent(ModeRequest a, ModeRequest b) {
+  auto rank = [](ModeRequest r) {
+    switch (r) {
+      case ModeRequest::kEStop:
+        return 4;
+      case ModeRequest::kReset:
+        return 3;
+      case ModeRequest::kPark:
+        return 2;
+      case ModeRequest::kEngage:
+        return 1;
+      case ModeRequest::kNone:
+        break;
+    }
+    return 0;
+  };
+  return rank(b) > rank(a) ? b : a;
+}
+
 ModeMachineState InitialModeState(const ModeParams& params) {
   ModeMachineState s;
   if (params.start_engaged) s.mode = PlatformMode::kEngaged;

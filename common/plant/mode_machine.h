@@ -52,6 +52,11 @@ enum FaultBits : std::uint32_t {
 // Values match stewart::msg::ModeRequestKind, plus kNone.
 enum class ModeRequest : std::uint8_t { kEngage = 0, kPark = 1, kEStop = 2, kReset = 3, kNone };
 
+// A request's wire value (ModeRequest.request) as a ModeRequest; kNone when out of range.
+ModeRequest ModeRequestFromWire(std::int64_t value);
+// Of two requests in one period, the one that wins: e-stop > reset > park > engage > none.
+ModeRequest MoreUrgent(ModeRequest a, ModeRequest b);
+
 enum class ForceSource { kBrakes, kRemote, kLocal };
 
 struct ModeParams {

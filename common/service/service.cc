@@ -30,9 +30,10 @@ StopSignal::StopSignal() : impl_(new Impl) {
   sigaddset(&impl_->set, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &impl_->set, nullptr);
   impl_->thread = std::thread([this] {
-    int sig = 0;
-    sigwait(&impl_->set, &sig);
-    if (!impl_->exiting.load()) {  // otherwise our own wake-up at destruction
+    for (;;) {
+      int sig = 0;
+      sigwait(&impl_->set, &sig);
+      if (impl_->exiting.load()) break;  // our own wake-up at destruction
       spdlog::info("signal {} received, stopping", sig);
       RequestStop();
     }
@@ -60,6 +61,7 @@ void StopSignal::RemoveOnStop(int id) {
 }
 
 void StopSignal::RequestStop() {
+  count_.fetch_add(1);
   stop_.store(true);
   std::lock_guard<std::mutex> lock(mutex_);
   for (auto& [id, w] : wakes_) w();

@@ -5,7 +5,8 @@
 //   --help  --version
 // SIGINT and SIGTERM end a service cleanly: they are blocked in every thread and taken by a
 // dedicated thread that sets the stop flag and runs the registered wake-up callbacks (which
-// trigger DDS guard conditions), so blocking waits return at once.
+// trigger DDS guard conditions), so blocking waits return at once. The thread keeps taking
+// signals: the plant parks on the first and sets the brakes at once on a second.
 
 #include <atomic>
 #include <functional>
@@ -29,6 +30,8 @@ class StopSignal {
   StopSignal& operator=(const StopSignal&) = delete;
 
   bool stop_requested() const { return stop_.load(std::memory_order_relaxed); }
+  // Stop requests so far (signals and RequestStop): a second one asks for an immediate stop.
+  int stop_count() const { return count_.load(std::memory_order_relaxed); }
   // Called (from the signal thread) when a stop is requested. The returned id removes it
   // again (RemoveOnStop), which an object must do before it is destroyed.
   int OnStop(std::function<void()> wake);
@@ -38,6 +41,7 @@ class StopSignal {
 
  private:
   std::atomic<bool> stop_{false};
+  std::atomic<int> count_{0};
   std::mutex mutex_;
   std::map<int, std::function<void()>> wakes_;
   int next_id_ = 0;

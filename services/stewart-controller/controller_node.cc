@@ -11,6 +11,7 @@
 #include "common/dds/topics.h"
 #include "common/dds/translate.h"
 #include "common/sim/tracking_metrics.h"
+#include "common/util/writer_binding.h"
 
 namespace stewart {
 namespace {
@@ -67,33 +68,57 @@ class ControllerNode {
     std::lock_guard<std::mutex> lock(mutex_);
     stats_->tracking.summary = metrics_.Summary();
     stats_->telemetry_dropped = static_cast<long long>(telemetry_.dropped());
+    stats_->foreign_states = static_cast<long long>(plant_.refused());
+    stats_->foreign_references = static_cast<long long>(cueing_.refused());
     return 0;
   }
 
  private:
+  // Only the bound plant's states (the first plant writer heard, until it leaves the domain):
+  // a spoofed state is refused and counted, never answered.
   void OnState() {
     std::lock_guard<std::mutex> lock(mutex_);
-    stewart_msg_PlatformState state{};
-    if (state_reader_.TakeLatest(&state) == 0 || state.platform_id != config_.service.platform_id) {
-      return;
-    }
-    pending_ = state;
+    bool fresh = false;
+    state_reader_.TakeEach([&](const stewart_msg_PlatformState& s, const dds_sample_info_t& info) {
+      if (s.platform_id != config_.service.platform_id) return;
+      if (!Admit(&plant_, state_reader_, info.publication_handle, "state")) return;
+      pending_ = s;
+      fresh = true;
+    });
+    if (!fresh) return;
     have_pending_ = true;
     TryAnswer();
+  }
+
+  // Admits a sample of `writer` through `binding`, rebinding when the bound writer has left.
+  template <typename Reader>
+  bool Admit(WriterBinding* binding, const Reader& reader, uint64_t writer, const char* what) {
+    if (binding->Admit(writer)) return true;
+    if (!reader.IsMatchedWriter(binding->bound())) {
+      spdlog::info("{} writer {} gone: bound to {}", what, reader.WriterGuid(binding->bound()),
+                   reader.WriterGuid(writer));
+      binding->Release();
+      return binding->Admit(writer);
+    }
+    if (binding->refused() == 1 || binding->refused() % 1000 == 0) {
+      spdlog::warn("{} from foreign writer {} refused ({} so far)", what, reader.WriterGuid(writer),
+                   binding->refused());
+    }
+    return false;
   }
 
   void OnReference() {
     std::lock_guard<std::mutex> lock(mutex_);
     // Every sample, not just the newest: the cueing runs a step ahead, so the references for
     // steps k and k + 1 can arrive together and step k's is still the one state k needs.
-    if (reference_reader_.Take(&taken_, &taken_infos_, kReferenceRing) <= 0) return;
-    for (const auto& ref : taken_) {
-      if (ref.platform_id != config_.service.platform_id) continue;
+    reference_reader_.TakeEach([&](const stewart_msg_Reference& ref, const dds_sample_info_t& info) {
+      if (ref.platform_id != config_.service.platform_id) return;
+      if (!Admit(&cueing_, reference_reader_, info.publication_handle, "reference")) return;
       const size_t slot = ref.state_seq % kReferenceRing;
       references_[slot] = ref;
       reference_filled_[slot] = true;
       newest_reference_ = &references_[slot];
-    }
+    });
     TryAnswer();
   }
 
@@ -197,8 +222,8 @@ class ControllerNode {
   std::array<stewart_msg_Reference, kReferenceRing> references_{};  // by state_seq % 4
   std::array<bool, kReferenceRing> reference_filled_{};
   const stewart_msg_Reference* newest_reference_ = nullptr;
-  std::vector<stewart_msg_Reference> taken_;
-  std::vector<dds_sample_info_t> taken_infos_;
+  WriterBinding plant_;   // the state writer answered
+  WriterBinding cueing_;  // the reference writer followed
   stewart_msg_PlatformState pending_{};
   bool have_pending_ = false;
   uint64_t answered_seq_ = 0;

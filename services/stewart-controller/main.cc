@@ -26,9 +26,9 @@ int main(int argc, char** argv) {
       return 1;
     spdlog::info(
         "{} states, {} commands, {} stale states, {} stale references, {} law faults, {} "
-        "telemetry copies dropped",
+        "telemetry copies dropped, {} foreign states and {} foreign references refused",
         stats.states, stats.commands, stats.stale_states, stats.stale_references, stats.law_faults,
-        stats.telemetry_dropped);
+        stats.telemetry_dropped, stats.foreign_states, stats.foreign_references);
     return rc;
   });
 }

@@ -17,6 +17,7 @@
 #include "common/dds/translate.h"
 #include "common/plant/mode_machine.h"
 #include "common/trajectory/paper_trajectory.h"
+#include "common/util/writer_binding.h"
 
 namespace stewart {
 namespace {
@@ -91,6 +92,8 @@ class CueingNode {
     motion_reader_.reset();
     stats_->washout_envelope_clamps = washout_.envelope_clamps;
     stats_->tilt_rate_limited = washout_.tilt_rate_limited;
+    stats_->follower_braking_steps = follower_.braking_steps;
+    stats_->follower_limit_overrides = follower_.limit_overrides;
     stats_->telemetry_dropped = static_cast<long long>(telemetry_.dropped());
     return 0;
   }
@@ -110,9 +113,28 @@ class CueingNode {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!config_.cueing.host_lockstep) TakeDemands();
     TakeMotion();
+    // Only the bound plant's newest state: a spoofed state (another mode, a far seq) would
+    // drive the blends.
     stewart_msg_PlatformState state{};
-    if (state_reader_->TakeLatest(&state) == 0) return;
-    if (state.platform_id != config_.service.platform_id) return;
+    bool any = false;
+    state_reader_->TakeEach([&](const stewart_msg_PlatformState& s, const dds_sample_info_t& info) {
+      if (s.platform_id != config_.service.platform_id) return;
+      if (!plant_.Admit(info.publication_handle)) {
+        if (state_reader_->IsMatchedWriter(plant_.bound())) {
+          ++stats_->foreign_states;
+          if (stats_->foreign_states == 1) {
+            spdlog::warn("state from foreign writer {} refused",
+                         state_reader_->WriterGuid(info.publication_handle));
+          }
+          return;
+        }
+        plant_.Release();
+        plant_.Admit(info.publication_handle);
+      }
+      state = s;
+      any = true;
+    });
+    if (!any) return;
     if (have_state_ && state.seq == last_state_seq_) {
       // The plant asked again (a sample lost at start-up): the same answer.
       for (const auto& msg : last_) Write(msg);
@@ -143,8 +165,11 @@ class CueingNode {
     std::lock_guard<std::mutex> lock(mutex_);
     if (demand_reader_->Take(&host_batch_, &host_infos_, 256) <= 0) return;
     for (const auto& d : host_batch_) {
-      if (d.platform_id != config_.service.platform_id || !FromIdl6(d.pose).allFinite() ||
-          std::isnan(d.platform_time)) {
+      if (d.platform_id != config_.service.platform_id) {
+        ++stats_->other_platform_demands;
+        continue;
+      }
+      if (!DemandFinite(d) || std::isnan(d.platform_time)) {
         ++stats_->rejected_demands;
         continue;
       }
@@ -198,14 +223,28 @@ class CueingNode {
   }
 
  private:
+  // Every field finite: a NaN anywhere (rates included, has_rates or not) rejects the sample.
+  static bool DemandFinite(const stewart_msg_PoseDemand& d) {
+    return FromIdl6(d.pose).allFinite() && FromIdl6(d.pose_dot).allFinite() &&
+           FromIdl6(d.pose_ddot).allFinite();
+  }
+
+  // The newest valid demand for this platform among everything taken: samples of other
+  // platforms (each platform is its own DDS instance) are not ours and never displace ours.
   void TakeDemands() {
     stewart_msg_PoseDemand d{};
-    const int n = demand_reader_->TakeLatest(&d);
+    int n = 0;
+    demand_reader_->TakeEach([&](const stewart_msg_PoseDemand& s, const dds_sample_info_t&) {
+      if (s.platform_id != config_.service.platform_id) {
+        ++stats_->other_platform_demands;
+      } else if (!DemandFinite(s)) {
+        ++stats_->rejected_demands;
+      } else {
+        d = s;
+        ++n;
+      }
+    });
     if (n == 0) return;
-    if (d.platform_id != config_.service.platform_id || !FromIdl6(d.pose).allFinite()) {
-      ++stats_->rejected_demands;
-      return;
-    }
     stats_->demands += n;
     follower_.target = ClampDemand(follower_params_, FromIdl6(d.pose), follower_.target);
     demand_seq_ = static_cast<int64_t>(d.seq);
@@ -214,16 +253,21 @@ class CueingNode {
   }
 
   void TakeMotion() {
-    stewart_msg_VehicleMotion m{};
-    const int n = motion_reader_->TakeLatest(&m);
+    VehicleMotionSample sample;
+    int n = 0;
+    motion_reader_->TakeEach([&](const stewart_msg_VehicleMotion& m, const dds_sample_info_t&) {
+      if (m.platform_id != config_.service.platform_id) return;
+      const VehicleMotionSample s{dds::FromIdl3(m.specific_force),
+                                  dds::FromIdl3(m.angular_velocity)};
+      if (!s.specific_force.allFinite() || !s.angular_velocity.allFinite() ||
+          !dds::FromIdl3(m.attitude).allFinite()) {
+        ++stats_->rejected_motions;
+        return;
+      }
+      sample = s;
+      ++n;
+    });
     if (n == 0) return;
-    const VehicleMotionSample sample{dds::FromIdl3(m.specific_force),
-                                     dds::FromIdl3(m.angular_velocity)};
-    if (m.platform_id != config_.service.platform_id || !sample.specific_force.allFinite() ||
-        !sample.angular_velocity.allFinite()) {
-      ++stats_->rejected_motions;
-      return;
-    }
     stats_->vehicle_motions += n;
     motion_ = sample;
     last_motion_wall_ns_ = dds::WallClockNs();
@@ -328,6 +372,7 @@ class CueingNode {
   dds::WaitSet waitset_;
   StopWake stop_wake_;  // after guard_: removed before it is destroyed
 
+  WriterBinding plant_;  // the state writer answered
   DemandFollowerParams follower_params_;
   DemandFollowerState follower_;
   int64_t last_demand_wall_ns_ = 0;

@@ -225,7 +225,8 @@ int main(int argc, char** argv) {
       if (early_death && !keep_going) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
-    Stop(&kids[3], 5.0);
+    // The plant parks on its local law before it exits (up to park or fallback duration + 2 s).
+    Stop(&kids[3], std::max(c.modes.park_duration, c.modes.fallback_duration) + 5.0);
     Stop(&kids[2], 5.0);
     Stop(&kids[1], 5.0);
     std::this_thread::sleep_for(std::chrono::milliseconds(200));  // let the last samples land

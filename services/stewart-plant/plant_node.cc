@@ -9,11 +9,10 @@
 
 #include <spdlog/spdlog.h>
 
-#include "common/control/sliding_mode_controller.h"
 #include "common/dds/telemetry.h"
 #include "common/dds/topics.h"
 #include "common/dds/translate.h"
-#include "common/plant/mode_machine.h"
+#include "common/plant/safety_supervisor.h"
 #include "common/util/json_writer.h"
 #include "services/stewart-plant/actuator_backend.h"
 
@@ -35,30 +34,20 @@ void SleepUntilMonotonic(int64_t t_ns) {
   }
 }
 
-ModeRequest HighestPriority(const std::vector<stewart_msg_ModeRequest>& requests,
-                            uint32_t platform_id) {
-  // e-stop > reset > park > engage.
-  ModeRequest best = ModeRequest::kNone;
-  auto rank = [](ModeRequest r) {
-    switch (r) {
-      case ModeRequest::kEStop:
-        return 4;
-      case ModeRequest::kReset:
-        return 3;
-      case ModeRequest::kPark:
-        return 2;
-      case ModeRequest::kEngage:
-        return 1;
-      default:
-        return 0;
-    }
-  };
-  for (const auto& r : requests) {
-    if (r.platform_id != platform_id || r.request < 0 || r.request > 3) continue;
-    const auto req = static_cast<ModeRequest>(r.request);
-    if (rank(req) > rank(best)) best = req;
-  }
-  return best;
+// How long after a stop request the plant waits for the park before it sets the brakes
+// anyway (s beyond modes.park_duration or fallback_duration, whichever is longer).
+constexpr double kStopMargin = 2.0;
+
+SupervisorParams MakeSupervisorParams(const StewartConfig& config) {
+  SupervisorParams p;
+  p.modes = config.modes;
+  p.modes.startup_timeout = config.service.startup_timeout;
+  p.local_law = MakeScenarioConfig(config).controller;  // the nominal model, the same gains
+  p.command_deadline = config.service.command_deadline;
+  p.reference_max_age = config.service.reference_max_age;
+  p.leg_force_limit = config.gains.leg_force_limit;
+  p.engage_answers = config.service.engage_answers;
+  return p;
 }
 
 class PlantNode {
@@ -67,6 +56,7 @@ class PlantNode {
       : config_(config),
         stop_(stop),
         stats_(stats),
+        supervisor_(MakeSupervisorParams(config)),
         participant_(config.service.domain),
         topics_(participant_),
         state_writer_(participant_, topics_.platform_state,
@@ -76,10 +66,14 @@ class PlantNode {
             telemetry_.Add<stewart_msg_PlatformState>(topics_.platform_state_telemetry)),
         mode_writer_(participant_, topics_.platform_mode,
                      dds::TopicQos(dds::kPlatformModeTopic, dds::Role::kWriter)),
+        event_writer_(participant_, topics_.safety_event,
+                      dds::TopicQos(dds::kSafetyEventTopic, dds::Role::kWriter)),
         command_reader_(
             participant_, topics_.actuator_command,
             dds::TopicQos(dds::kActuatorCommandTopic, dds::Role::kControl, CommandDeadline()),
             [this] { OnCommand(); }),
+        reference_reader_(participant_, topics_.reference,
+                          dds::TopicQos(dds::kReferenceTopic, dds::Role::kControl)),
         request_reader_(participant_, topics_.mode_request,
                         dds::TopicQos(dds::kModeRequestTopic, dds::Role::kControl)),
         guard_(participant_),
@@ -97,12 +91,9 @@ class PlantNode {
         scenario.plant,
         config.modes.start_engaged ? config.geometry.neutral_pose : config.modes.park_pose,
         scenario.disturbance);
-    local_law_ = scenario.controller;  // the plant's own law: the nominal model, same gains
-    mode_params_ = config.modes;
-    mode_params_.startup_timeout = config.service.startup_timeout;
-    mode_ = InitialModeState(mode_params_);
     sensed_.pose =
         config.modes.start_engaged ? config.geometry.neutral_pose : config.modes.park_pose;
+    sensed_.valid = true;
   }
 
   int Run(double wall_duration) {
@@ -126,24 +117,61 @@ class PlantNode {
       RunRealTime(wall_duration);
     }
     std::lock_guard<std::mutex> lock(mutex_);
-    stats_->steps = k_;
     stats_->loop_wall_time = static_cast<double>(MonotonicNs() - loop_start) * 1e-9;
-    stats_->platform_time = static_cast<double>(k_) * config_.dt;
-    stats_->faults = mode_.faults;
+    if (!lockstep) stats_->steps = k_;
+    stats_->platform_time = static_cast<double>(stats_->steps) * config_.dt;
+    stats_->faults = supervisor_.mode().faults;
     stats_->dds_missed_deadlines = command_reader_.MissedDeadlines();
     stats_->telemetry_dropped = telemetry_.dropped();
+    stats_->supervisor = supervisor_.counters();
+    stats_->final_mode = ToString(supervisor_.mode().mode);
+    stats_->final_pose = sensed_.pose;
+    stats_->final_pose_dot = sensed_.pose_dot;
+    stats_->braked_at_exit = supervisor_.Stopped() || stats_->stop_immediate;
     return 0;
   }
 
  private:
+  // The first stop request (signal, end of the run) parks on the local law; a second one, or
+  // the park not done within its time, sets the brakes at once.
+  enum class StopState { kRunning, kParking, kDone };
+
+  StopState UpdateStop(bool end_of_run) {
+    if (stop_state_ == StopState::kRunning && (stop_->stop_requested() || end_of_run)) {
+      stop_state_ = StopState::kParking;
+      stop_started_ = MonotonicNs();
+      supervisor_.RequestStop();
+      spdlog::info("stopping: parking on the local law, then the brakes ({})",
+                   stop_->stop_requested() ? "signal" : "end of the run");
+    }
+    if (stop_state_ != StopState::kParking) return stop_state_;
+    const double waited = static_cast<double>(MonotonicNs() - stop_started_) * 1e-9;
+    const double allowed =
+        std::max(config_.modes.park_duration, config_.modes.fallback_duration) + kStopMargin;
+    if (supervisor_.Stopped()) {
+      stats_->stop_park_time = waited;
+      stop_state_ = StopState::kDone;
+    } else if (stop_->stop_count() > 1 || waited > allowed) {
+      spdlog::warn("{}: brakes now", stop_->stop_count() > 1 ? "second stop request"
+                                                             : "the park took too long");
+      stats_->stop_immediate = true;
+      backend_->Apply(Vector6d::Zero(), true, config_.dt);
+      stop_state_ = StopState::kDone;
+    }
+    return stop_state_;
+  }
+
   void RunRealTime(double wall_duration) {
     const int64_t period_ns = static_cast<int64_t>(std::llround(config_.dt * 1e9));
     const int64_t spin_ns = static_cast<int64_t>(std::llround(config_.service.spin_margin * 1e9));
     const int64_t wall_end =
         wall_duration > 0.0 ? MonotonicNs() + static_cast<int64_t>(wall_duration * 1e9) : 0;
     int64_t next_tick = MonotonicNs() + period_ns;
-    while (!stop_->stop_requested()) {
-      if (wall_end != 0 && MonotonicNs() >= wall_end) break;
+    for (;;) {
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (UpdateStop(wall_end != 0 && MonotonicNs() >= wall_end) == StopState::kDone) break;
+      }
       const int64_t now = MonotonicNs();
       if (now > next_tick) {
         ++stats_->overruns;
@@ -157,7 +185,8 @@ class PlantNode {
       std::lock_guard<std::mutex> lock(mutex_);
       stats_->jitter_us.Add(static_cast<double>(MonotonicNs() - next_tick) * 1e-3);
       next_tick += period_ns;
-      Advance(TakeCommand(k_));
+      TakeCommands();
+      Advance();
     }
   }
 
@@ -165,7 +194,9 @@ class PlantNode {
   // listener on DDS's receive thread the moment the answer to state k arrives (no wake-up of
   // this thread on the critical path). This thread steps the modes where the plant is on its
   // own, re-publishes a state left unanswered for 100 ms (lost during discovery), and gives
-  // up after lockstep_timeout without progress.
+  // up after lockstep_timeout without progress. After the scenario the platform parks on the
+  // local law in simulated time (states no longer published: the run is states 0 .. N-1, as
+  // stewart-sim's).
   void RunLockstep() {
     const std::int64_t steps = StepCount(config_.duration, config_.dt);
     std::unique_lock<std::mutex> lock(mutex_);
@@ -173,18 +204,21 @@ class PlantNode {
     listener_stepping_ = true;
     std::int64_t last_k = k_;
     int64_t last_progress = MonotonicNs();
-    while (!stop_->stop_requested() && k_ < steps) {
-      if (!RemoteInCharge()) {
-        Advance(TakeCommand(k_));
+    while (k_ < steps) {
+      if (UpdateStop(false) == StopState::kDone) break;
+      if (!supervisor_.RemoteInCharge()) {
+        TakeCommands();
+        Advance();
         continue;
       }
       // An answer that came before the listener could act on it.
-      if (TakeCommand(k_) && command_.state_seq == static_cast<uint64_t>(k_)) {
-        Advance(true);
+      if (TakeCommands()) {
+        Advance();
         continue;
       }
       wake_.wait_for(lock, milliseconds(100), [&] {
-        return stop_->stop_requested() || k_ >= steps || !RemoteInCharge() || k_ != last_k;
+        return stop_->stop_requested() || k_ >= steps || !supervisor_.RemoteInCharge() ||
+               k_ != last_k;
       });
       const int64_t now = MonotonicNs();
       if (k_ != last_k) {
@@ -192,13 +226,13 @@ class PlantNode {
         last_progress = now;
         continue;
       }
-      if (k_ >= steps || !RemoteInCharge() || stop_->stop_requested()) continue;
+      if (k_ >= steps || !supervisor_.RemoteInCharge() || stop_->stop_requested()) continue;
       if (now - last_progress > static_cast<int64_t>(config_.service.lockstep_timeout * 1e9)) {
         spdlog::warn("lockstep: no command for state {} within {} s", k_,
                      config_.service.lockstep_timeout);
-        command_rx_mono_ =
-            now - static_cast<int64_t>(1e9 * (config_.service.command_deadline + 1.0));
-        Advance(false);  // the stale command faults the mode machine: the plant parks itself
+        command_timed_out_ = true;  // the supervisor faults: the plant parks itself
+        Advance();
+        command_timed_out_ = false;
         last_progress = now;
         continue;
       }
@@ -206,81 +240,102 @@ class PlantNode {
       Publish(k_);
     }
     listener_stepping_ = false;
+    stats_->steps = k_;
+    // The end of the scenario: park in simulated time, unpublished.
+    publish_ = false;
+    const std::int64_t park_limit = k_ + StepCount(config_.modes.park_duration +
+                                                       config_.modes.fallback_duration + kStopMargin,
+                                                   config_.dt);
+    supervisor_.RequestStop();
+    while (!supervisor_.Stopped() && k_ < park_limit) Advance();
+    stats_->stop_park_time = static_cast<double>(k_ - stats_->steps) * config_.dt;
+    if (!supervisor_.Stopped()) stats_->stop_immediate = true;
+    PublishModeIfChanged(false);
   }
 
   void OnCommand() {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (!listener_stepping_ || k_ >= lockstep_steps_ || !RemoteInCharge()) return;
-    if (!TakeCommand(k_) || command_.state_seq != static_cast<uint64_t>(k_)) return;
-    const PlatformMode before = mode_.mode;
-    Advance(true);
+    if (!listener_stepping_ || k_ >= lockstep_steps_ || !supervisor_.RemoteInCharge()) return;
+    if (!TakeCommands()) return;
+    const PlatformMode before = supervisor_.mode().mode;
+    Advance();
     // Wake the lockstep thread only when it has something to do.
-    if (k_ >= lockstep_steps_ || !RemoteInCharge() || mode_.mode != before) wake_.notify_one();
+    if (k_ >= lockstep_steps_ || !supervisor_.RemoteInCharge() ||
+        supervisor_.mode().mode != before) {
+      wake_.notify_one();
+    }
   }
 
-  bool RemoteInCharge() const {
-    return mode_.mode == PlatformMode::kEngaging || mode_.mode == PlatformMode::kEngaged ||
-           (mode_.mode == PlatformMode::kParking && !mode_.local_parking);
+  // Offers every command taken to the supervisor; true when the bound controller's answer to
+  // state k_ is among them.
+  bool TakeCommands() {
+    const double now = static_cast<double>(MonotonicNs()) * 1e-9;
+    command_reader_.TakeEach([&](const stewart_msg_ActuatorCommand& cmd,
+                                 const dds_sample_info_t& info) {
+      if (cmd.platform_id != config_.service.platform_id) return;
+      if (supervisor_.OfferCommand(info.publication_handle, cmd.state_seq,
+                                   FromIdl6(cmd.leg_force), k_, now)) {
+        ++stats_->commands;
+        command_rx_step_ = k_;
+      }
+    });
+    DrainEvents(command_reader_.get());
+    return supervisor_.HasCommandFor(k_);
   }
 
-  // One period from state k_: mode machine, forces, the backend for dt, then state k_ + 1
-  // (not sensed or published past the end of a lockstep run: states 0 .. N-1, as stewart-sim).
-  void Advance(bool received) {
+  void TakeReferences() {
+    reference_reader_.TakeEach([&](const stewart_msg_Reference& r, const dds_sample_info_t& info) {
+      if (r.platform_id != config_.service.platform_id) return;
+      PoseReference ref;
+      ref.pose = FromIdl6(r.pose);
+      ref.pose_dot = FromIdl6(r.pose_dot);
+      ref.pose_ddot = FromIdl6(r.pose_ddot);
+      supervisor_.OfferReference(info.publication_handle, r.state_seq, r.platform_time, ref, k_);
+    });
+    DrainEvents(reference_reader_.get());
+  }
+
+  // This period's request for this platform: the most urgent of those taken.
+  ModeRequest TakeRequest() {
+    ModeRequest request = ModeRequest::kNone;
+    request_reader_.TakeEach([&](const stewart_msg_ModeRequest& r, const dds_sample_info_t&) {
+      if (r.platform_id != config_.service.platform_id) return;
+      request = MoreUrgent(request, ModeRequestFromWire(r.request));
+    });
+    return request;
+  }
+
+  // One period from state k_: the supervisor decides the force, the backend holds it for dt,
+  // then state k_ + 1 (not sensed or published past the end of a lockstep run: states 0 .. N-1,
+  // as stewart-sim).
+  void Advance() {
     const double dt = config_.dt;
     const std::int64_t k = k_;
-    request_reader_.Take(&requests_, &request_infos_, 16);  // buffers reused: no allocation
-    ModeInputs in;
-    in.t = static_cast<double>(k) * dt;
-    in.request = HighestPriority(requests_, config_.service.platform_id);
-    in.sensing_ok = sensed_.valid;
-    in.command_received = received;
-    // The newest command's age, measured once: the same value decides and is reported.
-    tick_command_age_ = have_command_ ? CommandAge() : -1.0;
-    in.command_fresh = have_command_ && tick_command_age_ <= config_.service.command_deadline;
-    in.command_bad = have_command_ && !FromIdl6(command_.leg_force).allFinite();
-    in.pose = sensed_.pose;
-    in.pose_dot = sensed_.pose_dot;
-    const PlatformMode before = mode_.mode;
-    step_ = k;
-    const ModeOutputs out = StepModeMachine(mode_params_, in, &mode_);
-    if (out.changed) OnModeChange(before, in.t);
-    previous_tick_command_age_ = tick_command_age_;
+    TakeReferences();
+    SupervisorTick tick;
+    tick.t = static_cast<double>(k) * dt;
+    tick.k = k;
+    tick.now = static_cast<double>(MonotonicNs()) * 1e-9;
+    tick.request = TakeRequest();
+    tick.sensing_ok = sensed_.valid;
+    tick.pose = sensed_.pose;
+    tick.pose_dot = sensed_.pose_dot;
+    tick.command_timed_out = command_timed_out_;
+    const PlatformMode before = supervisor_.mode().mode;
+    const SupervisorOutput out = supervisor_.Tick(tick);
+    DrainEvents(command_reader_.get());
+    if (out.mode_changed) OnModeChange(before, tick.t, k, out.command_age);
+    previous_tick_command_age_ = out.command_age;
 
-    Vector6d forces = Vector6d::Zero();
-    bool brakes = false;
-    switch (out.source) {
-      case ForceSource::kBrakes:
-        brakes = true;
-        break;
-      case ForceSource::kRemote:
-        forces = FromIdl6(command_.leg_force);
-        break;
-      case ForceSource::kLocal: {
-        const SmcInput law_in{sensed_.pose, sensed_.pose_dot, out.local_reference.pose,
-                              out.local_reference.pose_dot, out.local_reference.pose_ddot};
-        const SmcOutput law = CalcSlidingModeControl(local_law_, law_in);
-        if (law.status == SmcStatus::kOk) {
-          forces = law.leg_forces;
-        } else {
-          brakes = true;
-        }
-        break;
-      }
-    }
-    if (!forces.allFinite()) {
-      ++stats_->nonfinite_forces;
-      forces.setZero();
-      brakes = true;
-    }
-    forces = ClampLegForces(forces, backend_->LegForceLimit(), nullptr);
-    applied_ = brakes ? Vector6d::Zero() : forces;
+    applied_ = out.leg_forces;
+    source_ = out.source;
     stats_->peak_applied_force =
         std::max(stats_->peak_applied_force, applied_.cwiseAbs().maxCoeff());
-
-    backend_->Apply(applied_, brakes, dt);
+    backend_->Apply(applied_, out.brakes, dt);
     k_ = k + 1;
-    if (config_.service.loop == LoopMode::kLockstep && k_ >= lockstep_steps_) return;
     Sense(k_);
+    const bool past_end = config_.service.loop == LoopMode::kLockstep && k_ >= lockstep_steps_;
+    if (!publish_ || past_end) return;
     Publish(k_);
     PublishModeIfChanged(false);
   }
@@ -301,17 +356,28 @@ class PlantNode {
     };
     while (!stop_->stop_requested()) {
       const bool readers = state_readers() >= wanted;
-      const bool controller = !need_controller || command_reader_.MatchedWriters() >= 1;
-      if (readers && controller) {
+      const uint32_t writers = command_reader_.MatchedWriters();
+      const bool controller = !need_controller || writers >= 1;
+      // Started engaged, the plant binds the one controller on the domain now; with more than
+      // one it waits (and gives up at the timeout) rather than guess.
+      const bool unique = !config_.modes.start_engaged || writers == 1;
+      if (readers && controller && unique) {
         spdlog::info("peers discovered: {} state readers ({} telemetry), {} command writers",
-                     state_readers(), state_telemetry_.MatchedReaders(),
-                     command_reader_.MatchedWriters());
+                     state_readers(), state_telemetry_.MatchedReaders(), writers);
+        if (config_.modes.start_engaged) {
+          const auto handles = command_reader_.MatchedWriterHandles();
+          if (handles.size() == 1) {
+            std::lock_guard<std::mutex> lock(mutex_);
+            supervisor_.BindController(handles[0]);
+            DrainEvents(command_reader_.get());
+          }
+        }
         return true;
       }
       if (MonotonicNs() > deadline) {
-        spdlog::error("startup timeout: {} of {} state readers, {} command writers after {} s",
-                      state_readers(), wanted, command_reader_.MatchedWriters(),
-                      config_.service.startup_timeout);
+        spdlog::error("startup timeout: {} of {} state readers, {} command writers after {} s{}",
+                      state_readers(), wanted, writers, config_.service.startup_timeout,
+                      unique ? "" : " (started engaged: exactly one controller is needed)");
         return config_.service.loop == LoopMode::kRealTime && !need_controller;
       }
       waitset_.Wait(milliseconds(20));
@@ -319,33 +385,21 @@ class PlantNode {
     return false;
   }
 
-  double CommandAge() const { return static_cast<double>(MonotonicNs() - command_rx_mono_) * 1e-9; }
-
-  // Takes the newest command; true when it answers state k (real time: any newer command).
-  bool TakeCommand(std::int64_t k) {
-    stewart_msg_ActuatorCommand cmd{};
-    if (command_reader_.TakeLatest(&cmd) == 0) return false;
-    if (cmd.platform_id != config_.service.platform_id) return false;
-    if (have_command_ && cmd.state_seq <= command_.state_seq) {
-      ++stats_->stale_commands;
-      return false;
-    }
-    command_ = cmd;
-    have_command_ = true;
-    command_rx_mono_ = MonotonicNs();
-    command_rx_step_ = k;
-    ++stats_->commands;
-    return true;
-  }
-
   void Sense(std::int64_t k) {
     const LegMeasurement legs = backend_->ReadLegs();
-    const Vector6d guess = PredictPose(sensed_, config_.dt);
+    // Warm start from the prediction; after a failure, re-seeded from the parked pose.
+    const Vector6d guess = sensed_.valid ? PredictPose(sensed_, config_.dt) : config_.modes.park_pose;
     SensedState s = SensePlatform(config_.geometry, legs, guess);
     if (!s.valid) {
-      spdlog::error("forward kinematics failed at step {}: {}", k, ToString(s.fk.status));
-      s.pose = sensed_.pose;  // keep the last good pose for the record; mode machine faults
+      ++stats_->fk_failures;
+      if (sensed_.valid) {  // logged once per loss, not every tick
+        spdlog::error("forward kinematics failed at step {}: {}; brakes until a reset", k,
+                      ToString(s.fk.status));
+      }
+      s.pose = sensed_.pose;  // keep the last good pose for the record
       s.pose_dot.setZero();
+    } else if (!sensed_.valid) {
+      spdlog::info("forward kinematics recovered at step {} (re-seeded from the parked pose)", k);
     }
     sensed_ = s;
     stats_->fk_max_iterations = std::max(stats_->fk_max_iterations, s.fk.iterations);
@@ -365,37 +419,108 @@ class PlantNode {
     ToIdl(applied_, msg.leg_force);
     msg.fk_iterations = static_cast<uint32_t>(std::max(0, sensed_.fk.iterations));
     msg.fk_residual = sensed_.fk.residual;
-    msg.mode = static_cast<stewart_msg_PlatformModeKind>(mode_.mode);
-    msg.fault_bits = mode_.faults;
+    msg.mode = static_cast<stewart_msg_PlatformModeKind>(supervisor_.mode().mode);
+    msg.fault_bits = supervisor_.mode().faults;
+    msg.force_source = static_cast<stewart_msg_ForceSourceKind>(source_);
     const dds_return_t rc = state_writer_.Write(msg);
     if (rc != DDS_RETCODE_OK) spdlog::warn("state {} not written: {}", k, dds_strretcode(rc));
     state_telemetry_.Push(msg);
   }
 
   void PublishModeIfChanged(bool force) {
-    if (!force && published_mode_ == mode_.mode && published_faults_ == mode_.faults) return;
+    const ModeMachineState& m = supervisor_.mode();
+    if (!force && published_mode_ == m.mode && published_faults_ == m.faults) return;
     stewart_msg_PlatformMode msg{};
     msg.platform_id = config_.service.platform_id;
     msg.seq = mode_seq_++;
     msg.stamp_ns = dds::WallClockNs();
-    msg.mode = static_cast<stewart_msg_PlatformModeKind>(mode_.mode);
-    msg.fault_bits = mode_.faults;
+    msg.mode = static_cast<stewart_msg_PlatformModeKind>(m.mode);
+    msg.fault_bits = m.faults;
     mode_writer_.Write(msg);
-    published_mode_ = mode_.mode;
-    published_faults_ = mode_.faults;
+    published_mode_ = m.mode;
+    published_faults_ = m.faults;
   }
 
-  void OnModeChange(PlatformMode before, double t) {
-    if (before != mode_.mode) {
-      spdlog::info("t = {:.3f} s: {} -> {} (faults 0x{:x})", t, ToString(before),
-                   ToString(mode_.mode), mode_.faults);
-      stats_->mode_changes.emplace_back(t, ToString(mode_.mode));
+  // Publishes the supervisor's events (refusals at most every 10 ms per kind, reason and
+  // writer, with the running count) and logs the first of each. `reader` matched the writers.
+  void DrainEvents(dds_entity_t reader) {
+    const int64_t now = MonotonicNs();
+    for (int i = 0; i < supervisor_.events(); ++i) {
+      const SupervisorEvent& e = supervisor_.event(i);
+      const bool refusal = e.kind == SupervisorEvent::Kind::kCommandRefused ||
+                           e.kind == SupervisorEvent::Kind::kReferenceRefused;
+      EventKey* key = nullptr;
+      if (refusal) {
+        key = FindEventKey(e);
+        if (key->last_ns != 0 && now - key->last_ns < 10'000'000) continue;
+        if (key->last_ns == 0) {
+          key->guid = dds::GuidOfMatchedWriter(reader, e.writer);
+          spdlog::warn("{} from writer {} refused: {} (state_seq {})",
+                       e.kind == SupervisorEvent::Kind::kCommandRefused ? "command" : "reference",
+                       key->guid, ToString(static_cast<Refusal>(e.reason)), e.state_seq);
+          if (static_cast<Refusal>(e.reason) == Refusal::kForeignWriter) {
+            stats_->foreign_writers.push_back(key->guid);
+          }
+        }
+        key->last_ns = now;
+      } else if (e.kind == SupervisorEvent::Kind::kEngageRefused ||
+                 e.kind == SupervisorEvent::Kind::kResetRefused) {
+        spdlog::warn("{} refused: {}",
+                     e.kind == SupervisorEvent::Kind::kEngageRefused ? "engage" : "reset",
+                     ToString(static_cast<RequestRefusal>(e.reason)));
+      } else if (e.kind == SupervisorEvent::Kind::kBound) {
+        spdlog::info("bound {} {}", e.state_seq == 0 ? "controller" : "cueing",
+                     dds::GuidOfMatchedWriter(e.state_seq == 0 ? command_reader_.get()
+                                                               : reference_reader_.get(),
+                                              e.writer));
+      } else {
+        spdlog::info("controller and cueing unbound (idle)");
+      }
+      stewart_msg_SafetyEvent msg{};
+      msg.platform_id = config_.service.platform_id;
+      msg.seq = event_seq_++;
+      msg.stamp_ns = dds::WallClockNs();
+      msg.platform_time = static_cast<double>(k_) * config_.dt;
+      msg.kind = static_cast<stewart_msg_SafetyEventKind>(e.kind);
+      msg.reason = e.reason;
+      dds::GuidHalvesOfMatchedWriter(
+          e.kind == SupervisorEvent::Kind::kReferenceRefused ? reference_reader_.get() : reader,
+          e.writer, msg.writer_guid);
+      msg.state_seq = e.state_seq;
+      msg.count = e.count;
+      if (event_writer_.Write(msg) != DDS_RETCODE_OK) ++stats_->events_unwritten;
     }
-    if (mode_.mode == PlatformMode::kFault && before != PlatformMode::kFault && have_command_) {
-      stats_->fault_detect_latency = tick_command_age_;
+    supervisor_.ClearEvents();
+  }
+
+  struct EventKey {
+    SupervisorEvent::Kind kind;
+    std::uint8_t reason;
+    WriterId writer;
+    int64_t last_ns;
+    std::string guid;
+  };
+  EventKey* FindEventKey(const SupervisorEvent& e) {
+    for (EventKey& k : event_keys_) {
+      if (k.kind == e.kind && k.reason == e.reason && k.writer == e.writer) return &k;
+    }
+    if (event_keys_.size() >= 64) event_keys_.erase(event_keys_.begin());
+    event_keys_.push_back(EventKey{e.kind, e.reason, e.writer, 0, {}});
+    return &event_keys_.back();
+  }
+
+  void OnModeChange(PlatformMode before, double t, std::int64_t step, double command_age) {
+    const ModeMachineState& m = supervisor_.mode();
+    if (before != m.mode) {
+      spdlog::info("t = {:.3f} s: {} -> {} (faults 0x{:x})", t, ToString(before), ToString(m.mode),
+                   m.faults);
+      stats_->mode_changes.emplace_back(t, ToString(m.mode));
+    }
+    if (m.mode == PlatformMode::kFault && before != PlatformMode::kFault && command_age >= 0.0) {
+      stats_->fault_detect_latency = command_age;
       stats_->fault_previous_tick_age = previous_tick_command_age_;
-      stats_->fault_detect_ticks = step_ - command_rx_step_;
-      spdlog::warn("fault detected {:.1f} ms after the last actuator command",
+      stats_->fault_detect_ticks = step - command_rx_step_;
+      spdlog::warn("fault detected {:.1f} ms after the last accepted actuator command",
                    stats_->fault_detect_latency * 1e3);
     }
   }
@@ -403,6 +528,7 @@ class PlantNode {
   const StewartConfig& config_;
   StopSignal* stop_;
   PlantRunStats* stats_;
+  SafetySupervisor supervisor_;
   // Before the readers: the command listener takes the mutex and reads the flag from the
   // moment the reader exists, and steps only while listener_stepping_ is set.
   std::mutex mutex_;
@@ -416,28 +542,27 @@ class PlantNode {
   dds::TelemetryPublisher telemetry_;  // before the readers whose listeners push to it
   dds::TelemetryQueue<stewart_msg_PlatformState>& state_telemetry_;
   dds::Writer<stewart_msg_PlatformMode> mode_writer_;
+  dds::Writer<stewart_msg_SafetyEvent> event_writer_;
   dds::Reader<stewart_msg_ActuatorCommand> command_reader_;
+  dds::Reader<stewart_msg_Reference> reference_reader_;
   dds::Reader<stewart_msg_ModeRequest> request_reader_;
   dds::GuardCondition guard_;
   dds::WaitSet waitset_;
   StopWake stop_wake_;  // after guard_: removed before it is destroyed
 
   std::unique_ptr<ActuatorBackend> backend_;
-  ControllerModel local_law_;
-  ModeParams mode_params_;
-  ModeMachineState mode_;
   SensedState sensed_;
   Vector6d applied_ = Vector6d::Zero();
-  stewart_msg_ActuatorCommand command_{};
-  std::vector<stewart_msg_ModeRequest> requests_;
-  std::vector<dds_sample_info_t> request_infos_;
-  bool have_command_ = false;
-  int64_t command_rx_mono_ = 0;
+  AppliedSource source_ = AppliedSource::kBrakes;
+  bool publish_ = true;
+  bool command_timed_out_ = false;
+  StopState stop_state_ = StopState::kRunning;
+  int64_t stop_started_ = 0;
   std::int64_t command_rx_step_ = 0;
-  double tick_command_age_ = -1.0;           // s, this tick's newest-command age (-1: none)
-  double previous_tick_command_age_ = -1.0;  // s, the same at the previous tick
-  std::int64_t step_ = 0;
+  double previous_tick_command_age_ = -1.0;  // s, the newest accepted command's age last tick
   uint64_t mode_seq_ = 0;
+  uint64_t event_seq_ = 0;
+  std::vector<EventKey> event_keys_;
   PlatformMode published_mode_ = PlatformMode::kPowerUp;
   uint32_t published_faults_ = 0;
 };
@@ -478,15 +603,42 @@ std::string FormatPlantStatsJson(const PlantRunStats& s) {
   w.Key("telemetry_dropped").Value(static_cast<long long>(s.telemetry_dropped));
   w.Key("lockstep_retries").Value(static_cast<long long>(s.lockstep_retries));
   w.Key("commands").Value(static_cast<long long>(s.commands));
-  w.Key("stale_commands").Value(static_cast<long long>(s.stale_commands));
   w.Key("fault_bits").Value(static_cast<long long>(s.faults));
   w.Key("fault_detect_latency").Value(s.fault_detect_latency);
   w.Key("fault_detect_ticks").Value(s.fault_detect_ticks);
   w.Key("fault_previous_tick_age").Value(s.fault_previous_tick_age);
   w.Key("peak_applied_force").Value(s.peak_applied_force);
-  w.Key("nonfinite_forces").Value(static_cast<long long>(s.nonfinite_forces));
+  w.Key("nonfinite_forces").Value(static_cast<long long>(s.supervisor.nonfinite_forces));
+  w.Key("ride_through_ticks").Value(static_cast<long long>(s.supervisor.ride_through_ticks));
+  auto by_reason = [&](const char* key, const auto& counts) {
+    w.Key(key).BeginObject();
+    for (int i = 0; i < static_cast<int>(Refusal::kCount); ++i) {
+      w.Key(ToString(static_cast<Refusal>(i)))
+          .Value(static_cast<long long>(counts[static_cast<size_t>(i)]));
+    }
+    w.EndObject();
+  };
+  by_reason("refused_commands", s.supervisor.commands_refused);
+  by_reason("refused_references", s.supervisor.references_refused);
+  w.Key("engage_refused").Value(static_cast<long long>(s.supervisor.engage_refused));
+  w.Key("reset_refused").Value(static_cast<long long>(s.supervisor.reset_refused));
+  w.Key("foreign_writers").BeginArray();
+  for (const auto& g : s.foreign_writers) w.Value(g);
+  w.EndArray();
+  w.Key("events_unwritten").Value(static_cast<long long>(s.events_unwritten));
+  w.Key("fk_failures").Value(static_cast<long long>(s.fk_failures));
   w.Key("fk_max_iterations").Value(s.fk_max_iterations);
   w.Key("fk_max_residual").Value(s.fk_max_residual);
+  w.Key("final_mode").Value(s.final_mode);
+  w.Key("final_pose").BeginArray();
+  for (int i = 0; i < 6; ++i) w.Value(s.final_pose[i]);
+  w.EndArray();
+  w.Key("final_pose_dot").BeginArray();
+  for (int i = 0; i < 6; ++i) w.Value(s.final_pose_dot[i]);
+  w.EndArray();
+  w.Key("braked_at_exit").Value(s.braked_at_exit);
+  w.Key("stop_park_time").Value(s.stop_park_time);
+  w.Key("stop_immediate").Value(s.stop_immediate);
   w.Key("mode_changes").BeginArray();
   for (const auto& [t, m] : s.mode_changes) {
     w.BeginObject().Key("t").Value(t).Key("mode").Value(m).EndObject();

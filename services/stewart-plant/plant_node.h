@@ -7,17 +7,25 @@
 // Topics out: stewart_platform_state (PlatformState, every period)
 //             stewart_platform_mode (PlatformMode, on change, transient-local)
 //
+// Topics in:  stewart_reference (Reference, keep-last 4): the bound cueing's, for ride-through
+// Topics out: stewart_safety_event (SafetyEvent, on refusals and bindings)
+//
 // Each period k: the backend's encoders -> forward kinematics (warm-started from the
-// prediction) -> PlatformState k -> the command answering it (lockstep: wait for it;
-// real time: the newest one at the next tick) -> mode machine -> force source (brakes, the
-// controller's command, or the local sliding-mode law parking the platform) -> force limits ->
-// backend holds it for one period.
+// prediction; re-seeded from the parked pose after a failure) -> PlatformState k -> every
+// command and reference taken is offered to the safety supervisor (common/plant/
+// safety_supervisor.h), which accepts only the bound controller's answer to state k (lockstep:
+// the plant waits for it; real time: it must be there by the next tick) -> the supervisor's
+// force (brakes, the controller's command, or the local sliding-mode law: ride-through or
+// parking), limited and finite -> backend holds it for one period. SIGTERM, SIGINT and the end
+// of a run park on the local law and set the brakes before the plant exits; a second signal
+// sets the brakes at once.
 
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "common/config/stewart_config.h"
+#include "common/plant/safety_supervisor.h"
 #include "common/service/service.h"
 #include "common/util/latency_histogram.h"
 
@@ -33,13 +41,21 @@ struct PlantRunStats {
   std::uint64_t telemetry_dropped = 0;  // telemetry copies dropped (common/dds/telemetry.h)
   std::int64_t lockstep_retries = 0;
   std::uint32_t faults = 0;
-  std::int64_t commands = 0;
-  std::int64_t stale_commands = 0;        // commands answering an older state than the last one
+  std::int64_t commands = 0;              // accepted by the safety supervisor
+  SupervisorCounters supervisor;          // refusals by reason, ride-through, ...
+  std::vector<std::string> foreign_writers;  // GUIDs of writers refused as foreign
+  std::uint64_t events_unwritten = 0;        // SafetyEvents the writer refused
+  std::int64_t fk_failures = 0;              // ticks whose forward kinematics failed
+  std::string final_mode;
+  Vector6d final_pose = Vector6d::Zero();
+  Vector6d final_pose_dot = Vector6d::Zero();
+  bool braked_at_exit = false;  // parked (or stopped) and braked when the plant exited
+  double stop_park_time = -1.0;  // s from the stop request to parked and braked, -1: none
+  bool stop_immediate = false;   // brakes set without the park (second signal, timeout)
   double fault_detect_latency = -1.0;     // s from the last command to the fault, -1: none
   long long fault_detect_ticks = -1;      // ticks from the last command to the fault
   double fault_previous_tick_age = -1.0;  // s, the command age one tick before the fault
   double peak_applied_force = 0.0;
-  std::int64_t nonfinite_forces = 0;
   int fk_max_iterations = 0;
   double fk_max_residual = 0.0;
   std::vector<std::pair<double, std::string>> mode_changes;  // (platform time, mode)

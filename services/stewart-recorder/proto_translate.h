@@ -61,6 +61,20 @@ inline void ToProto(const stewart_msg_PlatformState& s, msg::PlatformState* p) {
   p->set_fk_residual(s.fk_residual);
   p->set_mode(static_cast<msg::PlatformModeKind>(s.mode));
   p->set_fault_bits(s.fault_bits);
+  p->set_force_source(static_cast<msg::ForceSourceKind>(s.force_source));
+}
+
+inline void ToProto(const stewart_msg_SafetyEvent& s, msg::SafetyEvent* p) {
+  p->set_platform_id(s.platform_id);
+  p->set_seq(s.seq);
+  p->set_stamp_ns(s.stamp_ns);
+  p->set_platform_time(s.platform_time);
+  p->set_kind(static_cast<msg::SafetyEventKind>(s.kind));
+  p->set_reason(s.reason);
+  p->clear_writer_guid();
+  for (uint64_t g : s.writer_guid) p->add_writer_guid(g);
+  p->set_state_seq(s.state_seq);
+  p->set_count(s.count);
 }
 
 inline void ToProto(const stewart_msg_ActuatorCommand& s, msg::ActuatorCommand* p) {

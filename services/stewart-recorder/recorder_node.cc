@@ -185,6 +185,7 @@ int RunRecorder(const StewartConfig& config, const std::string& path, StopSignal
       topics.controller_status, topics.controller_status_telemetry);
   add.operator()<stewart_msg_ModeRequest, msg::ModeRequest>(topics.mode_request);
   add.operator()<stewart_msg_PlatformMode, msg::PlatformMode>(topics.platform_mode);
+  add.operator()<stewart_msg_SafetyEvent, msg::SafetyEvent>(topics.safety_event);
   writer.Flush();
   waitset.Attach(guard.get(), -1);
   spdlog::info("recording domain {} to {}", config.service.domain, path);

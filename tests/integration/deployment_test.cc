@@ -135,7 +135,7 @@ TEST(DeploymentTest, JitteryOutOfEnvelopeHostDemandsAreFollowedSmoothly) {
   const std::string config = d + "/host.toml";
   // A generous command deadline: this test is about cueing, and ctest runs it beside others
   // on two cores (the deadline itself is the kill test's subject).
-  std::ofstream(config) << "[service]\nloop = \"realtime\"\ndomain = 103\ncommand_deadline = 0.25\n"
+  std::ofstream(config) << "[service]\nloop = \"realtime\"\ndomain = 103\ncommand_deadline = 0.1\n"
                            "[modes]\nengage_duration = 0.5\n"
                            "[cueing]\nsource = \"demand\"\n"
                            "[scenario]\nmetrics_start = 1.0\n";
@@ -199,7 +199,7 @@ namespace {
 TEST(DeploymentTest, HostSwitchesFromDemandsToWashoutWithoutAJumpAndFadesWhenLost) {
   const std::string d = FreshDir("switch");
   const std::string config = d + "/switch.toml";
-  std::ofstream(config) << "[service]\nloop = \"realtime\"\ncommand_deadline = 0.25\n"
+  std::ofstream(config) << "[service]\nloop = \"realtime\"\ncommand_deadline = 0.1\n"
                            "[modes]\nstart_engaged = true\n"
                            "[cueing]\nsource = \"host\"\ndemand_timeout = 0.5\n"
                            "[scenario]\nmetrics_start = 1.0\n";

@@ -106,8 +106,25 @@ path = "x.mcap"
   EXPECT_NE(
       ErrorOf("[modes]\npark_pose = [0, 0, 2.0, 0, 0, 0]\n").find("park_pose must lie inside"),
       std::string::npos);
-  EXPECT_NE(ErrorOf("[service]\ncommand_deadline = 0.0005\n").find("at least one period"),
+  EXPECT_NE(ErrorOf("[service]\ncommand_deadline = 0.0005\n").find("must be in [plant.dt"),
             std::string::npos);
+  // What the hardware cannot do (the safety issue): integers that are not, forces beyond the
+  // actuators' rating, a command deadline that lets the platform run open loop.
+  EXPECT_EQ(ErrorOf("[service]\nplatform_id = 0.7\n"),
+            "test.toml:2: service.platform_id: expected an integer");
+  EXPECT_EQ(ErrorOf("[service]\nrealtime_priority = 20.5\n"),
+            "test.toml:2: service.realtime_priority: expected an integer");
+  EXPECT_EQ(ErrorOf("[service]\nwait_for_readers = -1\n"),
+            "test.toml:2: service.wait_for_readers: value -1 is outside [0, 100]");
+  EXPECT_EQ(ErrorOf("[service]\nengage_answers = 0\n"),
+            "test.toml:2: service.engage_answers: value 0 is outside [1, 10000]");
+  EXPECT_EQ(ErrorOf("[service]\ncommand_deadline = 10\n"),
+            "test.toml:2: service.command_deadline: value 10 is outside (0, 0.1]");
+  EXPECT_EQ(ErrorOf("\n[limits]\nleg_force = 1e7\n"),
+            "test.toml:3: limits.leg_force: value 1e+07 N is above actuator.rated_force = 5000 N");
+  EXPECT_EQ(ErrorOf("[actuator]\nrated_force = 8000\n[limits]\nleg_force = 7000\n").size(), 0u);
+  EXPECT_EQ(ErrorOf("[actuator]\nrated_force = 4000\n"),
+            "test.toml:2: actuator.rated_force: value 4000 N is below limits.leg_force = 5000 N");
   EXPECT_NE(ErrorOf("[service]\nspin_margin = 0.001\n").find("shorter than one period"),
             std::string::npos);
   EXPECT_EQ(ErrorOf("[service]\nspin_margin = -0.1\n"),

@@ -79,7 +79,7 @@ std::string ProtoType(const google::protobuf::FieldDescriptor* f) {
 
 TEST(IdlProtoTest, EveryStructMatchesItsMessageFieldByField) {
   const IdlModel idl = ParseIdl(std::string(STEWART_SOURCE_DIR) + "/idl/stewart.idl");
-  ASSERT_EQ(idl.structs.size(), 12u);  // 8 topic types, 4 telemetry batches
+  ASSERT_EQ(idl.structs.size(), 13u);  // 9 topic types, 4 telemetry batches
   const auto* file = msg::PlatformState::descriptor()->file();
   EXPECT_EQ(file->message_type_count(), static_cast<int>(idl.structs.size()));
   for (const auto& [name, fields] : idl.structs) {

@@ -1,0 +1,385 @@
+#include "common/plant/safety_supervisor.h"
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "common/geometry/platform_geometry.h"
+
+namespace stewart {
+namespace {
+
+constexpr WriterId kController = 101, kCueing = 202, kRogue = 666, kSecondController = 303;
+constexpr double kDt = 0.001;
+
+SupervisorParams Params(bool start_engaged = false) {
+  SupervisorParams p;
+  p.local_law.geometry = MakeSixThreeGeometry(SixThreeLayout{});
+  p.modes.park_pose = p.local_law.geometry.neutral_pose;
+  p.modes.park_pose[kZ] -= 0.15;
+  p.modes.start_engaged = start_engaged;
+  p.modes.engage_duration = 0.5;
+  p.modes.park_duration = 0.5;
+  p.modes.fallback_duration = 0.5;
+  p.modes.startup_timeout = 0.5;
+  p.command_deadline = 0.02;
+  p.engage_answers = 50;
+  return p;
+}
+
+Vector6d Forces(double f) { return Vector6d::Constant(f); }
+
+// A platform that stays where the supervisor's pose says (the law's forces are not simulated:
+// these tests are about which force is chosen, not the physics).
+class Harness {
+ public:
+  explicit Harness(SupervisorParams p) : params_(p), sup_(p) {
+    pose_ = p.modes.start_engaged ? p.local_law.geometry.neutral_pose : p.modes.park_pose;
+  }
+
+  // One period: the controller (if alive) and the cueing answer state k, then the tick.
+  SupervisorOutput Step(ModeRequest request = ModeRequest::kNone, bool controller = true,
+                        bool cueing = true, double force = 100.0) {
+    if (cueing) {
+      PoseReference r;
+      r.pose = pose_;
+      sup_.OfferReference(kCueing, static_cast<std::uint64_t>(k_ + 1), static_cast<double>(k_ + 1) * kDt, r, k_);
+    }
+    if (controller) {
+      accepted_ = sup_.OfferCommand(kController, static_cast<std::uint64_t>(k_), Forces(force),
+                                    k_, now());
+    }
+    return Tick(request);
+  }
+
+  SupervisorOutput Tick(ModeRequest request = ModeRequest::kNone, bool sensing_ok = true) {
+    SupervisorTick in;
+    in.t = static_cast<double>(k_) * kDt;
+    in.k = k_;
+    in.now = now();
+    in.request = request;
+    in.sensing_ok = sensing_ok;
+    in.pose = pose_;
+    const SupervisorOutput out = sup_.Tick(in);
+    EXPECT_TRUE(out.leg_forces.allFinite());
+    EXPECT_LE(out.leg_forces.cwiseAbs().maxCoeff(), params_.leg_force_limit);
+    if (out.brakes) {
+      EXPECT_EQ(out.leg_forces, Vector6d::Zero());
+    }
+    sup_.ClearEvents();
+    ++k_;
+    return out;
+  }
+
+  // Runs braked until the controller and cueing have answered enough states, then engages.
+  void Engage() {
+    for (int i = 0; i < params_.engage_answers + 1; ++i) Step();
+    Step(ModeRequest::kEngage);
+    ASSERT_EQ(sup_.mode().mode, PlatformMode::kEngaging);
+  }
+
+  double now() const { return static_cast<double>(k_) * kDt; }
+  SafetySupervisor& sup() { return sup_; }
+  std::int64_t k() const { return k_; }
+  Vector6d& pose() { return pose_; }
+  bool accepted() const { return accepted_; }
+
+ private:
+  SupervisorParams params_;
+  SafetySupervisor sup_;
+  std::int64_t k_ = 0;
+  Vector6d pose_;
+  bool accepted_ = false;
+};
+
+std::uint64_t Refused(const SafetySupervisor& s, Refusal r) {
+  return s.counters().commands_refused[static_cast<std::size_t>(r)];
+}
+
+TEST(SafetySupervisorTest, EngageBindsTheControllerThatAnsweredAndAppliesOnlyItsAnswers) {
+  Harness h(Params());
+  h.Engage();
+  EXPECT_EQ(h.sup().bound_controller(), kController);
+  EXPECT_EQ(h.sup().bound_cueing(), kCueing);
+  const SupervisorOutput out = h.Step();
+  EXPECT_TRUE(h.accepted());
+  EXPECT_EQ(out.source, AppliedSource::kController);
+  EXPECT_EQ(out.leg_forces, Forces(100.0));
+}
+
+TEST(SafetySupervisorTest, EngageWithoutAControllerIsRefusedAndTheBrakesStayOn) {
+  Harness h(Params());
+  for (int i = 0; i < 100; ++i) h.Step(ModeRequest::kNone, /*controller=*/false);
+  const SupervisorOutput out = h.Step(ModeRequest::kEngage, /*controller=*/false);
+  EXPECT_EQ(h.sup().mode().mode, PlatformMode::kIdle);
+  EXPECT_EQ(out.source, AppliedSource::kBrakes);
+  EXPECT_EQ(h.sup().counters().engage_refused, 1u);
+  // Too few answers in a row is no better.
+  for (int i = 0; i < 10; ++i) h.Step();
+  h.Step(ModeRequest::kEngage);
+  EXPECT_EQ(h.sup().mode().mode, PlatformMode::kIdle);
+  // Nor a controller without a cueing.
+  Harness c(Params());
+  for (int i = 0; i < 100; ++i) c.Step(ModeRequest::kNone, true, /*cueing=*/false);
+  c.Step(ModeRequest::kEngage, true, false);
+  EXPECT_EQ(c.sup().mode().mode, PlatformMode::kIdle);
+}
+
+TEST(SafetySupervisorTest, TwoControllersAnsweringMeansNoEngage) {
+  Harness h(Params());
+  for (int i = 0; i < 60; ++i) {
+    h.sup().OfferCommand(kSecondController, static_cast<std::uint64_t>(h.k()), Forces(1.0), h.k(),
+                         h.now());
+    h.Step();
+  }
+  h.Step(ModeRequest::kEngage);
+  EXPECT_EQ(h.sup().mode().mode, PlatformMode::kIdle);
+  EXPECT_EQ(h.sup().counters().engage_refused, 1u);
+}
+
+TEST(SafetySupervisorTest, AForeignWriterIsRefusedCountedAndNeverBlocksTheController) {
+  Harness h(Params());
+  h.Engage();
+  for (int i = 0; i < 200; ++i) {
+    // The rogue answers the right state first, with huge forces, then something else.
+    EXPECT_FALSE(h.sup().OfferCommand(kRogue, static_cast<std::uint64_t>(h.k()), Forces(4000.0),
+                                      h.k(), h.now()));
+    const SupervisorOutput out = h.Step();
+    ASSERT_EQ(out.source, AppliedSource::kController);
+    ASSERT_EQ(out.leg_forces, Forces(100.0));
+  }
+  EXPECT_EQ(Refused(h.sup(), Refusal::kForeignWriter), 200u);
+  EXPECT_EQ(h.sup().mode().faults, 0u);
+}
+
+TEST(SafetySupervisorTest, FarFutureStateSeqIsRefusedAndChangesNothingAfterIt) {
+  Harness h(Params());
+  h.Engage();
+  const std::uint64_t far = std::uint64_t{1} << 63;
+  EXPECT_FALSE(h.sup().OfferCommand(kController, far, Forces(7.0), h.k(), h.now()));
+  EXPECT_FALSE(h.sup().OfferCommand(kRogue, std::numeric_limits<std::uint64_t>::max(),
+                                    Forces(7.0), h.k(), h.now()));
+  for (int i = 0; i < 100; ++i) {
+    const SupervisorOutput out = h.Step();
+    ASSERT_EQ(out.source, AppliedSource::kController) << i;
+  }
+  EXPECT_EQ(Refused(h.sup(), Refusal::kFutureState), 2u);
+  EXPECT_EQ(h.sup().mode().faults, 0u);
+}
+
+TEST(SafetySupervisorTest, NonFiniteAndOverLimitCommandsNeverReachTheDrives) {
+  Harness h(Params());
+  h.Engage();
+  // Over the limit: refused, the plant rides through on its own law.
+  Vector6d big = Forces(100.0);
+  big[3] = 5000.1;
+  EXPECT_FALSE(h.sup().OfferCommand(kController, static_cast<std::uint64_t>(h.k()), big, h.k(),
+                                    h.now()));
+  SupervisorOutput out = h.Tick();
+  EXPECT_EQ(out.source, AppliedSource::kRideThrough);
+  EXPECT_EQ(Refused(h.sup(), Refusal::kOverLimit), 1u);
+  // A rogue's NaN is refused; the bound controller's NaN faults it (a broken controller).
+  Vector6d nan = Forces(1.0);
+  nan[0] = std::nan("");
+  h.sup().OfferCommand(kRogue, static_cast<std::uint64_t>(h.k()), nan, h.k(), h.now());
+  out = h.Step();
+  EXPECT_EQ(h.sup().mode().faults, 0u);
+  h.sup().OfferCommand(kController, static_cast<std::uint64_t>(h.k()), nan, h.k(), h.now());
+  out = h.Tick();
+  EXPECT_EQ(h.sup().mode().mode, PlatformMode::kFault);
+  EXPECT_TRUE(h.sup().mode().faults & kFaultBadCommand);
+  EXPECT_EQ(out.source, AppliedSource::kLocalLaw);
+}
+
+TEST(SafetySupervisorTest, ALateAnswerRidesThroughOnTheLocalLawAndTheDeadlineStillFaults) {
+  Harness h(Params());
+  h.Engage();
+  for (int i = 0; i < 10; ++i) h.Step();
+  // Controller silent: ride-through each tick until the 20 ms deadline, then the fault.
+  int ride = 0;
+  for (int i = 0; i < 30 && h.sup().mode().mode != PlatformMode::kFault; ++i) {
+    const SupervisorOutput out = h.Step(ModeRequest::kNone, /*controller=*/false);
+    if (h.sup().mode().mode != PlatformMode::kFault) {
+      ASSERT_EQ(out.source, AppliedSource::kRideThrough);
+      ++ride;
+    }
+  }
+  EXPECT_EQ(h.sup().mode().mode, PlatformMode::kFault);
+  EXPECT_TRUE(h.sup().mode().faults & kFaultCommandTimeout);
+  EXPECT_GE(ride, 19);
+  EXPECT_LE(ride, 21);
+  // (+1: the ENGAGE tick itself, where the answer was offered before the binding.)
+  EXPECT_EQ(h.sup().counters().ride_through_ticks, static_cast<std::uint64_t>(ride) + 1);
+  // The answer to an older state that arrives late is counted, not applied.
+  EXPECT_FALSE(h.sup().OfferCommand(kController, static_cast<std::uint64_t>(h.k() - 3),
+                                    Forces(1.0), h.k(), h.now()));
+  EXPECT_EQ(Refused(h.sup(), Refusal::kLate), 1u);
+}
+
+// RESET then ENGAGE with the controller dead: the old command is never applied (it answers an
+// old state), and ENGAGE waits for a controller that answers again.
+TEST(SafetySupervisorTest, AStaleCommandIsNeverAppliedAfterResetAndEngageWaitsForAController) {
+  Harness h(Params());
+  h.Engage();
+  for (int i = 0; i < 100; ++i) h.Step();
+  const std::int64_t last_answered = h.k() - 1;
+  // The controller dies: fault, park on the local law, brakes.
+  for (int i = 0; i < 2000; ++i) h.Step(ModeRequest::kNone, false);
+  EXPECT_EQ(h.sup().mode().mode, PlatformMode::kFault);
+  // Parked at the park pose (the harness's platform does not move on its own: put it there).
+  h.pose() = Params().modes.park_pose;
+  for (int i = 0; i < 10; ++i) h.Step(ModeRequest::kNone, false);
+  h.Step(ModeRequest::kReset, false);
+  EXPECT_EQ(h.sup().mode().mode, PlatformMode::kIdle);
+  // The dead controller's last command, replayed: refused.
+  EXPECT_FALSE(h.sup().OfferCommand(kController, static_cast<std::uint64_t>(last_answered),
+                                    Forces(3000.0), h.k(), h.now()));
+  SupervisorOutput out = h.Step(ModeRequest::kEngage, false);
+  EXPECT_EQ(h.sup().mode().mode, PlatformMode::kIdle);
+  EXPECT_EQ(out.source, AppliedSource::kBrakes);
+  // A new controller answers 50 states in a row: now ENGAGE binds it.
+  for (int i = 0; i < 55; ++i) {
+    h.sup().OfferCommand(kSecondController, static_cast<std::uint64_t>(h.k()), Forces(5.0), h.k(),
+                         h.now());
+    h.Step(ModeRequest::kNone, false);
+  }
+  h.sup().OfferCommand(kSecondController, static_cast<std::uint64_t>(h.k()), Forces(5.0), h.k(),
+                       h.now());
+  h.Step(ModeRequest::kEngage, false);
+  EXPECT_EQ(h.sup().mode().mode, PlatformMode::kEngaging);
+  EXPECT_EQ(h.sup().bound_controller(), kSecondController);
+}
+
+TEST(SafetySupervisorTest, ResetIsRefusedUnlessTheBrakesHold) {
+  Harness h(Params());
+  h.Engage();
+  h.Step(ModeRequest::kReset);  // engaged: not braked
+  EXPECT_EQ(h.sup().counters().reset_refused, 1u);
+  h.Step(ModeRequest::kEStop);
+  EXPECT_EQ(h.sup().mode().mode, PlatformMode::kEStop);
+  h.Step(ModeRequest::kReset);  // still parking on the local law
+  EXPECT_EQ(h.sup().mode().mode, PlatformMode::kEStop);
+  EXPECT_EQ(h.sup().counters().reset_refused, 2u);
+}
+
+// After a forward-kinematics failure (even one tick) the brakes hold, never the local law; a
+// reset once sensing is back parks on the local law, then IDLE: no restart needed.
+TEST(SafetySupervisorTest, ForwardKinematicsFaultHoldsTheBrakesAndResetRecovers) {
+  Harness h(Params());
+  h.Engage();
+  for (int i = 0; i < 10; ++i) h.Step();
+  SupervisorOutput out = h.Tick(ModeRequest::kNone, /*sensing_ok=*/false);
+  EXPECT_EQ(out.source, AppliedSource::kBrakes);
+  for (int i = 0; i < 3000; ++i) {
+    out = h.Step();
+    ASSERT_EQ(out.source, AppliedSource::kBrakes) << i;
+    ASSERT_EQ(out.leg_forces, Vector6d::Zero());
+  }
+  h.Step(ModeRequest::kReset);
+  EXPECT_EQ(h.sup().mode().mode, PlatformMode::kParking);
+  out = h.Step();
+  EXPECT_EQ(out.source, AppliedSource::kLocalLaw);
+  h.pose() = Params().modes.park_pose;
+  for (int i = 0; i < 600; ++i) h.Step();
+  EXPECT_EQ(h.sup().mode().mode, PlatformMode::kIdle);
+  EXPECT_EQ(h.sup().mode().faults, 0u);
+}
+
+// A stop request (signal, end of run) parks on the local law whatever the controller does, then
+// the brakes hold and Stopped() tells the node it may exit.
+TEST(SafetySupervisorTest, StopParksOnTheLocalLawThenBrakes) {
+  Harness h(Params());
+  h.Engage();
+  for (int i = 0; i < 600; ++i) h.Step();
+  EXPECT_EQ(h.sup().mode().mode, PlatformMode::kEngaged);
+  h.sup().RequestStop();
+  EXPECT_FALSE(h.sup().Stopped());
+  SupervisorOutput out = h.Step();
+  EXPECT_EQ(h.sup().mode().mode, PlatformMode::kParking);
+  EXPECT_EQ(out.source, AppliedSource::kLocalLaw);  // not the controller's command
+  for (int i = 0; i < 100; ++i) h.Step(ModeRequest::kNone, false);  // controller gone: no fault
+  EXPECT_EQ(h.sup().mode().faults, 0u);
+  h.pose() = Params().modes.park_pose;
+  for (int i = 0; i < 500 && !h.sup().Stopped(); ++i) h.Step(ModeRequest::kNone, false);
+  EXPECT_TRUE(h.sup().Stopped());
+  EXPECT_EQ(h.sup().mode().mode, PlatformMode::kIdle);
+  h.Step(ModeRequest::kEngage);
+  EXPECT_EQ(h.sup().mode().mode, PlatformMode::kIdle) << "no engage while stopping";
+}
+
+TEST(SafetySupervisorTest, StartedEngagedBindsTheControllerItWasGiven) {
+  Harness h(Params(/*start_engaged=*/true));
+  h.sup().BindController(kController);
+  EXPECT_FALSE(
+      h.sup().OfferCommand(kRogue, 0, Forces(1.0), 0, 0.0));  // first come is not first served
+  const SupervisorOutput out = h.Step();
+  EXPECT_EQ(out.source, AppliedSource::kController);
+  EXPECT_EQ(h.sup().bound_cueing(), kCueing);
+}
+
+// Property: random, hostile command and reference streams from the controller, a second
+// controller and a rogue, with a random mode-request stream. On every tick: the force is finite
+// and within the limit, zero on the brakes; a controller force is applied only if it is exactly
+// the bound controller's answer to this state; nothing the rogue sends is ever applied.
+TEST(SafetySupervisorTest, RandomHostileStreamsNeverApplyAForceTheyShouldNot) {
+  std::mt19937 rng(1215);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int run = 0; run < 20; ++run) {
+    Harness h(Params(run % 2 == 1));
+    if (run % 2 == 1) h.sup().BindController(kController);
+    for (int i = 0; i < 3000; ++i) {
+      const std::int64_t k = h.k();
+      auto seq = [&]() -> std::uint64_t {
+        const double r = u(rng);
+        if (r < 0.6) return static_cast<std::uint64_t>(k);
+        if (r < 0.7) return static_cast<std::uint64_t>(std::max<std::int64_t>(0, k - 1));
+        if (r < 0.8) return static_cast<std::uint64_t>(k + 1);
+        if (r < 0.9) return std::uint64_t{1} << 63;
+        return static_cast<std::uint64_t>(u(rng) * 1e6);
+      };
+      auto force = [&]() -> Vector6d {
+        const double r = u(rng);
+        Vector6d f = Forces(-6000.0 + 12000.0 * u(rng));
+        if (r < 0.05) f[2] = std::nan("");
+        if (r > 0.95) f[4] = std::numeric_limits<double>::infinity();
+        return f;
+      };
+      const Vector6d rogue_force = Forces(4321.0);
+      h.sup().OfferCommand(kRogue, seq(), rogue_force, k, h.now());
+      const bool controller_alive = u(rng) < 0.97;
+      Vector6d controller_force = Forces(10.0 * static_cast<double>(i % 7));
+      bool answered = false;
+      if (controller_alive) {
+        const std::uint64_t s = u(rng) < 0.9 ? static_cast<std::uint64_t>(k) : seq();
+        const Vector6d f = u(rng) < 0.95 ? controller_force : force();
+        answered = h.sup().OfferCommand(kController, s, f, k, h.now());
+        if (answered) controller_force = f;
+      }
+      PoseReference r;
+      r.pose = h.pose();
+      h.sup().OfferReference(kCueing, static_cast<std::uint64_t>(k + 1), static_cast<double>(k + 1) * kDt, r, k);
+      h.sup().OfferReference(kRogue, seq(), u(rng), r, k);
+      const double q = u(rng);
+      const ModeRequest req = q < 0.01   ? ModeRequest::kEngage
+                              : q < 0.012 ? ModeRequest::kReset
+                              : q < 0.013 ? ModeRequest::kPark
+                              : q < 0.0135 ? ModeRequest::kEStop
+                                           : ModeRequest::kNone;
+      const SupervisorOutput out = h.Tick(req);
+      if (HasFailure()) return;
+      ASSERT_NE(out.leg_forces, rogue_force);
+      if (out.source == AppliedSource::kController) {
+        ASSERT_TRUE(answered) << "run " << run << " tick " << i;
+        ASSERT_EQ(out.leg_forces, controller_force);
+        ASSERT_EQ(h.sup().bound_controller(), kController);
+      }
+    }
+    EXPECT_GT(Refused(h.sup(), Refusal::kForeignWriter) + Refused(h.sup(), Refusal::kFutureState),
+              0u);
+  }
+}
+
+}  // namespace
+}  // namespace stewart
