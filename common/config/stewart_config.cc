@@ -262,8 +262,8 @@ StewartConfig ParseConfig(std::string_view toml_text, std::string_view source_na
   c.source = std::string(source_name);
 
   static const std::set<std::string> kTables = {
-      "geometry", "envelope", "inertia", "controller", "limits",  "actuator",
-      "plant",    "scenario", "service", "modes",      "cueing", "washout", "recorder"};
+      "geometry", "envelope", "inertia", "controller", "limits",  "actuator", "plant",
+      "scenario", "service",  "modes",   "cueing",     "washout", "recorder"};
   const toml::node* leg_force_node = nullptr;
   std::map<std::string, const toml::table*> tables;
   for (const auto& [k, v] : root) {
@@ -324,12 +324,12 @@ StewartConfig ParseConfig(std::string_view toml_text, std::string_view source_na
     if (c.gains.leg_force_limit > c.actuator_rated_force) {
       std::ostringstream os;
       if (leg_force_node != nullptr) {
-        os << "value " << c.gains.leg_force_limit << " N is above actuator.rated_force = "
-           << c.actuator_rated_force << " N";
+        os << "value " << c.gains.leg_force_limit
+           << " N is above actuator.rated_force = " << c.actuator_rated_force << " N";
         table("limits").Fail(leg_force_node, "leg_force", os.str());
       }
-      os << "value " << c.actuator_rated_force << " N is below limits.leg_force = "
-         << c.gains.leg_force_limit << " N";
+      os << "value " << c.actuator_rated_force
+         << " N is below limits.leg_force = " << c.gains.leg_force_limit << " N";
       r.Fail(r.NodeOf("rated_force"), "rated_force", os.str());
     }
   }

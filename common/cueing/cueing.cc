@@ -94,8 +94,12 @@ const PoseReference& StepDemandFollower(const DemandFollowerParams& p, DemandFol
   PoseReference& r = s->output;
   const double dt = p.dt, w = p.bandwidth;
   for (int i = 0; i < 6; ++i) {
-    const AxisLimits l{p.envelope.min[i] + p.envelope_margin, p.envelope.max[i] - p.envelope_margin,
-                       p.max_velocity[i], p.max_acceleration[i], p.max_jerk[i], dt};
+    const AxisLimits l{p.envelope.min[i] + p.envelope_margin,
+                       p.envelope.max[i] - p.envelope_margin,
+                       p.max_velocity[i],
+                       p.max_acceleration[i],
+                       p.max_jerk[i],
+                       dt};
     const AxisState now{r.pose[i], r.pose_dot[i], r.pose_ddot[i]};
     // Critically damped demand, limited in acceleration and by the velocity governor.
     double a_goal = w * w * (s->target[i] - now.x) - 2.0 * w * now.v;

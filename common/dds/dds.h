@@ -7,13 +7,13 @@
 
 #include <dds/dds.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <functional>
 #include <memory>
 #include <stdexcept>
 #include <string>
-#include <algorithm>
 #include <utility>
 #include <vector>
 
@@ -233,7 +233,8 @@ class Reader {
       if (n <= 0) break;
       for (size_t i = 0; i < static_cast<size_t>(n); ++i) {
         if (!taken_infos_[i].valid_data) continue;
-        visit(static_cast<const T&>(taken_[i]), static_cast<const dds_sample_info_t&>(taken_infos_[i]));
+        visit(static_cast<const T&>(taken_[i]),
+              static_cast<const dds_sample_info_t&>(taken_infos_[i]));
         ++total;
       }
       if (static_cast<size_t>(n) < kBatch) break;

@@ -31,8 +31,8 @@ Qos TopicQos(const std::string& topic, Role role, std::chrono::nanoseconds comma
       // References come a step ahead (the cueing answers state k with step k + 1's), so the
       // controller keeps the last few and picks the one for its state by state_seq.
       q.KeepLast(topic == kModeRequestTopic || topic == kActuatorCommandTopic ? 16
-                 : topic == kReferenceTopic                                  ? 4
-                                                                             : 1);
+                 : topic == kReferenceTopic                                   ? 4
+                                                                              : 1);
       break;
     case Role::kRecorder:
       q.KeepAll();

@@ -18,9 +18,9 @@
 // batches), host inputs 1000. Readers that act on data keep only the newest sample per
 // platform (the plant's command reader 16: every writer's samples are offered to the safety
 // supervisor, so a flood from a foreign writer cannot push the bound controller's answer out
-// unseen), and the control code also refuses data older than a configured age. Mode requests are volatile: a
-// platform that starts late must not engage on a stale request (hosts repeat a request until
-// the published mode shows it taken). The platform mode is transient-local so late joiners
+// unseen), and the control code also refuses data older than a configured age. Mode requests are
+// volatile: a platform that starts late must not engage on a stale request (hosts repeat a request
+// until the published mode shows it taken). The platform mode is transient-local so late joiners
 // learn it.
 
 #include <chrono>

@@ -124,8 +124,7 @@ ModeOutputs StepModeMachine(const ModeParams& p, const ModeInputs& in, ModeMachi
       }
       break;
     case PlatformMode::kParking:
-      if (in.t - s->mode_since >= p.park_duration &&
-          Settled(p, in)) {
+      if (in.t - s->mode_since >= p.park_duration && Settled(p, in)) {
         s->local_parking = false;
         Enter(s, PlatformMode::kIdle, in, &out);
       }

@@ -15,7 +15,9 @@ bool IsRemote(PlatformMode m) {
   return m == PlatformMode::kEngaging || m == PlatformMode::kEngaged || m == PlatformMode::kParking;
 }
 
-bool IsBrakedMode(PlatformMode m) { return m == PlatformMode::kPowerUp || m == PlatformMode::kIdle; }
+bool IsBrakedMode(PlatformMode m) {
+  return m == PlatformMode::kPowerUp || m == PlatformMode::kIdle;
+}
 
 std::int64_t AsState(std::uint64_t seq) {
   return seq > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())
@@ -146,8 +148,8 @@ void SafetySupervisor::Emit(SupervisorEvent::Kind kind, std::uint8_t reason, Wri
 bool SafetySupervisor::RefuseCommand(Refusal why, WriterId writer, std::uint64_t state_seq) {
   const std::uint64_t n = ++counters_.commands_refused[static_cast<std::size_t>(why)];
   if (why != Refusal::kLate) {
-    Emit(SupervisorEvent::Kind::kCommandRefused, static_cast<std::uint8_t>(why), writer,
-         state_seq, n);
+    Emit(SupervisorEvent::Kind::kCommandRefused, static_cast<std::uint8_t>(why), writer, state_seq,
+         n);
   }
   return false;
 }
@@ -368,9 +370,7 @@ SupervisorOutput SafetySupervisor::Tick(const SupervisorTick& in) {
   return out;
 }
 
-bool SafetySupervisor::Stopped() const {
-  return stop_ && braked_ && !IsRemote(mode_.mode);
-}
+bool SafetySupervisor::Stopped() const { return stop_ && braked_ && !IsRemote(mode_.mode); }
 
 bool SafetySupervisor::RemoteInCharge() const {
   return mode_.mode == PlatformMode::kEngaging || mode_.mode == PlatformMode::kEngaged ||

@@ -59,8 +59,8 @@ const char* ToString(AppliedSource source);
 
 // Why an ENGAGE or RESET request was not taken. Values are published (SafetyEvent.reason).
 enum class RequestRefusal : std::uint8_t {
-  kNotIdle = 0,           // ENGAGE outside IDLE
-  kNoController = 1,      // no controller answered engage_answers states in a row
+  kNotIdle = 0,       // ENGAGE outside IDLE
+  kNoController = 1,  // no controller answered engage_answers states in a row
   kSeveralControllers = 2,
   kNoCueing = 3,
   kSeveralCueings = 4,
@@ -71,8 +71,8 @@ const char* ToString(RequestRefusal refusal);
 
 struct SupervisorParams {
   ModeParams modes;
-  ControllerModel local_law;     // the plant's own law: the nominal model, the same gains
-  double command_deadline = 0.02;  // s since the last accepted command -> fault
+  ControllerModel local_law;        // the plant's own law: the nominal model, the same gains
+  double command_deadline = 0.02;   // s since the last accepted command -> fault
   double reference_max_age = 0.05;  // s of platform time a ride-through reference may be old
   double leg_force_limit = 5000.0;  // N, the actuators' limit
   int engage_answers = 50;          // consecutive answered states to be bound on ENGAGE
@@ -135,9 +135,9 @@ struct SupervisorCounters {
 };
 
 struct SupervisorTick {
-  double t = 0.0;        // s, platform time of state k
-  std::int64_t k = 0;    // the state published last: the one commands must answer
-  double now = 0.0;      // s, the node's monotonic clock (command ages)
+  double t = 0.0;      // s, platform time of state k
+  std::int64_t k = 0;  // the state published last: the one commands must answer
+  double now = 0.0;    // s, the node's monotonic clock (command ages)
   ModeRequest request = ModeRequest::kNone;  // the highest-priority request this period
   bool sensing_ok = true;
   Vector6d pose = Vector6d::Zero();      // sensed P (m, rad)

@@ -52,6 +52,8 @@ Recording LoadRecording(const std::string& path, const mcap::ReadOptions& option
           ok = Decode(m, &PlatformData::mode_requests, &rec, &platform, &seq);
         } else if (t == "stewart_platform_mode") {
           ok = Decode(m, &PlatformData::modes, &rec, &platform, &seq);
+        } else if (t == "stewart_safety_event") {
+          ok = Decode(m, &PlatformData::safety_events, &rec, &platform, &seq);
         } else {
           ++rec.unknown_topic;
           return;

@@ -35,6 +35,7 @@ struct PlatformData {
   std::vector<Stamped<msg::VehicleMotion>> vehicle_motion;
   std::vector<Stamped<msg::ModeRequest>> mode_requests;
   std::vector<Stamped<msg::PlatformMode>> modes;
+  std::vector<Stamped<msg::SafetyEvent>> safety_events;
 };
 
 struct TopicStream {

@@ -111,14 +111,15 @@ class ControllerNode {
     std::lock_guard<std::mutex> lock(mutex_);
     // Every sample, not just the newest: the cueing runs a step ahead, so the references for
     // steps k and k + 1 can arrive together and step k's is still the one state k needs.
-    reference_reader_.TakeEach([&](const stewart_msg_Reference& ref, const dds_sample_info_t& info) {
-      if (ref.platform_id != config_.service.platform_id) return;
-      if (!Admit(&cueing_, reference_reader_, info.publication_handle, "reference")) return;
-      const size_t slot = ref.state_seq % kReferenceRing;
-      references_[slot] = ref;
-      reference_filled_[slot] = true;
-      newest_reference_ = &references_[slot];
-    });
+    reference_reader_.TakeEach(
+        [&](const stewart_msg_Reference& ref, const dds_sample_info_t& info) {
+          if (ref.platform_id != config_.service.platform_id) return;
+          if (!Admit(&cueing_, reference_reader_, info.publication_handle, "reference")) return;
+          const size_t slot = ref.state_seq % kReferenceRing;
+          references_[slot] = ref;
+          reference_filled_[slot] = true;
+          newest_reference_ = &references_[slot];
+        });
     TryAnswer();
   }
 

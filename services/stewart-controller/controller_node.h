@@ -28,7 +28,7 @@ struct ControllerRunStats {
   long long stale_states = 0;
   long long stale_references = 0;
   long long law_faults = 0;
-  long long telemetry_dropped = 0;  // telemetry copies dropped (common/dds/telemetry.h)
+  long long telemetry_dropped = 0;   // telemetry copies dropped (common/dds/telemetry.h)
   long long foreign_states = 0;      // states of another writer than the bound plant: refused
   long long foreign_references = 0;  // references of another writer than the bound cueing
 };

@@ -304,7 +304,8 @@ class CueingNode {
     // were skipped, none for a repeated time).
     const auto steps = static_cast<int>(std::lround(dt / config_.dt));
     if (uses_demand) {
-      for (int i = 0; i < steps; ++i) demand_ref_ = StepDemandFollower(follower_params_, &follower_);
+      for (int i = 0; i < steps; ++i)
+        demand_ref_ = StepDemandFollower(follower_params_, &follower_);
     }
     if (uses_washout) {
       for (int i = 0; i < steps; ++i)

@@ -22,12 +22,12 @@ struct CueingRunStats {
   long long states = 0;
   long long references = 0;
   long long demands = 0;
-  long long rejected_demands = 0;  // a non-finite field anywhere in the sample
+  long long rejected_demands = 0;        // a non-finite field anywhere in the sample
   long long other_platform_demands = 0;  // for another platform: not ours, ignored
   long long demand_timeouts = 0;
   long long vehicle_motions = 0;
-  long long rejected_motions = 0;  // a non-finite field anywhere in the sample
-  long long foreign_states = 0;    // states of another writer than the bound plant: refused
+  long long rejected_motions = 0;          // a non-finite field anywhere in the sample
+  long long foreign_states = 0;            // states of another writer than the bound plant: refused
   long long follower_braking_steps = 0;    // demand follower steps on its braking policy
   long long follower_limit_overrides = 0;  // its guard clamped (never expected)
   long long motion_timeouts = 0;

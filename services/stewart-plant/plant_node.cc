@@ -152,8 +152,8 @@ class PlantNode {
       stats_->stop_park_time = waited;
       stop_state_ = StopState::kDone;
     } else if (stop_->stop_count() > 1 || waited > allowed) {
-      spdlog::warn("{}: brakes now", stop_->stop_count() > 1 ? "second stop request"
-                                                             : "the park took too long");
+      spdlog::warn("{}: brakes now",
+                   stop_->stop_count() > 1 ? "second stop request" : "the park took too long");
       stats_->stop_immediate = true;
       backend_->Apply(Vector6d::Zero(), true, config_.dt);
       stop_state_ = StopState::kDone;
@@ -243,9 +243,9 @@ class PlantNode {
     stats_->steps = k_;
     // The end of the scenario: park in simulated time, unpublished.
     publish_ = false;
-    const std::int64_t park_limit = k_ + StepCount(config_.modes.park_duration +
-                                                       config_.modes.fallback_duration + kStopMargin,
-                                                   config_.dt);
+    const std::int64_t park_limit =
+        k_ + StepCount(config_.modes.park_duration + config_.modes.fallback_duration + kStopMargin,
+                       config_.dt);
     supervisor_.RequestStop();
     while (!supervisor_.Stopped() && k_ < park_limit) Advance();
     stats_->stop_park_time = static_cast<double>(k_ - stats_->steps) * config_.dt;
@@ -270,15 +270,15 @@ class PlantNode {
   // state k_ is among them.
   bool TakeCommands() {
     const double now = static_cast<double>(MonotonicNs()) * 1e-9;
-    command_reader_.TakeEach([&](const stewart_msg_ActuatorCommand& cmd,
-                                 const dds_sample_info_t& info) {
-      if (cmd.platform_id != config_.service.platform_id) return;
-      if (supervisor_.OfferCommand(info.publication_handle, cmd.state_seq,
-                                   FromIdl6(cmd.leg_force), k_, now)) {
-        ++stats_->commands;
-        command_rx_step_ = k_;
-      }
-    });
+    command_reader_.TakeEach(
+        [&](const stewart_msg_ActuatorCommand& cmd, const dds_sample_info_t& info) {
+          if (cmd.platform_id != config_.service.platform_id) return;
+          if (supervisor_.OfferCommand(info.publication_handle, cmd.state_seq,
+                                       FromIdl6(cmd.leg_force), k_, now)) {
+            ++stats_->commands;
+            command_rx_step_ = k_;
+          }
+        });
     DrainEvents(command_reader_.get());
     return supervisor_.HasCommandFor(k_);
   }
@@ -388,7 +388,8 @@ class PlantNode {
   void Sense(std::int64_t k) {
     const LegMeasurement legs = backend_->ReadLegs();
     // Warm start from the prediction; after a failure, re-seeded from the parked pose.
-    const Vector6d guess = sensed_.valid ? PredictPose(sensed_, config_.dt) : config_.modes.park_pose;
+    const Vector6d guess =
+        sensed_.valid ? PredictPose(sensed_, config_.dt) : config_.modes.park_pose;
     SensedState s = SensePlatform(config_.geometry, legs, guess);
     if (!s.valid) {
       ++stats_->fk_failures;
@@ -469,10 +470,10 @@ class PlantNode {
                      e.kind == SupervisorEvent::Kind::kEngageRefused ? "engage" : "reset",
                      ToString(static_cast<RequestRefusal>(e.reason)));
       } else if (e.kind == SupervisorEvent::Kind::kBound) {
-        spdlog::info("bound {} {}", e.state_seq == 0 ? "controller" : "cueing",
-                     dds::GuidOfMatchedWriter(e.state_seq == 0 ? command_reader_.get()
-                                                               : reference_reader_.get(),
-                                              e.writer));
+        spdlog::info(
+            "bound {} {}", e.state_seq == 0 ? "controller" : "cueing",
+            dds::GuidOfMatchedWriter(
+                e.state_seq == 0 ? command_reader_.get() : reference_reader_.get(), e.writer));
       } else {
         spdlog::info("controller and cueing unbound (idle)");
       }

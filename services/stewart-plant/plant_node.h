@@ -41,17 +41,17 @@ struct PlantRunStats {
   std::uint64_t telemetry_dropped = 0;  // telemetry copies dropped (common/dds/telemetry.h)
   std::int64_t lockstep_retries = 0;
   std::uint32_t faults = 0;
-  std::int64_t commands = 0;              // accepted by the safety supervisor
-  SupervisorCounters supervisor;          // refusals by reason, ride-through, ...
+  std::int64_t commands = 0;                 // accepted by the safety supervisor
+  SupervisorCounters supervisor;             // refusals by reason, ride-through, ...
   std::vector<std::string> foreign_writers;  // GUIDs of writers refused as foreign
   std::uint64_t events_unwritten = 0;        // SafetyEvents the writer refused
   std::int64_t fk_failures = 0;              // ticks whose forward kinematics failed
   std::string final_mode;
   Vector6d final_pose = Vector6d::Zero();
   Vector6d final_pose_dot = Vector6d::Zero();
-  bool braked_at_exit = false;  // parked (or stopped) and braked when the plant exited
-  double stop_park_time = -1.0;  // s from the stop request to parked and braked, -1: none
-  bool stop_immediate = false;   // brakes set without the park (second signal, timeout)
+  bool braked_at_exit = false;            // parked (or stopped) and braked when the plant exited
+  double stop_park_time = -1.0;           // s from the stop request to parked and braked, -1: none
+  bool stop_immediate = false;            // brakes set without the park (second signal, timeout)
   double fault_detect_latency = -1.0;     // s from the last command to the fault, -1: none
   long long fault_detect_ticks = -1;      // ticks from the last command to the fault
   double fault_previous_tick_age = -1.0;  // s, the command age one tick before the fault

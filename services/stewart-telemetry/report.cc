@@ -8,6 +8,7 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 
@@ -48,6 +49,56 @@ ScenarioConfig RecordedScenario(const Recording& rec, std::string* note) {
   } catch (const ConfigError& e) {
     *note = std::string("the embedded config does not parse (") + e.what() + "): defaults assumed";
     return MakeScenarioConfig(StewartConfig{});
+  }
+}
+
+// The plant's safety events (SafetyEvent, idl/stewart.idl): each kind of refusal with its
+// final count and every writer it named.
+void SafetyText(const Recording& rec, std::uint32_t platform_id, std::ostream& os) {
+  const auto it = rec.platforms.find(platform_id);
+  if (it == rec.platforms.end() || it->second.safety_events.empty()) return;
+  static const char* kRefusal[] = {"foreign writer", "future state", "late", "non-finite",
+                                   "over the force limit"};
+  static const char* kRequest[] = {"not idle",
+                                   "no controller answering",
+                                   "several controllers",
+                                   "no cueing answering",
+                                   "several cueings",
+                                   "stopping",
+                                   "brakes not holding"};
+  static const char* kKind[] = {"refused commands", "refused references", "refused engage",
+                                "refused reset"};
+  struct Row {
+    std::uint64_t count = 0;
+    std::set<std::string> writers;
+  };
+  std::map<std::pair<int, unsigned>, Row> rows;
+  std::set<std::string> bound;
+  for (const auto& s : it->second.safety_events) {
+    const auto& e = s.msg;
+    std::string guid;
+    for (int i = 0; i < e.writer_guid_size(); ++i)
+      guid += Format("%016llx", static_cast<unsigned long long>(e.writer_guid(i)));
+    if (e.kind() == msg::EVENT_BOUND) {
+      bound.insert(std::string(e.state_seq() == 0 ? "controller " : "cueing ") + guid);
+      continue;
+    }
+    if (e.kind() > msg::EVENT_RESET_REFUSED) continue;
+    Row& row = rows[{static_cast<int>(e.kind()), e.reason()}];
+    row.count = std::max(row.count, e.count());
+    if (e.kind() <= msg::EVENT_REFERENCE_REFUSED) row.writers.insert(guid);
+  }
+  os << "  safety:";
+  for (const auto& b : bound) os << " [bound " << b << "]";
+  os << "\n";
+  for (const auto& [key, row] : rows) {
+    const bool sample = key.first <= msg::EVENT_REFERENCE_REFUSED;
+    const unsigned n = sample ? 5 : 7;
+    const char* reason = key.second < n ? (sample ? kRefusal : kRequest)[key.second] : "unknown";
+    os << Format("    %-18s %-24s %10llu", kKind[key.first], reason,
+                 static_cast<unsigned long long>(row.count));
+    for (const auto& w : row.writers) os << " " << w;
+    os << "\n";
   }
 }
 
@@ -110,6 +161,7 @@ std::string SummaryText(const Recording& rec, const std::vector<PlatformAnalysis
       os << "]";
     }
     os << Format("\n  fault bits at the end: 0x%x\n", p.final_fault_bits);
+    SafetyText(rec, p.platform_id, os);
   }
   return os.str();
 }

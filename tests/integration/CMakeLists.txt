@@ -45,3 +45,8 @@ stewart_integration_test(telemetry_batch_test TIMEOUT 120
 # The X-Plane UDP bridge as a process (loopback UDP port 49517, DDS domain 108).
 stewart_integration_test(xplane_bridge_test TIMEOUT 120
   LIBS stewart_dds stewart_xplane stewart_util SERVICES stewart-xplane-bridge)
+
+# The plant's safety supervisor through real processes (domains 120-124): a rogue participant,
+# a killed controller, a stopped plant, two platforms on one domain.
+stewart_integration_test(safety_test LOCK TIMEOUT 300
+  LIBS stewart_dds stewart_mcap stewart_proto stewart_util SERVICES ${deployment_services})

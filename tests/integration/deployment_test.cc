@@ -243,8 +243,20 @@ TEST(DeploymentTest, HostSwitchesFromDemandsToWashoutWithoutAJumpAndFadesWhenLos
   }
   EXPECT_GT(moved, 0.05);         // demands and washout both moved it
   EXPECT_LT(worst_step, 1.5e-3);  // m or rad per 1 ms step: ≤ 1.5 m/s, never a jump
-  // Host silent since ~7 s: back at neutral (0.55 m, level) by the end.
-  const msg::Reference& last = refs.back().second;
+  // Host silent since ~7 s: back at neutral (0.55 m, level) by the end of the engaged run (the
+  // plant then parks at the end of the run, and the references follow it down).
+  const auto states = Messages<msg::PlatformState>(d + "/run/run.mcap", "stewart_platform_state");
+  uint64_t last_engaged = 0;
+  for (const auto& [t, s] : states) {
+    if (s.mode() == msg::MODE_ENGAGED) last_engaged = s.seq();
+  }
+  ASSERT_GT(last_engaged, 10000u);
+  const msg::Reference* last_ptr = nullptr;
+  for (const auto& [t, ref] : refs) {
+    if (ref.state_seq() == last_engaged) last_ptr = &ref;
+  }
+  ASSERT_NE(last_ptr, nullptr);
+  const msg::Reference& last = *last_ptr;
   EXPECT_NEAR(last.pose(2), 0.55, 5e-3);
   for (int i : {0, 1, 3, 4, 5}) EXPECT_NEAR(last.pose(i), 0.0, 5e-3) << i;
 

@@ -39,17 +39,16 @@ class Process {
     posix_spawn_file_actions_destroy(&fa);
     if (rc != 0) throw std::runtime_error("cannot start " + argv[0]);
   }
+  // A process still running (a failed assertion left it) gets SIGTERM first, so that a
+  // launcher stops its own children, then SIGKILL after 10 s.
   ~Process() {
-    if (!done_) {
-      kill(pid_, SIGKILL);
-      waitpid(pid_, &status_, 0);
-    }
+    if (!done_) Wait(std::chrono::seconds(0), std::chrono::seconds(10));
   }
   Process(const Process&) = delete;
   Process& operator=(const Process&) = delete;
 
   // Waits up to `timeout`; on timeout sends SIGTERM, then SIGKILL, and returns -1.
-  int Wait(std::chrono::seconds timeout) {
+  int Wait(std::chrono::seconds timeout, std::chrono::seconds grace = std::chrono::seconds(2)) {
     const auto until = std::chrono::steady_clock::now() + timeout;
     while (std::chrono::steady_clock::now() < until) {
       if (waitpid(pid_, &status_, WNOHANG) == pid_) {
@@ -59,7 +58,10 @@ class Process {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
     kill(pid_, SIGTERM);
-    std::this_thread::sleep_for(std::chrono::seconds(2));
+    const auto kill_at = std::chrono::steady_clock::now() + grace;
+    while (std::chrono::steady_clock::now() < kill_at && waitpid(pid_, &status_, WNOHANG) != pid_) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
     kill(pid_, SIGKILL);
     waitpid(pid_, &status_, 0);
     done_ = true;

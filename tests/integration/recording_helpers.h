@@ -3,7 +3,9 @@
 // Helpers of the integration tests: JSON comparison, the decoded messages of a recording, and
 // the paper scenario run in one process and through the lockstep deployment.
 
+#include <functional>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -64,7 +66,9 @@ inline std::vector<std::pair<uint64_t, Proto>> Messages(const std::string& path,
 
 // The paper scenario by stewart-sim (DIR/sim.json) and by the four-process lockstep deployment
 // on `domain` (DIR/run/: statistics, run.mcap). Fails the calling test when either fails.
-inline void RunPaperSimAndLockstep(const std::string& dir, int domain) {
+// `during`, when given, runs once the plant is running (e.g. a rogue participant).
+inline void RunPaperSimAndLockstep(const std::string& dir, int domain,
+                                   const std::function<void()>& during = {}) {
   using testing::Exe;
   const std::string source = STEWART_SOURCE_DIR;
   testing::Process sim({Exe("stewart-sim"), "--quiet", "--config",
@@ -75,6 +79,14 @@ inline void RunPaperSimAndLockstep(const std::string& dir, int domain) {
       {Exe("stewart-launch"), "--config", source + "/deploy/config/paper-lockstep.toml", "--domain",
        std::to_string(domain), "--out", dir + "/run"},
       dir + "/launch.log");
+  if (during) {
+    for (int i = 0;
+         i < 600 && testing::ReadText(dir + "/run/plant.log").find("running") == std::string::npos;
+         ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    during();
+  }
   ASSERT_EQ(launch.Wait(std::chrono::seconds(180)), 0) << testing::ReadText(dir + "/launch.log");
 }
 

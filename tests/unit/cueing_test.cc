@@ -84,8 +84,8 @@ void ExpectStepKeepsThePromises(const DemandFollowerParams& p, const PoseReferen
     ASSERT_LE(std::abs(jerk), p.max_jerk[i] * (1.0 + 1e-9)) << where << " axis " << i;
     // Exact integration of that jerk.
     const double v = before.pose_dot[i] + before.pose_ddot[i] * dt + 0.5 * jerk * dt * dt;
-    const double x = before.pose[i] + before.pose_dot[i] * dt + 0.5 * before.pose_ddot[i] * dt * dt +
-                     jerk * dt * dt * dt / 6.0;
+    const double x = before.pose[i] + before.pose_dot[i] * dt +
+                     0.5 * before.pose_ddot[i] * dt * dt + jerk * dt * dt * dt / 6.0;
     ASSERT_NEAR(r.pose_dot[i], v, 1e-12) << where << " axis " << i;
     ASSERT_NEAR(r.pose[i], x, 1e-12) << where << " axis " << i;
   }

@@ -45,11 +45,12 @@ class Harness {
     if (cueing) {
       PoseReference r;
       r.pose = pose_;
-      sup_.OfferReference(kCueing, static_cast<std::uint64_t>(k_ + 1), static_cast<double>(k_ + 1) * kDt, r, k_);
+      sup_.OfferReference(kCueing, static_cast<std::uint64_t>(k_ + 1),
+                          static_cast<double>(k_ + 1) * kDt, r, k_);
     }
     if (controller) {
-      accepted_ = sup_.OfferCommand(kController, static_cast<std::uint64_t>(k_), Forces(force),
-                                    k_, now());
+      accepted_ =
+          sup_.OfferCommand(kController, static_cast<std::uint64_t>(k_), Forces(force), k_, now());
     }
     return Tick(request);
   }
@@ -159,8 +160,8 @@ TEST(SafetySupervisorTest, FarFutureStateSeqIsRefusedAndChangesNothingAfterIt) {
   h.Engage();
   const std::uint64_t far = std::uint64_t{1} << 63;
   EXPECT_FALSE(h.sup().OfferCommand(kController, far, Forces(7.0), h.k(), h.now()));
-  EXPECT_FALSE(h.sup().OfferCommand(kRogue, std::numeric_limits<std::uint64_t>::max(),
-                                    Forces(7.0), h.k(), h.now()));
+  EXPECT_FALSE(h.sup().OfferCommand(kRogue, std::numeric_limits<std::uint64_t>::max(), Forces(7.0),
+                                    h.k(), h.now()));
   for (int i = 0; i < 100; ++i) {
     const SupervisorOutput out = h.Step();
     ASSERT_EQ(out.source, AppliedSource::kController) << i;
@@ -175,8 +176,8 @@ TEST(SafetySupervisorTest, NonFiniteAndOverLimitCommandsNeverReachTheDrives) {
   // Over the limit: refused, the plant rides through on its own law.
   Vector6d big = Forces(100.0);
   big[3] = 5000.1;
-  EXPECT_FALSE(h.sup().OfferCommand(kController, static_cast<std::uint64_t>(h.k()), big, h.k(),
-                                    h.now()));
+  EXPECT_FALSE(
+      h.sup().OfferCommand(kController, static_cast<std::uint64_t>(h.k()), big, h.k(), h.now()));
   SupervisorOutput out = h.Tick();
   EXPECT_EQ(out.source, AppliedSource::kRideThrough);
   EXPECT_EQ(Refused(h.sup(), Refusal::kOverLimit), 1u);
@@ -213,8 +214,8 @@ TEST(SafetySupervisorTest, ALateAnswerRidesThroughOnTheLocalLawAndTheDeadlineSti
   // (+1: the ENGAGE tick itself, where the answer was offered before the binding.)
   EXPECT_EQ(h.sup().counters().ride_through_ticks, static_cast<std::uint64_t>(ride) + 1);
   // The answer to an older state that arrives late is counted, not applied.
-  EXPECT_FALSE(h.sup().OfferCommand(kController, static_cast<std::uint64_t>(h.k() - 3),
-                                    Forces(1.0), h.k(), h.now()));
+  EXPECT_FALSE(h.sup().OfferCommand(kController, static_cast<std::uint64_t>(h.k() - 3), Forces(1.0),
+                                    h.k(), h.now()));
   EXPECT_EQ(Refused(h.sup(), Refusal::kLate), 1u);
 }
 
@@ -298,7 +299,7 @@ TEST(SafetySupervisorTest, StopParksOnTheLocalLawThenBrakes) {
   EXPECT_FALSE(h.sup().Stopped());
   SupervisorOutput out = h.Step();
   EXPECT_EQ(h.sup().mode().mode, PlatformMode::kParking);
-  EXPECT_EQ(out.source, AppliedSource::kLocalLaw);  // not the controller's command
+  EXPECT_EQ(out.source, AppliedSource::kLocalLaw);                  // not the controller's command
   for (int i = 0; i < 100; ++i) h.Step(ModeRequest::kNone, false);  // controller gone: no fault
   EXPECT_EQ(h.sup().mode().faults, 0u);
   h.pose() = Params().modes.park_pose;
@@ -359,12 +360,13 @@ TEST(SafetySupervisorTest, RandomHostileStreamsNeverApplyAForceTheyShouldNot) {
       }
       PoseReference r;
       r.pose = h.pose();
-      h.sup().OfferReference(kCueing, static_cast<std::uint64_t>(k + 1), static_cast<double>(k + 1) * kDt, r, k);
+      h.sup().OfferReference(kCueing, static_cast<std::uint64_t>(k + 1),
+                             static_cast<double>(k + 1) * kDt, r, k);
       h.sup().OfferReference(kRogue, seq(), u(rng), r, k);
       const double q = u(rng);
-      const ModeRequest req = q < 0.01   ? ModeRequest::kEngage
-                              : q < 0.012 ? ModeRequest::kReset
-                              : q < 0.013 ? ModeRequest::kPark
+      const ModeRequest req = q < 0.01     ? ModeRequest::kEngage
+                              : q < 0.012  ? ModeRequest::kReset
+                              : q < 0.013  ? ModeRequest::kPark
                               : q < 0.0135 ? ModeRequest::kEStop
                                            : ModeRequest::kNone;
       const SupervisorOutput out = h.Tick(req);
