@@ -206,20 +206,10 @@ class Reader {
   // Takes everything available and keeps the newest valid sample in *latest. Returns the
   // number of valid samples taken (0: *latest untouched).
   int TakeLatest(T* latest, dds_sample_info_t* info = nullptr) {
-    constexpr size_t kBatch = 16;
-    int total = 0;
-    for (;;) {
-      const dds_return_t n = TakeRaw(kBatch);
-      if (n <= 0) break;
-      for (size_t i = 0; i < static_cast<size_t>(n); ++i) {
-        if (!taken_infos_[i].valid_data) continue;
-        *latest = taken_[i];
-        if (info != nullptr) *info = taken_infos_[i];
-        ++total;
-      }
-      if (static_cast<size_t>(n) < kBatch) break;
-    }
-    return total;
+    return TakeEach([&](const T& sample, const dds_sample_info_t& i) {
+      *latest = sample;
+      if (info != nullptr) *info = i;
+    });
   }
 
   // Takes every sample available, batch by batch, and calls visit(sample, info) for each valid

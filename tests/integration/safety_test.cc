@@ -325,7 +325,10 @@ TEST(SafetyTest, TwoPlatformsOnOneDomainEachApplyExactlyTheirOwnDemands) {
   for (uint32_t id : {0u, 7u}) {
     const std::string dir = d + (id == 0 ? "/p0" : "/p7");
     const JsonValue cue = JsonValue::Parse(ReadText(dir + "/cueing.json"));
-    EXPECT_EQ(cue["demands"].number(), kDemands) << id;
+    // Each platform took its own demands (a keep-last-1 reader keeps the newer of two that
+    // arrive within one of its periods, so a stalled cueing may take a few less).
+    EXPECT_LE(cue["demands"].number(), kDemands) << id;
+    EXPECT_GE(cue["demands"].number(), kDemands * 9 / 10) << id;
     EXPECT_EQ(cue["rejected_demands"].number(), 0) << id;
     std::set<int64_t> applied;
     for (const auto& [t, r] : Messages<msg::Reference>(dir + "/run.mcap", "stewart_reference")) {
