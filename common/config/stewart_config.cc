@@ -450,6 +450,18 @@ StewartConfig LoadConfigFile(const std::string& path) {
   return ParseConfig(text.str(), path);
 }
 
+SupervisorParams MakeSupervisorParams(const StewartConfig& config) {
+  SupervisorParams p;
+  p.modes = config.modes;
+  p.modes.startup_timeout = config.service.startup_timeout;
+  p.local_law = MakeScenarioConfig(config).controller;
+  p.command_deadline = config.service.command_deadline;
+  p.reference_max_age = config.service.reference_max_age;
+  p.leg_force_limit = config.gains.leg_force_limit;
+  p.engage_answers = config.service.engage_answers;
+  return p;
+}
+
 ScenarioConfig MakeScenarioConfig(const StewartConfig& c) {
   ScenarioConfig s;
   s.controller.geometry = c.geometry;

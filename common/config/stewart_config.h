@@ -38,6 +38,7 @@
 
 #include "common/cueing/washout.h"
 #include "common/plant/mode_machine.h"
+#include "common/plant/safety_supervisor.h"
 #include "common/sim/closed_loop.h"
 
 namespace stewart {
@@ -139,5 +140,9 @@ void ValidateConfig(const StewartConfig& config, std::string_view origin);
 
 // The scenario that stewart-sim runs: the plant's true inertia is the nominal one scaled.
 ScenarioConfig MakeScenarioConfig(const StewartConfig& config);
+
+// The plant's safety supervisor as the config sets it up: its local law is the controller's
+// nominal model with the same gains.
+SupervisorParams MakeSupervisorParams(const StewartConfig& config);
 
 }  // namespace stewart

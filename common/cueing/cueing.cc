@@ -37,14 +37,6 @@ void ValidateDemandFollowerParams(const DemandFollowerParams& p) {
 
 namespace {
 
-struct AxisLimits {
-  double lo, hi, v_max, a_max, j_max, dt;
-};
-
-struct AxisState {
-  double x, v, a;
-};
-
 // One step of constant jerk j, integrated exactly.
 AxisState Integrate(const AxisState& s, double j, double dt) {
   return {s.x + s.v * dt + 0.5 * s.a * dt * dt + j * dt * dt * dt / 6.0,
@@ -62,10 +54,32 @@ bool AtRest(const AxisState& s, const AxisLimits& l) {
   return std::abs(s.v) <= l.j_max * l.dt * l.dt && std::abs(s.a) <= l.j_max * l.dt;
 }
 
-// Whether the braking policy, simulated from s with the follower's own steps, comes to rest
-// within the limits. Bounded: a stop takes at most about v/a + 2a/j; beyond kMaxSteps the state
-// is treated as not recoverable.
-bool Recoverable(AxisState s, const AxisLimits& l) {
+}  // namespace
+
+// A sufficient condition for Recoverable, in closed form: under the braking policy the speed
+// never exceeds S = |v| + a²/(2j) (the acceleration is ramped toward the braking one at full
+// jerk; while it has the velocity's sign the speed grows by at most a²/(2j)), and the stop
+// takes at most T = (|a| + a_max)/j + S/a_max + a_max/j, so the axis stays within S·T of x.
+// Margins cover the discrete steps (a few j·dt² of speed, a few S·dt of travel; steps with
+// j·dt ≤ a_max/10 only). When it
+// holds, SimulatedRecoverable finds the axis recoverable too (the property test
+// DemandFollowerTest.SurelyRecoverableImpliesSimulatedRecoverable checks it on random states); when
+// it does not, the simulation decides.
+bool SurelyRecoverable(const AxisState& s, const AxisLimits& l) {
+  // Only for fine steps (a step of full jerk changes the acceleration by at most a tenth of
+  // its limit): coarser ones chatter, and the simulation decides.
+  if (!(l.j_max * l.dt <= 0.1 * l.a_max)) return false;
+  const double speed = std::abs(s.v) + s.a * s.a / (2.0 * l.j_max);
+  if (!(std::abs(s.a) <= l.a_max && speed + 4.0 * l.j_max * l.dt * l.dt <= l.v_max)) return false;
+  const double t_stop =
+      (std::abs(s.a) + l.a_max) / l.j_max + speed / l.a_max + l.a_max / l.j_max + 8.0 * l.dt;
+  const double reach = 1.25 * speed * t_stop + 8.0 * l.j_max * l.dt * l.dt * l.dt;
+  return s.x - reach >= l.lo && s.x + reach <= l.hi;
+}
+
+// The braking policy simulated from s with the follower's own steps. Bounded: a stop takes at most
+// about v/a + 2a/j; beyond kMaxSteps the state is treated as not recoverable.
+bool SimulatedRecoverable(AxisState s, const AxisLimits& l) {
   constexpr int kMaxSteps = 20000;
   for (int n = 0; n < kMaxSteps; ++n) {
     if (!WithinLimits(s, l)) return false;
@@ -75,7 +89,9 @@ bool Recoverable(AxisState s, const AxisLimits& l) {
   return false;
 }
 
-}  // namespace
+bool Recoverable(const AxisState& s, const AxisLimits& l) {
+  return SurelyRecoverable(s, l) || SimulatedRecoverable(s, l);
+}
 
 double CalcBrakingJerk(double v, double a, double a_max, double j_max, double dt) {
   // The velocity reached if the acceleration were ramped to zero now at full jerk.

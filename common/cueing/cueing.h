@@ -53,6 +53,21 @@ Vector6d ClampDemand(const DemandFollowerParams& params, const Vector6d& demand,
 // acceleration to zero fastest with |a| ≤ max_acceleration, from velocity v and acceleration a.
 double CalcBrakingJerk(double v, double a, double max_acceleration, double max_jerk, double dt);
 
+// One axis of the follower, for its recoverability check (exposed for the tests).
+struct AxisLimits {
+  double lo, hi, v_max, a_max, j_max, dt;  // shrunk envelope, limits, step
+};
+struct AxisState {
+  double x, v, a;
+};
+// Whether the braking policy, simulated step by step from s, brings the axis to rest within
+// the limits.
+bool SimulatedRecoverable(AxisState s, const AxisLimits& limits);
+// A closed-form sufficient condition for it (no simulation; cueing.cc derives it).
+bool SurelyRecoverable(const AxisState& s, const AxisLimits& limits);
+// SurelyRecoverable || SimulatedRecoverable: what the follower checks each step.
+bool Recoverable(const AxisState& s, const AxisLimits& limits);
+
 // Advances the follower by params.dt toward state->target; returns the new reference.
 const PoseReference& StepDemandFollower(const DemandFollowerParams& params,
                                         DemandFollowerState* state);

@@ -77,15 +77,74 @@ bool MatchedWriterGuid(dds_entity_t reader, dds_instance_handle_t writer, uint8_
 }  // namespace
 
 std::string GuidOfMatchedWriter(dds_entity_t reader, dds_instance_handle_t writer) {
-  uint8_t g[16];
-  if (!MatchedWriterGuid(reader, writer, g)) return "?";
+  dds_guid_t g;
+  if (!MatchedWriterGuid(reader, writer, g.v)) return "?";
+  return GuidHex(g);
+}
+
+std::string GuidHex(const dds_guid_t& guid) {
   static const char* kHex = "0123456789abcdef";
   std::string s;
-  for (uint8_t b : g) {
+  s.reserve(32);
+  for (uint8_t b : guid.v) {
     s += kHex[b >> 4];
     s += kHex[b & 15];
   }
   return s;
+}
+
+namespace {
+
+WriterIdentity IdentityOf(const dds_builtintopic_endpoint_t& ep) {
+  WriterIdentity id;
+  id.writer_guid = GuidHex(ep.key);
+  id.participant_guid = GuidHex(ep.participant_key);
+  id.topic = ep.topic_name != nullptr ? ep.topic_name : "";
+  id.type_name = ep.type_name != nullptr ? ep.type_name : "";
+  return id;
+}
+
+}  // namespace
+
+bool MatchedWriterIdentity(dds_entity_t reader, dds_instance_handle_t writer, WriterIdentity* out) {
+  dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(reader, writer);
+  if (ep == nullptr) return false;
+  *out = IdentityOf(*ep);
+  dds_builtintopic_free_endpoint(ep);
+  return true;
+}
+
+PublicationWatch::PublicationWatch(dds_entity_t participant, std::string prefix)
+    : reader_(
+          Check(dds_create_reader(participant, DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr),
+                "create DCPSPublication reader")),
+      prefix_(std::move(prefix)) {}
+
+PublicationWatch::~PublicationWatch() { dds_delete(reader_); }
+
+int PublicationWatch::Poll(const std::function<void(const WriterIdentity&)>& visit) {
+  constexpr size_t kMax = 16;
+  void* samples[kMax] = {};
+  dds_sample_info_t infos[kMax];
+  int found = 0;
+  for (;;) {
+    const dds_return_t n = dds_take(reader_, samples, infos, kMax, kMax);
+    if (n <= 0) break;
+    for (dds_return_t i = 0; i < n; ++i) {
+      if (!infos[i].valid_data) continue;
+      const auto* ep = static_cast<const dds_builtintopic_endpoint_t*>(samples[i]);
+      WriterIdentity id = IdentityOf(*ep);
+      if (id.topic.compare(0, prefix_.size(), prefix_) != 0) continue;
+      const auto at = std::lower_bound(seen_.begin(), seen_.end(), id.writer_guid);
+      if (at != seen_.end() && *at == id.writer_guid) continue;
+      seen_.insert(at, id.writer_guid);
+      visit(id);
+      ++found;
+    }
+    dds_return_loan(reader_, samples, n);
+    if (static_cast<size_t>(n) < kMax) break;
+  }
+  return found;
 }
 
 void GuidHalvesOfMatchedWriter(dds_entity_t reader, dds_instance_handle_t writer,

@@ -111,6 +111,34 @@ std::string GuidOfMatchedWriter(dds_entity_t reader, dds_instance_handle_t write
 void GuidHalvesOfMatchedWriter(dds_entity_t reader, dds_instance_handle_t writer,
                                uint64_t halves[2]);
 
+// A GUID as 32 lower-case hex digits (the form the reports and SafetyEvent readers print).
+std::string GuidHex(const dds_guid_t& guid);
+
+// Who wrote: a writer's GUID, its participant's GUID, its topic and type (as discovery tells).
+struct WriterIdentity {
+  std::string writer_guid, participant_guid, topic, type_name;
+};
+// The identity of writer `writer` matched by `reader`; false when it is not (or no longer)
+// matched.
+bool MatchedWriterIdentity(dds_entity_t reader, dds_instance_handle_t writer, WriterIdentity* out);
+
+// Every writer on the domain, as discovery (the DCPSPublication built-in topic) reports it:
+// Poll() calls visit(identity) once for each writer not seen before whose topic name starts
+// with `prefix`. Polled, no listener: the recorder calls it on its own cadence.
+class PublicationWatch {
+ public:
+  PublicationWatch(dds_entity_t participant, std::string prefix);
+  ~PublicationWatch();
+  PublicationWatch(const PublicationWatch&) = delete;
+  PublicationWatch& operator=(const PublicationWatch&) = delete;
+  int Poll(const std::function<void(const WriterIdentity&)>& visit);
+
+ private:
+  dds_entity_t reader_ = 0;
+  std::string prefix_;
+  std::vector<std::string> seen_;  // writer GUIDs, sorted
+};
+
 class Participant {
  public:
   // Joins `domain`; the Cyclone configuration comes from CYCLONEDDS_URI as usual.

@@ -75,10 +75,6 @@ void Fault(ModeMachineState* s, std::uint32_t bits, const ModeInputs& in, ModeOu
   out->changed = true;
 }
 
-bool Remote(PlatformMode m) {
-  return m == PlatformMode::kEngaging || m == PlatformMode::kEngaged || m == PlatformMode::kParking;
-}
-
 }  // namespace
 
 ModeOutputs StepModeMachine(const ModeParams& p, const ModeInputs& in, ModeMachineState* s) {
@@ -99,7 +95,7 @@ ModeOutputs StepModeMachine(const ModeParams& p, const ModeInputs& in, ModeMachi
     s->local_parking = false;
     Enter(s, PlatformMode::kEStop, in, &out);
   }
-  if (in.stop && Remote(s->mode) && !s->local_parking) {
+  if (in.stop && IsRemoteMode(s->mode) && !s->local_parking) {
     s->local_parking = true;
     Enter(s, PlatformMode::kParking, in, &out);
   }
@@ -146,7 +142,7 @@ ModeOutputs StepModeMachine(const ModeParams& p, const ModeInputs& in, ModeMachi
   }
 
   // Command supervision while the controller is in charge.
-  if (Remote(s->mode) && !(s->mode == PlatformMode::kParking && s->local_parking)) {
+  if (IsRemoteMode(s->mode) && !(s->mode == PlatformMode::kParking && s->local_parking)) {
     if (in.command_bad) {
       Fault(s, kFaultBadCommand, in, &out);
     } else if (!s->command_seen) {
@@ -188,6 +184,10 @@ ModeOutputs StepModeMachine(const ModeParams& p, const ModeInputs& in, ModeMachi
       break;
   }
   return out;
+}
+
+bool IsRemoteMode(PlatformMode m) {
+  return m == PlatformMode::kEngaging || m == PlatformMode::kEngaged || m == PlatformMode::kParking;
 }
 
 }  // namespace stewart

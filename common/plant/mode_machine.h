@@ -59,6 +59,10 @@ ModeRequest MoreUrgent(ModeRequest a, ModeRequest b);
 
 enum class ForceSource { kBrakes, kRemote, kLocal };
 
+// The modes in which the remote controller's commands drive the platform (ENGAGING, ENGAGED,
+// PARKING unless the local law parks it).
+bool IsRemoteMode(PlatformMode mode);
+
 struct ModeParams {
   bool start_engaged = false;      // simulation convenience: start in ENGAGED at t = 0
   double engage_duration = 3.0;    // s

@@ -11,10 +11,6 @@
 namespace stewart {
 namespace {
 
-bool IsRemote(PlatformMode m) {
-  return m == PlatformMode::kEngaging || m == PlatformMode::kEngaged || m == PlatformMode::kParking;
-}
-
 bool IsBrakedMode(PlatformMode m) {
   return m == PlatformMode::kPowerUp || m == PlatformMode::kIdle;
 }
@@ -370,7 +366,7 @@ SupervisorOutput SafetySupervisor::Tick(const SupervisorTick& in) {
   return out;
 }
 
-bool SafetySupervisor::Stopped() const { return stop_ && braked_ && !IsRemote(mode_.mode); }
+bool SafetySupervisor::Stopped() const { return stop_ && braked_ && !IsRemoteMode(mode_.mode); }
 
 bool SafetySupervisor::RemoteInCharge() const {
   return mode_.mode == PlatformMode::kEngaging || mode_.mode == PlatformMode::kEngaged ||

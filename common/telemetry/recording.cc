@@ -1,5 +1,7 @@
 #include "common/telemetry/recording.h"
 
+#include <cstdlib>
+
 namespace stewart::telemetry {
 namespace {
 
@@ -15,6 +17,58 @@ bool Decode(const mcap::Message& m, std::vector<Stamped<T>> PlatformData::*membe
   *seq = s.msg.seq();
   (rec->platforms[*platform].*member).push_back(std::move(s));
   return true;
+}
+
+std::string Get(const std::map<std::string, std::string>& m, const char* key) {
+  const auto it = m.find(key);
+  return it == m.end() ? std::string() : it->second;
+}
+
+// rec->writers from the "dds_writer" metadata records and the channels' writer metadata,
+// with the messages of each writer's channels.
+void AttributeWriters(Recording* rec) {
+  std::map<std::pair<std::string, std::string>, WriterSeen> by_key;  // (topic, writer GUID)
+  for (const auto& [name, entries] : rec->file.metadata) {
+    if (name != "dds_writer") continue;
+    WriterSeen w;
+    w.topic = Get(entries, "topic");
+    w.writer_guid = Get(entries, "writer_guid");
+    w.participant_guid = Get(entries, "participant_guid");
+    w.type_name = Get(entries, "type_name");
+    w.first_seen_ns = std::strtoull(Get(entries, "first_seen_ns").c_str(), nullptr, 10);
+    by_key.emplace(std::make_pair(w.topic, w.writer_guid), w);
+  }
+  for (const auto& [id, ch] : rec->file.channels) {
+    const auto n = rec->channel_messages.find(id);
+    const std::uint64_t messages = n == rec->channel_messages.end() ? 0 : n->second;
+    const std::string direct = Get(ch.metadata, "dds_writer_guid");
+    const std::string participant = Get(ch.metadata, "dds_participant_guid");
+    if (!direct.empty()) {
+      WriterSeen& w = by_key[{ch.topic, direct}];
+      w.topic = ch.topic;
+      w.writer_guid = direct;
+      if (w.participant_guid.empty()) w.participant_guid = participant;
+      w.messages += messages;
+    } else if (!participant.empty()) {
+      // A telemetry batch channel: the participant's writer of the topic itself.
+      bool found = false;
+      for (auto& [key, w] : by_key) {
+        if (key.first == ch.topic && w.participant_guid == participant) {
+          w.messages += messages;
+          found = true;
+          break;
+        }
+      }
+      if (!found) {
+        WriterSeen& w = by_key[{ch.topic, "?" + participant}];
+        w.topic = ch.topic;
+        w.writer_guid = "?";
+        w.participant_guid = participant;
+        w.messages += messages;
+      }
+    }
+  }
+  for (auto& [key, w] : by_key) rec->writers.push_back(std::move(w));
 }
 
 }  // namespace
@@ -75,6 +129,7 @@ Recording LoadRecording(const std::string& path, const mcap::ReadOptions& option
       },
       options);
   for (const auto& [key, tracker] : trackers) rec.streams[key].seq = tracker.counts();
+  AttributeWriters(&rec);
   for (const auto& [name, entries] : rec.file.metadata) {
     if (name != "stewart_run") continue;
     auto get = [&](const char* k) {

@@ -44,12 +44,22 @@ struct TopicStream {
   double max_interval_s = 0.0;  // longest time between two consecutive samples
 };
 
+// A writer of a stewart_ topic the recorder saw (its "dds_writer" metadata records, or the
+// channels it made per writer), with the messages recorded from it: for the service outputs
+// read from telemetry batches, the messages of its participant's batches on that topic.
+struct WriterSeen {
+  std::string topic, writer_guid, participant_guid, type_name;
+  std::uint64_t first_seen_ns = 0;
+  std::uint64_t messages = 0;
+};
+
 struct Recording {
   mcap::ReadResult file;  // structure: schemas, channels, statistics, chunks, truncation
   std::string config_toml, config_source, software_version, loop;
   std::map<std::uint32_t, PlatformData> platforms;
   std::map<std::pair<std::string, std::uint32_t>, TopicStream> streams;  // (topic, platform)
   std::map<std::uint16_t, std::uint64_t> channel_messages;  // messages read per channel id
+  std::vector<WriterSeen> writers;                          // by topic, then writer GUID
   std::uint64_t undecodable = 0;  // messages that did not parse as their channel's type
   std::uint64_t unknown_topic = 0;
 };

@@ -21,6 +21,18 @@ class WriterBinding {
     ++refused_;
     return false;
   }
+  enum class Verdict { kAdmitted, kRebound, kRefused };
+  // Admit, except that a sample of another writer when the bound one is no longer matched
+  // (is_matched(bound) false: it left the domain) rebinds to that writer.
+  template <typename IsMatched>
+  Verdict AdmitOrRebind(std::uint64_t writer, IsMatched is_matched) {
+    if (Admit(writer)) return Verdict::kAdmitted;
+    if (is_matched(bound_)) return Verdict::kRefused;
+    --refused_;  // not a refusal after all
+    Release();
+    Admit(writer);
+    return Verdict::kRebound;
+  }
   // The bound writer has left the domain: the next writer heard is bound.
   void Release() {
     bound_ = 0;

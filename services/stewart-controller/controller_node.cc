@@ -93,12 +93,14 @@ class ControllerNode {
   // Admits a sample of `writer` through `binding`, rebinding when the bound writer has left.
   template <typename Reader>
   bool Admit(WriterBinding* binding, const Reader& reader, uint64_t writer, const char* what) {
-    if (binding->Admit(writer)) return true;
-    if (!reader.IsMatchedWriter(binding->bound())) {
-      spdlog::info("{} writer {} gone: bound to {}", what, reader.WriterGuid(binding->bound()),
+    const uint64_t was = binding->bound();
+    const auto verdict =
+        binding->AdmitOrRebind(writer, [&](uint64_t w) { return reader.IsMatchedWriter(w); });
+    if (verdict == WriterBinding::Verdict::kAdmitted) return true;
+    if (verdict == WriterBinding::Verdict::kRebound) {
+      spdlog::info("{} writer {} gone: bound to {}", what, reader.WriterGuid(was),
                    reader.WriterGuid(writer));
-      binding->Release();
-      return binding->Admit(writer);
+      return true;
     }
     if (binding->refused() == 1 || binding->refused() % 1000 == 0) {
       spdlog::warn("{} from foreign writer {} refused ({} so far)", what, reader.WriterGuid(writer),

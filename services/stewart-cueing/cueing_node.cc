@@ -119,17 +119,15 @@ class CueingNode {
     bool any = false;
     state_reader_->TakeEach([&](const stewart_msg_PlatformState& s, const dds_sample_info_t& info) {
       if (s.platform_id != config_.service.platform_id) return;
-      if (!plant_.Admit(info.publication_handle)) {
-        if (state_reader_->IsMatchedWriter(plant_.bound())) {
-          ++stats_->foreign_states;
-          if (stats_->foreign_states == 1) {
-            spdlog::warn("state from foreign writer {} refused",
-                         state_reader_->WriterGuid(info.publication_handle));
-          }
-          return;
+      const auto verdict = plant_.AdmitOrRebind(
+          info.publication_handle, [&](uint64_t w) { return state_reader_->IsMatchedWriter(w); });
+      if (verdict == WriterBinding::Verdict::kRefused) {
+        ++stats_->foreign_states;
+        if (stats_->foreign_states == 1) {
+          spdlog::warn("state from foreign writer {} refused",
+                       state_reader_->WriterGuid(info.publication_handle));
         }
-        plant_.Release();
-        plant_.Admit(info.publication_handle);
+        return;
       }
       state = s;
       any = true;

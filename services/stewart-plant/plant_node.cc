@@ -38,18 +38,6 @@ void SleepUntilMonotonic(int64_t t_ns) {
 // anyway (s beyond modes.park_duration or fallback_duration, whichever is longer).
 constexpr double kStopMargin = 2.0;
 
-SupervisorParams MakeSupervisorParams(const StewartConfig& config) {
-  SupervisorParams p;
-  p.modes = config.modes;
-  p.modes.startup_timeout = config.service.startup_timeout;
-  p.local_law = MakeScenarioConfig(config).controller;  // the nominal model, the same gains
-  p.command_deadline = config.service.command_deadline;
-  p.reference_max_age = config.service.reference_max_age;
-  p.leg_force_limit = config.gains.leg_force_limit;
-  p.engage_answers = config.service.engage_answers;
-  return p;
-}
-
 class PlantNode {
  public:
   PlantNode(const StewartConfig& config, StopSignal* stop, PlantRunStats* stats)
@@ -445,6 +433,7 @@ class PlantNode {
   // Publishes the supervisor's events (refusals at most every 10 ms per kind, reason and
   // writer, with the running count) and logs the first of each. `reader` matched the writers.
   void DrainEvents(dds_entity_t reader) {
+    if (supervisor_.events() == 0) return;  // the common case: no clock read, nothing to do
     const int64_t now = MonotonicNs();
     for (int i = 0; i < supervisor_.events(); ++i) {
       const SupervisorEvent& e = supervisor_.event(i);

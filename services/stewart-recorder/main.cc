@@ -33,7 +33,8 @@ int main(int argc, char** argv) {
     if (!summary_path.empty()) {
       stewart::JsonWriter w;
       w.BeginObject().Key("messages").Value(stats.messages);
-      w.Key("bytes").Value(static_cast<long long>(stats.bytes)).Key("topics").BeginObject();
+      w.Key("bytes").Value(static_cast<long long>(stats.bytes));
+      w.Key("writers_seen").Value(stats.writers_seen).Key("topics").BeginObject();
       for (const auto& [name, t] : stats.topics) {
         w.Key(name).BeginObject().Key("samples").Value(t.samples).Key("lost").Value(t.lost);
         w.Key("duplicates").Value(t.duplicates).Key("restarts").Value(t.restarts).EndObject();

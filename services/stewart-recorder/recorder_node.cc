@@ -1,5 +1,6 @@
 #include "services/stewart-recorder/recorder_node.h"
 
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -31,18 +32,47 @@ class RecordedTopicBase {
   virtual long long Drain(mcap::McapWriter* writer) = 0;
 };
 
+// The channels of one topic, one per writer, each named by the topic and carrying the
+// writer's identity in its metadata: every message's writer is its channel's
+// `dds_writer_guid` (topics read directly) or `dds_participant_guid` (service outputs read
+// from telemetry batches, which the participant's own writer of the topic published).
+class TopicChannels {
+ public:
+  using MakeChannel = std::function<uint16_t(const std::map<std::string, std::string>&)>;
+  TopicChannels(MakeChannel make, bool batched) : make_(std::move(make)), batched_(batched) {}
+
+  uint16_t For(dds_entity_t reader, dds_instance_handle_t writer) {
+    for (const auto& [handle, channel] : channels_) {
+      if (handle == writer) return channel;
+    }
+    dds::WriterIdentity id;
+    if (!dds::MatchedWriterIdentity(reader, writer, &id))
+      id.writer_guid = id.participant_guid = "?";
+    std::map<std::string, std::string> meta{{"dds_participant_guid", id.participant_guid}};
+    meta[batched_ ? "dds_batch_writer_guid" : "dds_writer_guid"] = id.writer_guid;
+    channels_.emplace_back(writer, make_(meta));
+    return channels_.back().second;
+  }
+
+ private:
+  MakeChannel make_;
+  bool batched_;
+  std::vector<std::pair<dds_instance_handle_t, uint16_t>> channels_;
+};
+
 template <typename Idl, typename Proto>
 class ChannelWriter {
  public:
-  ChannelWriter(uint16_t channel, TopicRecordStats* stats) : channel_(channel), stats_(stats) {}
+  explicit ChannelWriter(TopicRecordStats* stats) : stats_(stats) {}
 
   // One MCAP message: log_time the time it was taken, publish_time `published`.
-  void Write(mcap::McapWriter* writer, const Idl& s, uint64_t now, uint64_t published) {
+  void Write(mcap::McapWriter* writer, uint16_t channel, const Idl& s, uint64_t now,
+             uint64_t published) {
     Track(s.platform_id, s.seq);
     proto_.Clear();
     ToProto(s, &proto_);
     proto_.SerializeToString(&buffer_);
-    writer->WriteMessage(channel_, static_cast<uint32_t>(s.seq), now, published, buffer_);
+    writer->WriteMessage(channel, static_cast<uint32_t>(s.seq), now, published, buffer_);
   }
 
  private:
@@ -57,21 +87,21 @@ class ChannelWriter {
     stats_->restarts += after.restarts - before.restarts;
   }
 
-  uint16_t channel_;
   TopicRecordStats* stats_;
   Proto proto_;
   std::string buffer_;
   std::map<uint32_t, SequenceTracker> trackers_;  // per platform id
 };
 
-// A topic published sample by sample (hosts' inputs, mode requests, the platform mode):
-// publish_time is the sample's DDS source timestamp.
+// A topic published sample by sample (hosts' inputs, mode requests, the platform mode, safety
+// events): publish_time is the sample's DDS source timestamp.
 template <typename Idl, typename Proto>
 class RecordedTopic final : public RecordedTopicBase {
  public:
-  RecordedTopic(const dds::Participant& p, const dds::Topic& topic, uint16_t channel,
+  RecordedTopic(const dds::Participant& p, const dds::Topic& topic, TopicChannels::MakeChannel make,
                 TopicRecordStats* stats)
-      : out_(channel, stats),
+      : channels_(std::move(make), /*batched=*/false),
+        out_(stats),
         reader_(p, topic, dds::TopicQos(topic.name(), dds::Role::kRecorder)) {}
 
   long long Drain(mcap::McapWriter* writer) override {
@@ -81,7 +111,9 @@ class RecordedTopic final : public RecordedTopicBase {
       if (n < 0) break;
       const auto now = static_cast<uint64_t>(dds::WallClockNs());
       for (size_t i = 0; i < static_cast<size_t>(n); ++i) {
-        out_.Write(writer, samples_[i], now, static_cast<uint64_t>(infos_[i].source_timestamp));
+        const uint16_t channel = channels_.For(reader_.get(), infos_[i].publication_handle);
+        out_.Write(writer, channel, samples_[i], now,
+                   static_cast<uint64_t>(infos_[i].source_timestamp));
       }
       total += n;
       if (static_cast<size_t>(n) < kTake) break;
@@ -91,6 +123,7 @@ class RecordedTopic final : public RecordedTopicBase {
 
  private:
   static constexpr size_t kTake = 64;
+  TopicChannels channels_;
   ChannelWriter<Idl, Proto> out_;
   std::vector<Idl> samples_;
   std::vector<dds_sample_info_t> infos_;
@@ -98,25 +131,28 @@ class RecordedTopic final : public RecordedTopicBase {
 };
 
 // A service output, recorded from its telemetry batches (common/dds/telemetry.h) on the
-// channel of the output's own topic, one message per sample: publish_time is the sample's
+// channels of the output's own topic, one message per sample: publish_time is the sample's
 // stamp_ns (taken just before the service published it), not the batch's time.
 template <typename Idl, typename Proto>
 class RecordedBatchTopic final : public RecordedTopicBase {
  public:
   using Batch = typename dds::TelemetryBatch<Idl>::type;
 
-  RecordedBatchTopic(const dds::Participant& p, const dds::Topic& batch_topic, uint16_t channel,
-                     TopicRecordStats* stats)
-      : out_(channel, stats), reader_(p, batch_topic, dds::TelemetryQos()) {}
+  RecordedBatchTopic(const dds::Participant& p, const dds::Topic& batch_topic,
+                     TopicChannels::MakeChannel make, TopicRecordStats* stats)
+      : channels_(std::move(make), /*batched=*/true),
+        out_(stats),
+        reader_(p, batch_topic, dds::TelemetryQos()) {}
 
   long long Drain(mcap::McapWriter* writer) override {
     long long total = 0;
     for (;;) {
       const auto now = static_cast<uint64_t>(dds::WallClockNs());
-      const int n = reader_.TakeLoaned(kTake, [&](const Batch& b, const dds_sample_info_t&) {
+      const int n = reader_.TakeLoaned(kTake, [&](const Batch& b, const dds_sample_info_t& info) {
+        const uint16_t channel = channels_.For(reader_.get(), info.publication_handle);
         for (uint32_t i = 0; i < b.samples._length; ++i) {
           const Idl& s = b.samples._buffer[i];
-          out_.Write(writer, s, now, static_cast<uint64_t>(s.stamp_ns));
+          out_.Write(writer, channel, s, now, static_cast<uint64_t>(s.stamp_ns));
         }
         total += b.samples._length;
       });
@@ -127,6 +163,7 @@ class RecordedBatchTopic final : public RecordedTopicBase {
 
  private:
   static constexpr size_t kTake = 16;
+  TopicChannels channels_;
   ChannelWriter<Idl, Proto> out_;
   dds::Reader<Batch> reader_;
 };
@@ -160,18 +197,25 @@ int RunRecorder(const StewartConfig& config, const std::string& path, StopSignal
   // (common/dds/telemetry.h); the inputs from hosts and operators and the platform mode from
   // their own topics.
   std::vector<std::unique_ptr<RecordedTopicBase>> recorded;
-  auto channel = [&](const dds::Topic& t, const google::protobuf::Descriptor* d) {
-    return writer.AddChannel(schema_for(d), t.name(), "protobuf",
-                             {{"dds_topic", t.name()}, {"proto_type", d->full_name()}});
+  // A topic's channels are made as its writers appear (TopicChannels).
+  auto channels_of = [&](const dds::Topic& t, const google::protobuf::Descriptor* d) {
+    const uint16_t schema = schema_for(d);
+    return [&writer, schema, topic = t.name(),
+            type = d->full_name()](const std::map<std::string, std::string>& writer_meta) {
+      std::map<std::string, std::string> meta = writer_meta;
+      meta["dds_topic"] = topic;
+      meta["proto_type"] = type;
+      return writer.AddChannel(schema, topic, "protobuf", meta);
+    };
   };
   auto add = [&]<typename Idl, typename Proto>(const dds::Topic& t) {
     recorded.push_back(std::make_unique<RecordedTopic<Idl, Proto>>(
-        participant, t, channel(t, Proto::descriptor()), &stats->topics[t.name()]));
+        participant, t, channels_of(t, Proto::descriptor()), &stats->topics[t.name()]));
   };
   auto add_batched = [&]<typename Idl, typename Proto>(const dds::Topic& t,
                                                        const dds::Topic& batch_topic) {
     recorded.push_back(std::make_unique<RecordedBatchTopic<Idl, Proto>>(
-        participant, batch_topic, channel(t, Proto::descriptor()), &stats->topics[t.name()]));
+        participant, batch_topic, channels_of(t, Proto::descriptor()), &stats->topics[t.name()]));
   };
   add.operator()<stewart_msg_PoseDemand, msg::PoseDemand>(topics.pose_demand);
   add.operator()<stewart_msg_VehicleMotion, msg::VehicleMotion>(topics.vehicle_motion);
@@ -186,6 +230,20 @@ int RunRecorder(const StewartConfig& config, const std::string& path, StopSignal
   add.operator()<stewart_msg_ModeRequest, msg::ModeRequest>(topics.mode_request);
   add.operator()<stewart_msg_PlatformMode, msg::PlatformMode>(topics.platform_mode);
   add.operator()<stewart_msg_SafetyEvent, msg::SafetyEvent>(topics.safety_event);
+  // Every writer of a stewart_ topic that discovery reports, as one "dds_writer" metadata
+  // record each (first seen): the writers whose samples the plant refused (and so the recorder
+  // never sees on the telemetry topics) are listed too.
+  dds::PublicationWatch publications(participant.get(), "stewart_");
+  auto record_writers = [&] {
+    publications.Poll([&](const dds::WriterIdentity& id) {
+      writer.WriteMetadata("dds_writer", {{"writer_guid", id.writer_guid},
+                                          {"participant_guid", id.participant_guid},
+                                          {"topic", id.topic},
+                                          {"type_name", id.type_name},
+                                          {"first_seen_ns", std::to_string(dds::WallClockNs())}});
+      ++stats->writers_seen;
+    });
+  };
   writer.Flush();
   waitset.Attach(guard.get(), -1);
   spdlog::info("recording domain {} to {}", config.service.domain, path);
@@ -198,12 +256,14 @@ int RunRecorder(const StewartConfig& config, const std::string& path, StopSignal
   while (!stop->stop_requested()) {
     waitset.Wait(poll);  // only the stop's guard condition wakes it early
     for (auto& r : recorded) stats->messages += r->Drain(&writer);
+    record_writers();
     if (MonotonicNs() >= next_flush) {
       writer.Flush();
       next_flush = MonotonicNs() + flush_ns;
     }
   }
   for (auto& r : recorded) stats->messages += r->Drain(&writer);  // what arrived last
+  record_writers();
   writer.Close();
   stats->bytes = writer.bytes_written();
   return 0;

@@ -31,6 +31,7 @@ struct TopicRecordStats {
 struct RecorderRunStats {
   std::map<std::string, TopicRecordStats> topics;
   long long messages = 0;
+  long long writers_seen = 0;  // writers of stewart_ topics discovered (dds_writer records)
   unsigned long long bytes = 0;
 };
 

@@ -52,13 +52,55 @@ ScenarioConfig RecordedScenario(const Recording& rec, std::string* note) {
   }
 }
 
+constexpr const char* kRefusal[] = {"foreign writer", "future state", "late", "non-finite",
+                                    "over the force limit"};
+
+std::string GuidOf(const msg::SafetyEvent& e) {
+  std::string guid;
+  for (int i = 0; i < e.writer_guid_size(); ++i)
+    guid += Format("%016llx", static_cast<unsigned long long>(e.writer_guid(i)));
+  return guid;
+}
+
+// For each writer GUID the plants' safety events named: the refusals ("refused commands:
+// foreign writer", ...) of its samples, on every platform.
+std::map<std::string, std::set<std::string>> RefusalsByWriter(const Recording& rec) {
+  std::map<std::string, std::set<std::string>> out;
+  for (const auto& [id, p] : rec.platforms) {
+    for (const auto& s : p.safety_events) {
+      const auto& e = s.msg;
+      if (e.kind() > msg::EVENT_REFERENCE_REFUSED) continue;
+      const char* what = e.kind() == msg::EVENT_COMMAND_REFUSED ? "command " : "reference ";
+      out[GuidOf(e)].insert(what + std::string(e.reason() < 5 ? kRefusal[e.reason()] : "?") +
+                            Format(" (platform %u)", id));
+    }
+  }
+  return out;
+}
+
+// Every writer of a stewart_ topic the recorder saw, with what was recorded from it and what
+// the plant refused of it.
+void WritersText(const Recording& rec, std::ostream& os) {
+  if (rec.writers.empty()) return;
+  const auto refused = RefusalsByWriter(rec);
+  os << Format("\n%-36s %-32s %-32s %9s  %s\n", "writers seen: topic", "writer guid",
+               "participant guid", "messages", "refused");
+  for (const auto& w : rec.writers) {
+    os << Format("%-36s %-32s %-32s %9llu ", w.topic.c_str(), w.writer_guid.c_str(),
+                 w.participant_guid.c_str(), static_cast<unsigned long long>(w.messages));
+    const auto it = refused.find(w.writer_guid);
+    if (it != refused.end()) {
+      for (const auto& r : it->second) os << " [" << r << "]";
+    }
+    os << "\n";
+  }
+}
+
 // The plant's safety events (SafetyEvent, idl/stewart.idl): each kind of refusal with its
 // final count and every writer it named.
 void SafetyText(const Recording& rec, std::uint32_t platform_id, std::ostream& os) {
   const auto it = rec.platforms.find(platform_id);
   if (it == rec.platforms.end() || it->second.safety_events.empty()) return;
-  static const char* kRefusal[] = {"foreign writer", "future state", "late", "non-finite",
-                                   "over the force limit"};
   static const char* kRequest[] = {"not idle",
                                    "no controller answering",
                                    "several controllers",
@@ -76,9 +118,7 @@ void SafetyText(const Recording& rec, std::uint32_t platform_id, std::ostream& o
   std::set<std::string> bound;
   for (const auto& s : it->second.safety_events) {
     const auto& e = s.msg;
-    std::string guid;
-    for (int i = 0; i < e.writer_guid_size(); ++i)
-      guid += Format("%016llx", static_cast<unsigned long long>(e.writer_guid(i)));
+    const std::string guid = GuidOf(e);
     if (e.kind() == msg::EVENT_BOUND) {
       bound.insert(std::string(e.state_seq() == 0 ? "controller " : "cueing ") + guid);
       continue;
@@ -129,6 +169,7 @@ std::string SummaryText(const Recording& rec, const std::vector<PlatformAnalysis
                  key.second, s.seq.samples, rate, s.seq.lost, s.seq.gaps, s.seq.duplicates,
                  s.seq.restarts, s.max_interval_s);
   }
+  WritersText(rec, os);
   for (const auto& p : platforms) {
     os << "\nplatform " << p.platform_id
        << Format(": %lld states (t = %.3f .. %.3f s), ", p.states, p.platform_time_start,
@@ -192,6 +233,20 @@ std::string SummaryJson(const Recording& rec, const std::vector<PlatformAnalysis
     w.Key("messages")
         .Value(static_cast<long long>(n == rec.channel_messages.end() ? 0 : n->second));
     w.EndObject();
+  }
+  w.EndArray();
+  w.Key("writers").BeginArray();
+  const auto refused = RefusalsByWriter(rec);
+  for (const auto& wr : rec.writers) {
+    w.BeginObject().Key("topic").Value(wr.topic).Key("writer_guid").Value(wr.writer_guid);
+    w.Key("participant_guid").Value(wr.participant_guid).Key("type_name").Value(wr.type_name);
+    w.Key("messages").Value(static_cast<long long>(wr.messages));
+    w.Key("refused").BeginArray();
+    const auto it = refused.find(wr.writer_guid);
+    if (it != refused.end()) {
+      for (const auto& r : it->second) w.Value(r);
+    }
+    w.EndArray().EndObject();
   }
   w.EndArray();
   w.Key("topics").BeginArray();

@@ -21,3 +21,8 @@ stewart_set_warnings(mcap_bench)
 add_executable(recorder_load recorder_load.cc)
 target_link_libraries(recorder_load PRIVATE stewart_dds)
 stewart_set_warnings(recorder_load)
+
+# The demand follower before and after issue 10 in closed loop (deploy/follower-figure.sh).
+add_executable(follower_figure follower_figure.cc)
+target_link_libraries(follower_figure PRIVATE stewart_sim stewart_config stewart_cueing CLI11::CLI11)
+stewart_set_warnings(follower_figure)

@@ -7,10 +7,12 @@
 
 #include "common/config/stewart_config.h"
 #include "common/control/sliding_mode_controller.h"
+#include "common/cueing/cueing.h"
 #include "common/cueing/washout.h"
 #include "common/kinematics/forward_kinematics.h"
 #include "common/kinematics/kinematics.h"
 #include "common/plant/platform_plant.h"
+#include "common/plant/safety_supervisor.h"
 #include "common/sim/closed_loop.h"
 
 namespace stewart {
@@ -163,6 +165,62 @@ void BM_WashoutStep(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_WashoutStep);
+
+// One demand-follower step at 1 kHz on all six axes (the recoverability check simulates the
+// braking policy each step), following a jittery 60 Hz heave and roll demand.
+void BM_DemandFollowerStep(benchmark::State& state) {
+  const StewartConfig c = DefaultConfig();
+  DemandFollowerParams p;
+  p.envelope = c.geometry.envelope;
+  p.envelope_margin = c.cueing.envelope_margin;
+  p.bandwidth = c.cueing.bandwidth;
+  p.max_velocity = c.cueing.max_velocity;
+  p.max_acceleration = c.cueing.max_acceleration;
+  p.max_jerk = c.cueing.max_jerk;
+  DemandFollowerState s;
+  s.output.pose = s.target = c.geometry.neutral_pose;
+  long long k = 0;
+  for (auto _ : state) {
+    if (k % 17 == 0) {
+      Vector6d demand = c.geometry.neutral_pose;
+      demand[2] += 0.05 * std::sin(2e-3 * M_PI * static_cast<double>(k));
+      demand[3] += 0.1 * std::cos(2e-3 * M_PI * static_cast<double>(k));
+      s.target = ClampDemand(p, demand, s.target);
+    }
+    benchmark::DoNotOptimize(StepDemandFollower(p, &s));
+    ++k;
+  }
+}
+BENCHMARK(BM_DemandFollowerStep);
+
+// One engaged plant period of the safety supervisor: the bound cueing's reference and the
+// bound controller's command offered and accepted, then the tick (the plant node's hot path).
+void BM_SafetySupervisorEngagedTick(benchmark::State& state) {
+  StewartConfig c = DefaultConfig();
+  c.modes.start_engaged = true;
+  SafetySupervisor sup(MakeSupervisorParams(c));
+  constexpr WriterId kController = 1, kCueing = 2;
+  sup.BindController(kController);
+  PoseReference ref;
+  ref.pose = c.geometry.neutral_pose;
+  const Vector6d forces = Vector6d::Constant(600.0);
+  std::int64_t k = 0;
+  SupervisorTick in;
+  in.pose = c.geometry.neutral_pose;
+  for (auto _ : state) {
+    const double t = static_cast<double>(k) * 1e-3;
+    sup.OfferReference(kCueing, static_cast<std::uint64_t>(k + 1), t + 1e-3, ref, k);
+    benchmark::DoNotOptimize(
+        sup.OfferCommand(kController, static_cast<std::uint64_t>(k), forces, k, t));
+    in.t = t;
+    in.k = k;
+    in.now = t;
+    benchmark::DoNotOptimize(sup.Tick(in));
+    sup.ClearEvents();
+    ++k;
+  }
+}
+BENCHMARK(BM_SafetySupervisorEngagedTick);
 
 }  // namespace
 }  // namespace stewart

@@ -107,6 +107,18 @@ class Rogue {
     running_ = false;
     if (thread_.joinable()) thread_.join();
   }
+  // The GUID of its ActuatorCommand writer, as 32 hex digits ("" before Start()).
+  std::string CommandWriterGuid() const {
+    dds_guid_t g;
+    if (command_writer_ <= 0 || dds_get_guid(command_writer_, &g) != DDS_RETCODE_OK) return "";
+    static const char* kHex = "0123456789abcdef";
+    std::string s;
+    for (uint8_t b : g.v) {
+      s += kHex[b >> 4];
+      s += kHex[b & 15];
+    }
+    return s;
+  }
   long long commands() const { return commands_; }
   long long states() const { return states_; }
   long long references() const { return references_; }

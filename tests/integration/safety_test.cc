@@ -126,6 +126,33 @@ TEST(SafetyTest, ARogueParticipantCannotMoveThePlatform) {
   ASSERT_EQ(summary.Wait(std::chrono::seconds(60)), 0) << ReadText(d + "/summary.txt");
   EXPECT_NE(ReadText(d + "/summary.txt").find("refused commands"), std::string::npos)
       << ReadText(d + "/summary.txt");
+  // Every writer seen per topic: the rogue's command writer among the ActuatorCommand writers
+  // with its refusals, the real controller's with the commands recorded from it; the rogue's
+  // mode requests recorded from its own writer.
+  Process summary_json({Exe("stewart-telemetry"), "summary", "--json", mcap}, d + "/summary.json");
+  ASSERT_EQ(summary_json.Wait(std::chrono::seconds(60)), 0);
+  const JsonValue sj = JsonValue::Parse(ReadText(d + "/summary.json"));
+  const std::string rogue_guid = rogue.CommandWriterGuid();
+  ASSERT_EQ(rogue_guid.size(), 32u);
+  bool rogue_listed = false;
+  long long controller_messages = 0, mode_request_writers = 0;
+  for (const auto& w : sj["writers"].array()) {
+    if (w["topic"].string() == "stewart_actuator_cmd") {
+      if (w["writer_guid"].string() == rogue_guid) {
+        rogue_listed = true;
+        EXPECT_GE(w["refused"].array().size(), 2u);  // foreign writer, future state
+        EXPECT_EQ(w["messages"].number(), 0);        // none of its commands reached the telemetry
+      } else {
+        controller_messages =
+            std::max(controller_messages, static_cast<long long>(w["messages"].number()));
+      }
+    }
+    if (w["topic"].string() == "stewart_mode_request" && w["messages"].number() > 0)
+      ++mode_request_writers;
+  }
+  EXPECT_TRUE(rogue_listed) << ReadText(d + "/summary.json");
+  EXPECT_GT(controller_messages, 3000);
+  EXPECT_GE(mode_request_writers, 1);
 }
 
 // Must show: the same rogue during the lockstep paper run leaves it identical to stewart-sim.

@@ -202,5 +202,35 @@ TEST(DemandFollowerTest, BrakingPolicyComesToRest) {
   }
 }
 
+// The closed-form fast path of the recoverability check never accepts a state the simulated
+// braking rejects: random states on random limits (the shipped ones among them), concentrated
+// near the edges where the bound is tight, over several step sizes.
+TEST(DemandFollowerTest, SurelyRecoverableImpliesSimulatedRecoverable) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), pos(0.0, 1.0);
+  long long fast = 0, checked = 0;
+  for (int trial = 0; trial < 200000; ++trial) {
+    AxisLimits l{-0.1 - 0.2 * pos(rng), 0.1 + 0.2 * pos(rng),  0.2 + 0.8 * pos(rng),
+                 1.0 + 9.0 * pos(rng),  5.0 + 95.0 * pos(rng), 0.0};
+    const double dts[] = {0.0005, 0.001, 0.002, 1.0 / 60};  // 1/60: the fast path declines
+    l.dt = dts[trial % 4];
+    if (trial % 5 == 0) l = AxisLimits{-0.2, 0.2, 0.5, 4.0, 40.0, 0.001};
+    // Edge-heavy sampling: cube a uniform draw toward ±1.
+    auto edge = [&] {
+      const double x = u(rng);
+      return trial % 2 ? x : std::copysign(1.0 - std::pow(std::abs(x), 3), x);
+    };
+    const double mid = 0.5 * (l.lo + l.hi), half = 0.5 * (l.hi - l.lo);
+    const AxisState s{mid + half * edge(), l.v_max * edge(), l.a_max * edge()};
+    ++checked;
+    if (!SurelyRecoverable(s, l)) continue;
+    ++fast;
+    ASSERT_TRUE(SimulatedRecoverable(s, l))
+        << "x " << s.x << " v " << s.v << " a " << s.a << " in [" << l.lo << ", " << l.hi
+        << "], v_max " << l.v_max << " a_max " << l.a_max << " j_max " << l.j_max << " dt " << l.dt;
+  }
+  EXPECT_GT(fast, checked / 20);  // the fast path is taken, not vacuous
+}
+
 }  // namespace
 }  // namespace stewart
