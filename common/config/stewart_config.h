@@ -61,7 +61,7 @@ struct ServiceConfig {
   uint32_t platform_id = 0;
   uint32_t domain = 0;
   LoopMode loop = LoopMode::kRealTime;
-  double command_deadline = 0.02;     // s, at most kMaxCommandDeadline: no accepted command
+  double command_deadline = 0.1;      // s, at most kMaxCommandDeadline: no accepted command
                                       // for this long -> fault, park on the local law
   double state_max_age = 0.01;        // s: the controller never commands from an older state
   double reference_max_age = 0.05;    // s: ... nor from a reference older than this

@@ -274,15 +274,18 @@ ModeRequest SafetySupervisor::FilterRequest(const SupervisorTick& in) {
   return in.request;
 }
 
-const PoseReference* SafetySupervisor::RideThroughReference(const SupervisorTick& in) const {
+bool SafetySupervisor::RideThroughReference(const SupervisorTick& in, PoseReference* out) const {
   const std::size_t slot = static_cast<std::size_t>(in.k) % kRing;
-  if (reference_state_[slot] == in.k) return &references_[slot];
-  if (newest_reference_ < 0) return nullptr;
-  const std::size_t newest = static_cast<std::size_t>(newest_reference_) % kRing;
-  if (std::abs(reference_time_[newest] - in.t) <= params_.reference_max_age) {
-    return &references_[newest];
+  if (reference_state_[slot] == in.k) {
+    *out = references_[slot];
+    return true;
   }
-  return nullptr;
+  if (newest_reference_ < 0) return false;
+  const std::size_t newest = static_cast<std::size_t>(newest_reference_) % kRing;
+  const double dt = in.t - reference_time_[newest];
+  if (!(std::abs(dt) <= params_.reference_max_age)) return false;
+  *out = ExtrapolateReference(references_[newest], dt);
+  return true;
 }
 
 Vector6d SafetySupervisor::LocalLaw(const SupervisorTick& in, const PoseReference& r,
@@ -336,10 +339,10 @@ SupervisorOutput SafetySupervisor::Tick(const SupervisorTick& in) {
         forces = accepted_forces_;
         out.source = AppliedSource::kController;
       } else {
-        const PoseReference* r = RideThroughReference(in);
-        const PoseReference hold = StillReference(in.pose);
+        PoseReference r;
+        if (!RideThroughReference(in, &r)) r = StillReference(in.pose);
         bool ok = false;
-        forces = LocalLaw(in, r != nullptr ? *r : hold, &ok);
+        forces = LocalLaw(in, r, &ok);
         brakes = !ok;
         out.source = ok ? AppliedSource::kRideThrough : AppliedSource::kBrakes;
         if (ok) ++counters_.ride_through_ticks;

@@ -18,8 +18,9 @@
 //     modes.start_engaged the node binds the one matched controller before the first state.
 //  3. Ride-through. In a controller-driven mode without the bound controller's answer to state
 //     k, the plant runs its own sliding-mode law (the controller's law, model and gains: the
-//     switch is bumpless) on the bound cueing's reference for step k, or the newest one within
-//     reference_max_age, else holding the sensed pose; counted. The command deadline (time
+//     switch is bumpless) on the bound cueing's reference for step k, or the newest one
+//     extrapolated to t_k (ExtrapolateReference) when within reference_max_age, else holding
+//     the sensed pose; counted. The command deadline (time
 //     since the last accepted command) still faults.
 //  4. Interlocks. ENGAGE only from IDLE with both bound and no stop under way; RESET only while
 //     the brakes hold; forward-kinematics failure: brakes until RESET (mode_machine.h).
@@ -195,7 +196,9 @@ class SafetySupervisor {
   bool RefuseCommand(Refusal why, WriterId writer, std::uint64_t state_seq);
   void RefuseReference(Refusal why, WriterId writer, std::uint64_t state_seq);
   ModeRequest FilterRequest(const SupervisorTick& in);
-  const PoseReference* RideThroughReference(const SupervisorTick& in) const;
+  // The reference for state in.k, else the newest extrapolated to in.t if at most
+  // reference_max_age away; false when there is none.
+  bool RideThroughReference(const SupervisorTick& in, PoseReference* out) const;
   Vector6d LocalLaw(const SupervisorTick& in, const PoseReference& reference, bool* ok) const;
 
   SupervisorParams params_;

@@ -11,6 +11,7 @@
 #include "common/dds/topics.h"
 #include "common/dds/translate.h"
 #include "common/sim/tracking_metrics.h"
+#include "common/trajectory/reference.h"
 #include "common/util/writer_binding.h"
 
 namespace stewart {
@@ -171,8 +172,18 @@ class ControllerNode {
       ++stats_->stale_references;
       status.status = kStatusStaleReference;
     } else {
-      const SmcInput in{FromIdl6(state.pose), FromIdl6(state.pose_dot), FromIdl6(reference->pose),
-                        FromIdl6(reference->pose_dot), FromIdl6(reference->pose_ddot)};
+      // The reference for this state, or the newest carried on to the state's time (the
+      // cueing is late; at most reference_max_age).
+      PoseReference r;
+      r.pose = FromIdl6(reference->pose);
+      r.pose_dot = FromIdl6(reference->pose_dot);
+      r.pose_ddot = FromIdl6(reference->pose_ddot);
+      if (reference->state_seq != state.seq) {
+        r = ExtrapolateReference(r, state.platform_time - reference->platform_time);
+        ++stats_->extrapolated_references;
+      }
+      const SmcInput in{FromIdl6(state.pose), FromIdl6(state.pose_dot), r.pose, r.pose_dot,
+                        r.pose_ddot};
       const SmcOutput out = CalcSlidingModeControl(model_, in);
       ToIdl(out.error, status.error);
       ToIdl(out.sliding, status.sliding);

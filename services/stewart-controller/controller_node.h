@@ -27,6 +27,7 @@ struct ControllerRunStats {
   long long commands = 0;
   long long stale_states = 0;
   long long stale_references = 0;
+  long long extrapolated_references = 0;  // answered on the newest reference carried on
   long long law_faults = 0;
   long long telemetry_dropped = 0;   // telemetry copies dropped (common/dds/telemetry.h)
   long long foreign_states = 0;      // states of another writer than the bound plant: refused

@@ -25,10 +25,12 @@ int main(int argc, char** argv) {
             stewart::FormatSummaryJson(stats.tracking, stewart::MakeScenarioConfig(c))))
       return 1;
     spdlog::info(
-        "{} states, {} commands, {} stale states, {} stale references, {} law faults, {} "
-        "telemetry copies dropped, {} foreign states and {} foreign references refused",
-        stats.states, stats.commands, stats.stale_states, stats.stale_references, stats.law_faults,
-        stats.telemetry_dropped, stats.foreign_states, stats.foreign_references);
+        "{} states, {} commands, {} stale states, {} stale references, {} extrapolated references, "
+        "{} law faults, {} telemetry copies dropped, {} foreign states and {} foreign references "
+        "refused",
+        stats.states, stats.commands, stats.stale_states, stats.stale_references,
+        stats.extrapolated_references, stats.law_faults, stats.telemetry_dropped,
+        stats.foreign_states, stats.foreign_references);
     return rc;
   });
 }

@@ -50,3 +50,7 @@ stewart_integration_test(xplane_bridge_test TIMEOUT 120
 # a killed controller, a stopped plant, two platforms on one domain.
 stewart_integration_test(safety_test LOCK TIMEOUT 300
   LIBS stewart_dds stewart_mcap stewart_proto stewart_util SERVICES ${deployment_services})
+
+# The real-time loop under stalls (SIGSTOP) and kills of each process (domains 125-130).
+stewart_integration_test(availability_test LOCK TIMEOUT 300
+  LIBS stewart_mcap stewart_proto stewart_util SERVICES ${deployment_services})

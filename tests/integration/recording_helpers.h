@@ -1,9 +1,13 @@
 #pragma once
 
-// Helpers of the integration tests: JSON comparison, the decoded messages of a recording, and
-// the paper scenario run in one process and through the lockstep deployment.
+// Helpers of the integration tests: waiting for a log line, a service's pid in a launched run,
+// the plant's parked end, JSON comparison, the decoded messages of a recording, and the paper
+// scenario run in one process and through the lockstep deployment.
+
+#include <sys/types.h>
 
 #include <functional>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <utility>
@@ -16,6 +20,35 @@
 #include "tests/integration/process.h"
 
 namespace stewart {
+
+// Waits up to `seconds` for `text` to appear in the log at `path`.
+inline void WaitForLog(const std::string& path, const std::string& text, int seconds = 30) {
+  for (int i = 0; i < seconds * 20 && testing::ReadText(path).find(text) == std::string::npos;
+       ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+}
+
+inline pid_t PidOf(const std::string& run_dir, const std::string& service) {
+  std::istringstream pids(testing::ReadText(run_dir + "/pids.txt"));
+  std::string name;
+  pid_t pid = -1;
+  while (pids >> name >> pid) {
+    if (name == service) return pid;
+  }
+  return -1;
+}
+
+// The plant's end of a real-time run: parked at the park pose, at rest, on the brakes.
+inline void ExpectParkedAndBraked(const JsonValue& plant) {
+  EXPECT_TRUE(plant["braked_at_exit"].boolean());
+  EXPECT_FALSE(plant["stop_immediate"].boolean());
+  EXPECT_EQ(plant["final_mode"].string(), "idle");
+  const auto& pose = plant["final_pose"].array();
+  EXPECT_NEAR(pose[2].number(), 0.55 - 0.15, 0.003);
+  for (int i : {0, 1, 3, 4, 5}) EXPECT_NEAR(pose[static_cast<size_t>(i)].number(), 0.0, 0.003);
+  for (const auto& v : plant["final_pose_dot"].array()) EXPECT_NEAR(v.number(), 0.0, 0.003);
+}
 
 // Every number of `a` within 1e-9 of the same path in `b`; strings and booleans equal.
 inline void ExpectJsonNear(const JsonValue& a, const JsonValue& b, const std::string& path) {

@@ -27,35 +27,8 @@ using testing::Process;
 using testing::ReadText;
 using testing::Rogue;
 
-void WaitForLog(const std::string& path, const std::string& text, int seconds = 30) {
-  for (int i = 0; i < seconds * 20 && ReadText(path).find(text) == std::string::npos; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-}
-
-pid_t PidOf(const std::string& run_dir, const std::string& service) {
-  std::istringstream pids(ReadText(run_dir + "/pids.txt"));
-  std::string name;
-  pid_t pid = -1;
-  while (pids >> name >> pid) {
-    if (name == service) return pid;
-  }
-  return -1;
-}
-
 double Refused(const JsonValue& plant, const char* what, const char* reason) {
   return plant[what][reason].number();
-}
-
-// The plant's end of a real-time run: parked at the park pose, at rest, on the brakes.
-void ExpectParkedAndBraked(const JsonValue& plant) {
-  EXPECT_TRUE(plant["braked_at_exit"].boolean());
-  EXPECT_FALSE(plant["stop_immediate"].boolean());
-  EXPECT_EQ(plant["final_mode"].string(), "idle");
-  const auto& pose = plant["final_pose"].array();
-  EXPECT_NEAR(pose[2].number(), 0.55 - 0.15, 0.003);
-  for (int i : {0, 1, 3, 4, 5}) EXPECT_NEAR(pose[static_cast<size_t>(i)].number(), 0.0, 0.003);
-  for (const auto& v : plant["final_pose_dot"].array()) EXPECT_NEAR(v.number(), 0.0, 0.003);
 }
 
 // Must show: a rogue that copies the QoS from discovery and publishes commands (right answers

@@ -6,7 +6,10 @@
 
 #include <gtest/gtest.h>
 
+#include "common/control/sliding_mode_controller.h"
 #include "common/geometry/platform_geometry.h"
+#include "common/plant/platform_plant.h"
+#include "common/trajectory/reference.h"
 
 namespace stewart {
 namespace {
@@ -217,6 +220,47 @@ TEST(SafetySupervisorTest, ALateAnswerRidesThroughOnTheLocalLawAndTheDeadlineSti
   EXPECT_FALSE(h.sup().OfferCommand(kController, static_cast<std::uint64_t>(h.k() - 3), Forces(1.0),
                                     h.k(), h.now()));
   EXPECT_EQ(Refused(h.sup(), Refusal::kLate), 1u);
+}
+
+// Controller and cueing both late: the ride-through runs the local law on the newest
+// reference carried on to each tick's time (constant acceleration), exactly.
+TEST(SafetySupervisorTest, RideThroughExtrapolatesTheNewestReference) {
+  const SupervisorParams p = Params();
+  Harness h(p);
+  h.Engage();
+  for (int i = 0; i < 10; ++i) h.Step();
+  const std::int64_t k0 = h.k();
+  PoseReference r;
+  r.pose = h.pose();
+  r.pose_dot << 0.1, 0.0, 0.05, 0.0, 0.0, 0.02;
+  r.pose_ddot << 0.0, 0.0, 0.5, 0.0, 0.2, 0.0;
+  h.sup().OfferReference(kCueing, static_cast<std::uint64_t>(k0), static_cast<double>(k0) * kDt, r,
+                         k0);
+  for (int i = 0; i < 6; ++i) {
+    const PoseReference want = ExtrapolateReference(r, static_cast<double>(i) * kDt);
+    const SmcOutput law = CalcSlidingModeControl(
+        p.local_law,
+        SmcInput{h.pose(), Vector6d::Zero(), want.pose, want.pose_dot, want.pose_ddot});
+    const SupervisorOutput out = h.Tick();
+    ASSERT_EQ(out.source, AppliedSource::kRideThrough) << i;
+    const Vector6d expected = ClampLegForces(law.leg_forces, p.leg_force_limit, nullptr);
+    for (int leg = 0; leg < 6; ++leg) EXPECT_DOUBLE_EQ(out.leg_forces[leg], expected[leg]) << i;
+  }
+}
+
+TEST(ExtrapolateReferenceTest, ConstantAccelerationExactlyAndBackwards) {
+  PoseReference r;
+  r.pose << 0.1, -0.2, 1.0, 0.01, 0.02, -0.03;
+  r.pose_dot << 0.5, 0.0, -0.1, 0.2, 0.0, 0.1;
+  r.pose_ddot << 1.0, -2.0, 0.0, 0.0, 3.0, 0.0;
+  const PoseReference f = ExtrapolateReference(r, 0.02);
+  EXPECT_NEAR(f.pose[0], 0.1 + 0.5 * 0.02 + 0.5 * 1.0 * 0.0004, 1e-15);
+  EXPECT_NEAR(f.pose_dot[4], 3.0 * 0.02, 1e-15);
+  const PoseReference back = ExtrapolateReference(f, -0.02);
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_NEAR(back.pose[i], r.pose[i], 1e-15);
+    EXPECT_NEAR(back.pose_dot[i], r.pose_dot[i], 1e-15);
+  }
 }
 
 // RESET then ENGAGE with the controller dead: the old command is never applied (it answers an

@@ -1,0 +1,197 @@
+// Availability of the real-time loop (docs/service.md, "Ride-through"): each process stalled
+// (SIGSTOP for 50 ms, then SIGCONT) in the middle of an engaged real-time run, and the cueing
+// killed. A late controller or cueing is ridden through on the plant's own law and the
+// extrapolated reference, with no fault and the platform within 5 mm of its reference; a
+// stalled plant or recorder costs nothing; a silence longer than command_deadline faults and
+// parks. Real processes over Cyclone DDS on 127.0.0.1, domains 125-130, bounded in time.
+
+#include <signal.h>
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <string>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "common/util/json_reader.h"
+#include "stewart.pb.h"
+#include "tests/integration/process.h"
+#include "tests/integration/recording_helpers.h"
+
+namespace stewart {
+namespace {
+
+using testing::Exe;
+using testing::FreshDir;
+using testing::Process;
+using testing::ReadText;
+
+struct StallRun {
+  JsonValue plant;
+  std::string mcap;
+};
+
+// A 9 s engaged real-time paper run on `domain`; from 2.5 s on, `service` is stopped for
+// `stall` three times, 1.5 s apart (or killed, when `kill_it`).
+StallRun RunWithStalls(const std::string& name, int domain, const std::string& service,
+                       std::chrono::milliseconds stall, bool kill_it = false) {
+  const std::string d = FreshDir(name);
+  const std::string config = d + "/run.toml";
+  std::ofstream(config) << "[service]\nloop = \"realtime\"\n"
+                           "[modes]\nstart_engaged = true\n[scenario]\nmetrics_start = 1.0\n";
+  std::vector<std::string> argv = {Exe("stewart-launch"),
+                                   "--config",
+                                   config,
+                                   "--domain",
+                                   std::to_string(domain),
+                                   "--out",
+                                   d + "/run",
+                                   "--duration",
+                                   "9"};
+  if (kill_it) argv.push_back("--keep-going");  // the others run on without it
+  Process launch(argv, d + "/launch.log");
+  WaitForLog(d + "/run/plant.log", "running");
+  std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+  const pid_t pid = PidOf(d + "/run", "stewart-" + service);
+  EXPECT_GT(pid, 0) << service;
+  if (pid > 0) {
+    if (kill_it) {
+      kill(pid, SIGKILL);
+    } else {
+      for (int i = 0; i < 3; ++i) {
+        kill(pid, SIGSTOP);
+        std::this_thread::sleep_for(stall);
+        kill(pid, SIGCONT);
+        std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+      }
+    }
+  }
+  const int rc = launch.Wait(std::chrono::seconds(60));
+  if (!kill_it) {
+    EXPECT_EQ(rc, 0) << ReadText(d + "/launch.log");
+  }
+  StallRun r;
+  r.plant = JsonValue::Parse(ReadText(d + "/run/plant.json"));
+  r.mcap = d + "/run/run.mcap";
+  return r;
+}
+
+struct Tracking {
+  size_t checked = 0, ride_through = 0, faulted = 0;
+  double worst_m = 0.0, worst_rad = 0.0;
+  bool finite = true;
+};
+
+// Every engaged state after 1 s against the recorded reference for it: the largest deviation
+// (translation, rotation), the states on ride-through, any state in FAULT.
+Tracking TrackingOf(const std::string& mcap) {
+  const auto refs = Messages<msg::Reference>(mcap, "stewart_reference");
+  const auto states = Messages<msg::PlatformState>(mcap, "stewart_platform_state");
+  std::map<uint64_t, const msg::Reference*> ref_of;
+  for (const auto& [t, r] : refs) ref_of[r.state_seq()] = &r;
+  Tracking k;
+  for (const auto& [t, s] : states) {
+    for (double f : s.leg_force()) k.finite = k.finite && std::isfinite(f);
+    if (s.mode() == msg::MODE_FAULT) ++k.faulted;
+    if (s.mode() != msg::MODE_ENGAGED || s.platform_time() < 1.0) continue;
+    if (s.force_source() == msg::FORCE_RIDE_THROUGH) ++k.ride_through;
+    const auto it = ref_of.find(s.seq());
+    if (it == ref_of.end()) continue;
+    for (int i = 0; i < 3; ++i) {
+      k.worst_m = std::max(k.worst_m, std::abs(s.pose(i) - it->second->pose(i)));
+      k.worst_rad = std::max(k.worst_rad, std::abs(s.pose(i + 3) - it->second->pose(i + 3)));
+    }
+    ++k.checked;
+  }
+  return k;
+}
+
+// Must show: a controller silent for 50 ms (three times) is ridden through on the plant's own
+// law: no fault latched, ride-through ticks counted, the platform within 5 mm of its reference.
+TEST(AvailabilityTest, AControllerStalledFor50msIsRiddenThroughWithoutAFault) {
+  const StallRun r =
+      RunWithStalls("stall_controller", 125, "controller", std::chrono::milliseconds(50));
+  EXPECT_EQ(r.plant["fault_bits"].number(), 0);
+  EXPECT_GE(r.plant["ride_through_ticks"].number(), 3 * 40);
+  ExpectParkedAndBraked(r.plant);
+  const Tracking k = TrackingOf(r.mcap);
+  EXPECT_TRUE(k.finite);
+  EXPECT_EQ(k.faulted, 0u);
+  EXPECT_GT(k.checked, 6000u);
+  EXPECT_GE(k.ride_through, 3u * 40u);
+  EXPECT_LT(k.worst_m, 0.005);
+  EXPECT_LT(k.worst_rad, 0.005);
+}
+
+// Must show: a cueing silent for 50 ms: the controller and the plant carry the last reference
+// on (extrapolated, at most reference_max_age), no fault; the states that have a reference stay
+// within 5 mm of it.
+TEST(AvailabilityTest, ACueingStalledFor50msIsExtrapolatedWithoutAFault) {
+  const StallRun r = RunWithStalls("stall_cueing", 126, "cueing", std::chrono::milliseconds(50));
+  EXPECT_EQ(r.plant["fault_bits"].number(), 0);
+  ExpectParkedAndBraked(r.plant);
+  const Tracking k = TrackingOf(r.mcap);
+  EXPECT_TRUE(k.finite);
+  EXPECT_EQ(k.faulted, 0u);
+  EXPECT_GT(k.checked, 6000u);
+  EXPECT_LT(k.worst_m, 0.005);
+  EXPECT_LT(k.worst_rad, 0.005);
+}
+
+// Must show: a plant stalled for 50 ms resumes; no fault, the loop goes on.
+TEST(AvailabilityTest, APlantStalledFor50msResumesWithoutAFault) {
+  const StallRun r = RunWithStalls("stall_plant", 127, "plant", std::chrono::milliseconds(50));
+  EXPECT_EQ(r.plant["fault_bits"].number(), 0);
+  ExpectParkedAndBraked(r.plant);
+  const Tracking k = TrackingOf(r.mcap);
+  EXPECT_TRUE(k.finite);
+  EXPECT_EQ(k.faulted, 0u);
+  EXPECT_GT(k.checked, 6000u);
+  EXPECT_LT(k.worst_m, 0.005);
+}
+
+// Must show: a recorder stalled for 300 ms (three times) loses nothing (the telemetry queues
+// and the reliable batch writers hold what it has not taken) and the loop never notices.
+TEST(AvailabilityTest, ARecorderStalledFor300msLosesNothing) {
+  const StallRun r =
+      RunWithStalls("stall_recorder", 128, "recorder", std::chrono::milliseconds(300));
+  EXPECT_EQ(r.plant["fault_bits"].number(), 0);
+  const std::string d = std::string(STEWART_TEST_WORK_DIR) + "/stall_recorder/run";
+  const JsonValue rec = JsonValue::Parse(ReadText(d + "/recorder.json"));
+  for (const char* topic :
+       {"stewart_platform_state", "stewart_actuator_cmd", "stewart_reference"}) {
+    EXPECT_EQ(rec["topics"][topic]["lost"].number(), 0) << topic;
+    EXPECT_GT(rec["topics"][topic]["samples"].number(), 8000) << topic;
+  }
+}
+
+// Must show: a controller silent for longer than command_deadline (0.1 s; here 300 ms) faults:
+// the plant parks on its own law, then brakes; no non-finite force ever.
+TEST(AvailabilityTest, AControllerSilentPastTheDeadlineFaultsAndParks) {
+  const StallRun r =
+      RunWithStalls("stall_controller_long", 129, "controller", std::chrono::milliseconds(300));
+  EXPECT_NE(static_cast<int>(r.plant["fault_bits"].number()) & 0x1, 0);  // command timeout
+  EXPECT_TRUE(r.plant["braked_at_exit"].boolean());
+  const Tracking k = TrackingOf(r.mcap);
+  EXPECT_TRUE(k.finite);
+  EXPECT_GT(k.faulted, 0u);
+}
+
+// Must show: a killed cueing: the last reference is carried on for reference_max_age, then
+// the controller has none to answer with and the plant holds its pose on its own law until the
+// command deadline faults it and it parks; the brakes hold at the end, no non-finite force.
+TEST(AvailabilityTest, AKilledCueingFadesThenFaultsAndParks) {
+  const StallRun r = RunWithStalls("kill_cueing", 130, "cueing", std::chrono::milliseconds(0),
+                                   /*kill_it=*/true);
+  EXPECT_NE(static_cast<int>(r.plant["fault_bits"].number()) & 0x1, 0);  // command timeout
+  EXPECT_TRUE(r.plant["braked_at_exit"].boolean());
+  const Tracking k = TrackingOf(r.mcap);
+  EXPECT_TRUE(k.finite);
+  EXPECT_GT(k.faulted, 0u);
+}
+
+}  // namespace
+}  // namespace stewart
