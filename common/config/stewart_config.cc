@@ -243,6 +243,15 @@ void ValidateConfig(const StewartConfig& c, std::string_view origin) {
   if (c.service.spin_margin >= c.dt) {
     fail("service.spin_margin must be shorter than one period (plant.dt)");
   }
+  if (c.service.standby_controllers > 0 &&
+      !(c.controller.liveliness_lease >= 2.0 * c.dt &&
+        c.controller.liveliness_lease < c.service.command_deadline)) {
+    std::ostringstream os;
+    os << "controller.liveliness_lease = " << c.controller.liveliness_lease
+       << " s must be at least two periods (2 plant.dt) and shorter than service.command_deadline"
+          " (the standby must own the commands before the deadline faults)";
+    fail(os.str());
+  }
   if (c.cueing.host_lockstep &&
       (c.service.loop != LoopMode::kLockstep || c.cueing.source != CueSource::kDemand)) {
     fail("cueing.host_lockstep needs service.loop = \"lockstep\" and cueing.source = \"demand\"");
@@ -308,6 +317,8 @@ StewartConfig ParseConfig(std::string_view toml_text, std::string_view source_na
                                  {"sat", SwitchingFunction::kSaturation},
                                  {"smooth", SwitchingFunction::kSmooth}},
                                 &c.gains.switching);
+    r.Integer("ownership_strength", &c.controller.ownership_strength, 0, 1000000000);
+    r.Number("liveliness_lease", &c.controller.liveliness_lease, 0.001, kMaxCommandDeadline);
     r.RejectUnknownKeys();
   }
   {
@@ -370,6 +381,7 @@ StewartConfig ParseConfig(std::string_view toml_text, std::string_view source_na
     r.Integer("wait_for_readers", &c.service.wait_for_readers, 0, 100);
     r.Integer("realtime_priority", &c.service.realtime_priority, 0, 99);
     r.Integer("engage_answers", &c.service.engage_answers, 1, 10000);
+    r.Integer("standby_controllers", &c.service.standby_controllers, 0, 3);
     r.Number("spin_margin", &c.service.spin_margin, 0.0, 0.01);
     r.Number("telemetry_interval", &c.service.telemetry_interval, 0.0, 1.0, true);
     r.RejectUnknownKeys();
@@ -459,6 +471,7 @@ SupervisorParams MakeSupervisorParams(const StewartConfig& config) {
   p.reference_max_age = config.service.reference_max_age;
   p.leg_force_limit = config.gains.leg_force_limit;
   p.engage_answers = config.service.engage_answers;
+  p.standby_controllers = config.service.standby_controllers;
   return p;
 }
 

@@ -10,7 +10,8 @@
 //                 base_joints / platform_joints = [[x, y, z] × 6] (m, frames B and P)
 //   [envelope]    min / max = [x y z roll pitch yaw] (m, rad)
 //   [inertia]     mass, ixx, iyy, izz, gravity            the controller's nominal model
-//   [controller]  lambda, k, phi (scalar or 6 values), switching, smooth_delta
+//   [controller]  lambda, k, phi (scalar or 6 values), switching, smooth_delta,
+//                 ownership_strength, liveliness_lease (hot standby)
 //   [limits]      leg_force (N), applied by the controller and by the actuators
 //   [actuator]    rated_force (N): what the actuators are rated for; leg_force may not exceed it
 //   [plant]       dt, mass_scale, inertia_scale, disturbance_force, disturbance_torque,
@@ -72,6 +73,17 @@ struct ServiceConfig {
   double spin_margin = 0.0;           // s before each real-time tick polled instead of slept
   double telemetry_interval = 0.002;  // s: telemetry copies are sent in batches this often
   int engage_answers = 50;  // states in a row a controller and a cueing answer before ENGAGE
+  // Hot standby (docs/service.md): controllers beyond the primary that ENGAGE may bind, 0..3.
+  // Above 0 the ActuatorCommand topic is OWNERSHIP EXCLUSIVE with MANUAL_BY_TOPIC liveliness:
+  // the plant's reader takes the strongest live controller's commands.
+  int standby_controllers = 0;
+};
+
+// One controller instance's place among hot standbys ([controller] ownership_strength,
+// liveliness_lease; used when service.standby_controllers > 0).
+struct ControllerInstanceConfig {
+  int ownership_strength = 100;    // the strongest live controller owns the commands
+  double liveliness_lease = 0.01;  // s: a controller silent this long loses the ownership
 };
 
 // The longest command deadline accepted (s): ride-through on the plant's own law covers a late
@@ -108,6 +120,7 @@ struct StewartConfig {
   std::string source = "<defaults>";
   PlatformGeometry geometry;
   RigidBodyInertia nominal_inertia;  // the controller's model
+  ControllerInstanceConfig controller;
   SmcGains gains;
   double actuator_rated_force = 5000.0;  // N, [actuator] rated_force: bounds limits.leg_force
   PlantScaling scaling;

@@ -93,6 +93,21 @@ std::string GuidHex(const dds_guid_t& guid) {
   return s;
 }
 
+void GuidHalves(const dds_guid_t& guid, uint64_t halves[2]) {
+  halves[0] = halves[1] = 0;
+  for (int i = 0; i < 16; ++i) halves[i / 8] = (halves[i / 8] << 8) | guid.v[i];
+}
+
+bool MatchedWriterGuids(dds_entity_t reader, dds_instance_handle_t writer, dds_guid_t* writer_guid,
+                        dds_guid_t* participant_guid) {
+  dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(reader, writer);
+  if (ep == nullptr) return false;
+  *writer_guid = ep->key;
+  *participant_guid = ep->participant_key;
+  dds_builtintopic_free_endpoint(ep);
+  return true;
+}
+
 namespace {
 
 WriterIdentity IdentityOf(const dds_builtintopic_endpoint_t& ep) {
@@ -149,10 +164,9 @@ int PublicationWatch::Poll(const std::function<void(const WriterIdentity&)>& vis
 
 void GuidHalvesOfMatchedWriter(dds_entity_t reader, dds_instance_handle_t writer,
                                uint64_t halves[2]) {
-  uint8_t g[16];
+  dds_guid_t g;
   halves[0] = halves[1] = 0;
-  if (!MatchedWriterGuid(reader, writer, g)) return;
-  for (int i = 0; i < 16; ++i) halves[i / 8] = (halves[i / 8] << 8) | g[i];
+  if (MatchedWriterGuid(reader, writer, g.v)) GuidHalves(g, halves);
 }
 
 }  // namespace stewart::dds

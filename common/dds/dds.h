@@ -99,6 +99,17 @@ class Qos {
     dds_qset_liveliness(qos_, DDS_LIVELINESS_AUTOMATIC, lease.count());
     return *this;
   }
+  // Hot standby: the strongest live writer of an instance owns it (readers see only its
+  // samples); a writer silent for `lease` (it asserts liveliness by writing) loses it.
+  Qos& ExclusiveOwnership(int32_t strength) {
+    dds_qset_ownership(qos_, DDS_OWNERSHIP_EXCLUSIVE);
+    dds_qset_ownership_strength(qos_, strength);
+    return *this;
+  }
+  Qos& ManualByTopicLiveliness(std::chrono::nanoseconds lease) {
+    dds_qset_liveliness(qos_, DDS_LIVELINESS_MANUAL_BY_TOPIC, lease.count());
+    return *this;
+  }
   const dds_qos_t* get() const { return qos_; }
 
  private:
@@ -113,6 +124,12 @@ void GuidHalvesOfMatchedWriter(dds_entity_t reader, dds_instance_handle_t writer
 
 // A GUID as 32 lower-case hex digits (the form the reports and SafetyEvent readers print).
 std::string GuidHex(const dds_guid_t& guid);
+// A GUID as two big-endian 64-bit halves (SafetyEvent.writer_guid, PlatformState.controller_guid).
+void GuidHalves(const dds_guid_t& guid, uint64_t halves[2]);
+// The GUIDs of writer `writer` matched by `reader` and of its participant; false when it is not
+// (or no longer) matched.
+bool MatchedWriterGuids(dds_entity_t reader, dds_instance_handle_t writer, dds_guid_t* writer_guid,
+                        dds_guid_t* participant_guid);
 
 // Who wrote: a writer's GUID, its participant's GUID, its topic and type (as discovery tells).
 struct WriterIdentity {

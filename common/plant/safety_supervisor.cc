@@ -89,6 +89,11 @@ void ValidateSupervisorParams(const SupervisorParams& p) {
     throw std::invalid_argument("leg_force_limit must be finite and > 0 N, got " +
                                 std::to_string(p.leg_force_limit));
   }
+  if (p.standby_controllers < 0 || p.standby_controllers >= AnswerCandidates::kCapacity) {
+    throw std::invalid_argument("standby_controllers must be in [0, " +
+                                std::to_string(AnswerCandidates::kCapacity - 1) + "], got " +
+                                std::to_string(p.standby_controllers));
+  }
   if (p.engage_answers < 1 || p.engage_answers > 100000) {
     throw std::invalid_argument("engage_answers must be in [1, 100000], got " +
                                 std::to_string(p.engage_answers));
@@ -116,11 +121,12 @@ bool AnswerCandidates::Note(WriterId writer, std::int64_t answered, std::int64_t
   return false;
 }
 
-int AnswerCandidates::Qualified(int n, std::int64_t newest, WriterId* writer) const {
+int AnswerCandidates::Qualified(int n, std::int64_t newest,
+                                std::array<WriterId, kCapacity>* writers) const {
   int count = 0;
   for (const AnswerRun& r : runs_) {
     if (r.writer == 0 || r.run < n || r.last_state < newest - 1) continue;
-    if (count++ == 0) *writer = r.writer;
+    (*writers)[static_cast<std::size_t>(count++)] = r.writer;
   }
   return count;
 }
@@ -158,14 +164,35 @@ void SafetySupervisor::RefuseReference(Refusal why, WriterId writer, std::uint64
   }
 }
 
+bool SafetySupervisor::IsBoundController(WriterId writer) const {
+  if (writer == 0) return false;
+  for (int i = 0; i < n_controllers_; ++i) {
+    if (controllers_[static_cast<std::size_t>(i)] == writer) return true;
+  }
+  return false;
+}
+
 void SafetySupervisor::BindController(WriterId writer) {
-  controller_ = writer;
+  if (writer == 0 || IsBoundController(writer) || n_controllers_ > params_.standby_controllers) {
+    return;
+  }
+  controllers_[static_cast<std::size_t>(n_controllers_++)] = writer;
+  if (controller_ == 0) controller_ = writer;
   Emit(SupervisorEvent::Kind::kBound, 0, writer, 0, 0);
+}
+
+void SafetySupervisor::OfferControllerStatus(WriterId writer, std::uint64_t state_seq,
+                                             std::int64_t k) {
+  // Only a candidate while nothing is bound; statuses never drive the legs.
+  if (n_controllers_ > 0) return;
+  const std::int64_t answered = AsState(state_seq);
+  if (answered > k || answered < k - 1) return;
+  controller_candidates_.Note(writer, answered, k);
 }
 
 bool SafetySupervisor::OfferCommand(WriterId writer, std::uint64_t state_seq,
                                     const Vector6d& leg_forces, std::int64_t k, double now) {
-  const bool bound_writer = controller_ != 0 && writer == controller_;
+  const bool bound_writer = IsBoundController(writer);
   if (!leg_forces.allFinite()) {
     if (bound_writer) bad_command_ = true;  // a broken controller: the mode machine faults
     return RefuseCommand(Refusal::kNonFinite, writer, state_seq);
@@ -175,17 +202,26 @@ bool SafetySupervisor::OfferCommand(WriterId writer, std::uint64_t state_seq,
   }
   const std::int64_t answered = AsState(state_seq);
   if (answered > k) return RefuseCommand(Refusal::kFutureState, writer, state_seq);
-  if (controller_ != 0 && !bound_writer) {
+  if (n_controllers_ > 0 && !bound_writer) {
     return RefuseCommand(Refusal::kForeignWriter, writer, state_seq);
   }
   if (answered < k) return RefuseCommand(Refusal::kLate, writer, state_seq);
-  if (controller_ == 0) {
+  if (n_controllers_ == 0) {
     // Braked: a candidate for the next ENGAGE, never applied.
     if (!controller_candidates_.Note(writer, answered, k)) {
       return RefuseCommand(Refusal::kForeignWriter, writer, state_seq);
     }
     return false;
   }
+  if (accepted_state_ == k) {
+    // A hot standby's answer to the state another bound controller already answered (the
+    // ownership moved between them this period): the first one stands.
+    ++counters_.duplicate_answers;
+    return false;
+  }
+  if (last_applied_ != 0 && writer != last_applied_) ++counters_.controller_handovers;
+  last_applied_ = writer;
+  controller_ = writer;
   accepted_state_ = k;
   accepted_forces_ = leg_forces;
   last_accept_time_ = now;
@@ -244,14 +280,14 @@ ModeRequest SafetySupervisor::FilterRequest(const SupervisorTick& in) {
     if (m != PlatformMode::kIdle) {
       return refuse(SupervisorEvent::Kind::kEngageRefused, RequestRefusal::kNotIdle);
     }
-    WriterId controller = 0, cueing = 0;
+    std::array<WriterId, AnswerCandidates::kCapacity> controllers_found{}, cueings_found{};
     const int controllers =
-        controller_candidates_.Qualified(params_.engage_answers, in.k, &controller);
-    const int cueings = cueing_candidates_.Qualified(params_.engage_answers, in.k, &cueing);
+        controller_candidates_.Qualified(params_.engage_answers, in.k, &controllers_found);
+    const int cueings = cueing_candidates_.Qualified(params_.engage_answers, in.k, &cueings_found);
     if (controllers == 0) {
       return refuse(SupervisorEvent::Kind::kEngageRefused, RequestRefusal::kNoController);
     }
-    if (controllers > 1) {
+    if (controllers > 1 + params_.standby_controllers) {
       return refuse(SupervisorEvent::Kind::kEngageRefused, RequestRefusal::kSeveralControllers);
     }
     if (cueings == 0) {
@@ -260,10 +296,11 @@ ModeRequest SafetySupervisor::FilterRequest(const SupervisorTick& in) {
     if (cueings > 1) {
       return refuse(SupervisorEvent::Kind::kEngageRefused, RequestRefusal::kSeveralCueings);
     }
-    controller_ = controller;
-    cueing_ = cueing;
-    Emit(SupervisorEvent::Kind::kBound, 0, controller, 0, 0);
-    Emit(SupervisorEvent::Kind::kBound, 0, cueing, 1, 0);
+    controller_ = 0;
+    for (int i = 0; i < controllers; ++i)
+      BindController(controllers_found[static_cast<std::size_t>(i)]);
+    cueing_ = cueings_found[0];
+    Emit(SupervisorEvent::Kind::kBound, 0, cueing_, 1, 0);
     controller_candidates_.Clear();
     cueing_candidates_.Clear();
     return ModeRequest::kEngage;
@@ -316,9 +353,12 @@ SupervisorOutput SafetySupervisor::Tick(const SupervisorTick& in) {
   const ModeOutputs mo = StepModeMachine(params_.modes, mi, &mode_);
   out.mode_changed = mo.changed;
   if (mode_.mode != before) {
-    if (IsBrakedMode(mode_.mode) && (controller_ != 0 || cueing_ != 0)) {
+    if (IsBrakedMode(mode_.mode) && (n_controllers_ > 0 || cueing_ != 0)) {
       Emit(SupervisorEvent::Kind::kUnbound, 0, controller_, 0, 0);
       controller_ = 0;
+      last_applied_ = 0;
+      n_controllers_ = 0;
+      controllers_ = {};
       cueing_ = 0;
       reference_state_.fill(-1);
       newest_reference_ = -1;
@@ -338,6 +378,7 @@ SupervisorOutput SafetySupervisor::Tick(const SupervisorTick& in) {
       if (HasCommandFor(in.k)) {
         forces = accepted_forces_;
         out.source = AppliedSource::kController;
+        out.controller = controller_;
       } else {
         PoseReference r;
         if (!RideThroughReference(in, &r)) r = StillReference(in.pose);

@@ -14,8 +14,12 @@
 //  2. Binding. While braked, every writer answering the published states is a candidate
 //     (controllers with commands, cueing with references). ENGAGE binds the one controller and
 //     the one cueing that each answered the last `engage_answers` states in a row; none, or
-//     more than one, and the ENGAGE is refused. Back in IDLE the binding is released. With
-//     modes.start_engaged the node binds the one matched controller before the first state.
+//     more than one, and the ENGAGE is refused. With `standby_controllers` = N, up to 1 + N
+//     controllers are bound (hot standby; controllers qualify by their commands or their
+//     ControllerStatus answers), and a command from any of them is accepted, the first answer
+//     to each state standing: DDS ownership chooses which one the plant hears. Back in IDLE
+//     the binding is released. With modes.start_engaged the node binds the matched
+//     controllers before the first state.
 //  3. Ride-through. In a controller-driven mode without the bound controller's answer to state
 //     k, the plant runs its own sliding-mode law (the controller's law, model and gains: the
 //     switch is bumpless) on the bound cueing's reference for step k, or the newest one
@@ -77,6 +81,7 @@ struct SupervisorParams {
   double reference_max_age = 0.05;  // s of platform time a ride-through reference may be old
   double leg_force_limit = 5000.0;  // N, the actuators' limit
   int engage_answers = 50;          // consecutive answered states to be bound on ENGAGE
+  int standby_controllers = 0;      // hot standbys ENGAGE may bind beside the primary (0..3)
 };
 
 // Throws std::invalid_argument naming the bad value.
@@ -97,9 +102,9 @@ class AnswerCandidates {
   // `writer` answered state `answered`, the plant's newest published state being `newest`.
   // False: no room (every slot holds a writer that answered within the last two states).
   bool Note(WriterId writer, std::int64_t answered, std::int64_t newest);
-  // Writers that answered `n` states in a row up to `newest` or the state before it; the first
-  // of them in *writer.
-  int Qualified(int n, std::int64_t newest, WriterId* writer) const;
+  // Writers that answered `n` states in a row up to `newest` or the state before it, into
+  // *writers; returns how many.
+  int Qualified(int n, std::int64_t newest, std::array<WriterId, kCapacity>* writers) const;
   void Clear() { runs_ = {}; }
 
  private:
@@ -133,6 +138,8 @@ struct SupervisorCounters {
   std::uint64_t ride_through_ticks = 0;
   std::uint64_t nonfinite_forces = 0;  // a law produced a non-finite force: brakes instead
   std::uint64_t events_dropped = 0;
+  std::uint64_t duplicate_answers = 0;     // a second bound controller answered an answered state
+  std::uint64_t controller_handovers = 0;  // the applied command came from another bound controller
 };
 
 struct SupervisorTick {
@@ -149,6 +156,7 @@ struct SupervisorTick {
 struct SupervisorOutput {
   AppliedSource source = AppliedSource::kBrakes;
   Vector6d leg_forces = Vector6d::Zero();  // N, finite, within the limit; zero on the brakes
+  WriterId controller = 0;                 // kController: whose command was applied
   bool brakes = true;
   bool mode_changed = false;  // the mode or the fault bits changed
   double command_age = -1.0;  // s since the last accepted command at this tick, -1: none
@@ -165,8 +173,14 @@ class SafetySupervisor {
   // A reference taken from DDS (the cueing answers state k with step k + 1's).
   void OfferReference(WriterId writer, std::uint64_t state_seq, double platform_time,
                       const PoseReference& reference, std::int64_t k);
-  // With modes.start_engaged: the one controller the node found matched before the first state.
+  // A controller's status for a published state (ControllerStatus.state_seq): a candidate for
+  // the next ENGAGE like a command is. With hot standbys the plant's command reader delivers
+  // only the owner's commands (OWNERSHIP EXCLUSIVE); the standbys qualify by their statuses.
+  void OfferControllerStatus(WriterId writer, std::uint64_t state_seq, std::int64_t k);
+  // With modes.start_engaged: a controller the node found matched before the first state (the
+  // primary and up to standby_controllers more; the rest are ignored).
   void BindController(WriterId writer);
+  bool IsBoundController(WriterId writer) const;
 
   // One period from state k: the force for the drives.
   SupervisorOutput Tick(const SupervisorTick& in);
@@ -205,7 +219,12 @@ class SafetySupervisor {
   ModeMachineState mode_;
   bool stop_ = false;
   bool braked_ = true;  // the brakes held over the last period
+  // The bound controllers (the primary and its hot standbys); controller_ is the one whose
+  // command was applied last (ownership moves between them, the binding does not).
+  std::array<WriterId, AnswerCandidates::kCapacity> controllers_{};
+  int n_controllers_ = 0;
   WriterId controller_ = 0;
+  WriterId last_applied_ = 0;  // the controller whose command was accepted last (hand-overs)
   WriterId cueing_ = 0;
   AnswerCandidates controller_candidates_;
   AnswerCandidates cueing_candidates_;

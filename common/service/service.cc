@@ -75,6 +75,12 @@ void AddServiceOptions(CLI::App* app, ServiceOptions* o) {
   app->add_option("--loop", o->loop, "loop timing")->check(CLI::IsMember({"realtime", "lockstep"}));
   app->add_option("--log-level", o->log_level, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
+  app->add_option("--standby-controllers", o->standby_controllers,
+                  "hot-standby controllers beside the primary (service.standby_controllers)")
+      ->check(CLI::Range(0, 3));
+  app->add_option("--ownership-strength", o->ownership_strength,
+                  "this controller's ownership strength (controller.ownership_strength)")
+      ->check(CLI::Range(0, 1000000000));
   app->add_option("--ready-fd", o->ready_fd,
                   "write one byte to this file descriptor once on the DDS domain (stewart-launch "
                   "orders start-up with it)")
@@ -100,6 +106,8 @@ StewartConfig LoadServiceConfig(const ServiceOptions& o) {
   if (o.domain >= 0) c.service.domain = static_cast<uint32_t>(o.domain);
   if (o.loop == "realtime") c.service.loop = LoopMode::kRealTime;
   if (o.loop == "lockstep") c.service.loop = LoopMode::kLockstep;
+  if (o.standby_controllers >= 0) c.service.standby_controllers = o.standby_controllers;
+  if (o.ownership_strength >= 0) c.controller.ownership_strength = o.ownership_strength;
   ValidateConfig(c, "command line");
   return c;
 }

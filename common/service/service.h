@@ -70,7 +70,9 @@ struct ServiceOptions {
   long long domain = -1;
   std::string loop;
   std::string log_level = "info";
-  int ready_fd = -1;  // --ready-fd: NotifyReady writes here
+  int ready_fd = -1;             // --ready-fd: NotifyReady writes here
+  int standby_controllers = -1;  // --standby-controllers: service.standby_controllers
+  int ownership_strength = -1;   // --ownership-strength: controller.ownership_strength
 };
 
 // Adds the shared options to `app`.

@@ -34,9 +34,7 @@ class ControllerNode {
         metrics_(config.metrics_start),
         participant_(config.service.domain),
         topics_(participant_),
-        command_writer_(
-            participant_, topics_.actuator_command,
-            dds::TopicQos(dds::kActuatorCommandTopic, dds::Role::kWriter, CommandDeadline(config))),
+        command_writer_(participant_, topics_.actuator_command, CommandWriterQos(config)),
         status_writer_(participant_, topics_.controller_status,
                        dds::TopicQos(dds::kControllerStatusTopic, dds::Role::kWriter)),
         telemetry_(participant_, config.service.telemetry_interval),
@@ -151,6 +149,20 @@ class ControllerNode {
  private:
   static std::chrono::nanoseconds CommandDeadline(const StewartConfig& c) {
     return std::chrono::nanoseconds(static_cast<int64_t>(c.service.command_deadline * 1e9));
+  }
+
+  // Hot standby (service.standby_controllers > 0): OWNERSHIP EXCLUSIVE with this instance's
+  // strength, and MANUAL_BY_TOPIC liveliness with a short lease (every command asserts it), so
+  // that the plant's reader moves to the next strongest controller within the lease of this
+  // one's last command.
+  static dds::Qos CommandWriterQos(const StewartConfig& c) {
+    dds::Qos q = dds::TopicQos(dds::kActuatorCommandTopic, dds::Role::kWriter, CommandDeadline(c));
+    if (c.service.standby_controllers > 0) {
+      q.ExclusiveOwnership(c.controller.ownership_strength)
+          .ManualByTopicLiveliness(
+              std::chrono::nanoseconds(static_cast<int64_t>(c.controller.liveliness_lease * 1e9)));
+    }
+    return q;
   }
 
   // reference: the one for this state (lockstep: always), else the newest (may be null).

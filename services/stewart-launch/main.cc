@@ -174,7 +174,8 @@ int main(int argc, char** argv) {
     common_args.insert(common_args.end(),
                        {"--domain", std::to_string(c.service.domain), "--platform-id",
                         std::to_string(c.service.platform_id), "--loop",
-                        lockstep ? "lockstep" : "realtime", "--log-level", options.log_level});
+                        lockstep ? "lockstep" : "realtime", "--log-level", options.log_level,
+                        "--standby-controllers", std::to_string(c.service.standby_controllers)});
     auto args = [&](std::vector<std::string> extra) {
       std::vector<std::string> a = common_args;
       a.insert(a.end(), extra.begin(), extra.end());
@@ -185,10 +186,27 @@ int main(int argc, char** argv) {
 
     std::vector<Child> kids = {
         {"stewart-recorder"}, {"stewart-controller"}, {"stewart-cueing"}, {"stewart-plant"}};
-    // Controller first, then cueing, recorder, plant (which waits for its peers).
+    // Hot standbys (--standby-controllers N): controllers 2 .. N + 1, each one ownership
+    // strength below the one before, after the primary in kids.
+    const int standbys = c.service.standby_controllers;
+    for (int i = 1; i <= standbys; ++i) {
+      kids.push_back({"stewart-controller-standby-" + std::to_string(i)});
+    }
+    // Controllers first, then cueing, recorder, plant (which waits for its peers).
     const double ready_timeout = c.service.startup_timeout;
-    StartInOrder(&kids[1], exe("stewart-controller"), args({"--summary", d + "controller.json"}),
+    const int strength = c.controller.ownership_strength;
+    StartInOrder(&kids[1], exe("stewart-controller"),
+                 args({"--summary", d + "controller.json", "--ownership-strength",
+                       std::to_string(strength)}),
                  d + "controller.log", ready_timeout, stop);
+    for (int i = 1; i <= standbys; ++i) {
+      Child& k = kids[static_cast<size_t>(3 + i)];
+      const std::string n = k.name.substr(8);  // "controller-standby-i"
+      StartInOrder(&k, exe("stewart-controller"),
+                   args({"--summary", d + n + ".json", "--ownership-strength",
+                         std::to_string(std::max(0, strength - i))}),
+                   d + n + ".log", ready_timeout, stop);
+    }
     StartInOrder(&kids[2], exe("stewart-cueing"), args({"--summary", d + "cueing.json"}),
                  d + "cueing.log", ready_timeout, stop);
     StartInOrder(&kids[0], exe("stewart-recorder"),
@@ -214,11 +232,11 @@ int main(int argc, char** argv) {
     bool early_death = false;
     while (!stop.stop_requested()) {
       if (Reap(&kids[3])) break;
-      for (int i = 0; i < 3; ++i) {
-        if (!kids[static_cast<size_t>(i)].exited && Reap(&kids[static_cast<size_t>(i)])) {
-          spdlog::error("{} ended early ({}); see {}{}.log", kids[static_cast<size_t>(i)].name,
-                        ExitText(kids[static_cast<size_t>(i)]), d,
-                        kids[static_cast<size_t>(i)].name.substr(8));
+      for (size_t i = 0; i < kids.size(); ++i) {
+        if (i == 3) continue;  // the plant, above
+        if (!kids[i].exited && Reap(&kids[i])) {
+          spdlog::error("{} ended early ({}); see {}{}.log", kids[i].name, ExitText(kids[i]), d,
+                        kids[i].name.substr(8));
           early_death = true;
         }
       }
@@ -228,6 +246,7 @@ int main(int argc, char** argv) {
     // The plant parks on its local law before it exits (up to park or fallback duration + 2 s).
     Stop(&kids[3], std::max(c.modes.park_duration, c.modes.fallback_duration) + 5.0);
     Stop(&kids[2], 5.0);
+    for (size_t i = kids.size(); i-- > 4;) Stop(&kids[i], 5.0);  // the standbys
     Stop(&kids[1], 5.0);
     std::this_thread::sleep_for(std::chrono::milliseconds(200));  // let the last samples land
     Stop(&kids[0], 10.0);

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <condition_variable>
 #include <mutex>
+#include <optional>
 
 #include <spdlog/spdlog.h>
 
@@ -15,6 +16,7 @@
 #include "common/plant/safety_supervisor.h"
 #include "common/util/json_writer.h"
 #include "services/stewart-plant/actuator_backend.h"
+#include "services/stewart-plant/controller_ids.h"
 
 namespace stewart {
 namespace {
@@ -56,10 +58,8 @@ class PlantNode {
                      dds::TopicQos(dds::kPlatformModeTopic, dds::Role::kWriter)),
         event_writer_(participant_, topics_.safety_event,
                       dds::TopicQos(dds::kSafetyEventTopic, dds::Role::kWriter)),
-        command_reader_(
-            participant_, topics_.actuator_command,
-            dds::TopicQos(dds::kActuatorCommandTopic, dds::Role::kControl, CommandDeadline()),
-            [this] { OnCommand(); }),
+        command_reader_(participant_, topics_.actuator_command, CommandReaderQos(),
+                        [this] { OnCommand(); }),
         reference_reader_(participant_, topics_.reference,
                           dds::TopicQos(dds::kReferenceTopic, dds::Role::kControl)),
         request_reader_(participant_, topics_.mode_request,
@@ -70,6 +70,14 @@ class PlantNode {
           guard_.Trigger();
           wake_.notify_all();
         }) {
+    if (config_.service.standby_controllers > 0) {
+      // Hot standby: every controller's status, to qualify the standbys for ENGAGE (their
+      // commands reach this reader only once they own the topic). Keep 16: several writers
+      // share the platform's instance.
+      dds::Qos q;
+      q.Reliable().KeepLast(16).Volatile();
+      status_reader_.emplace(participant_, topics_.controller_status, q);
+    }
     waitset_.Attach(command_reader_.condition(), 1);
     waitset_.Attach(guard_.get(), 2);
     telemetry_.Start(LoopPriority(config));
@@ -258,17 +266,29 @@ class PlantNode {
   // state k_ is among them.
   bool TakeCommands() {
     const double now = static_cast<double>(MonotonicNs()) * 1e-9;
-    command_reader_.TakeEach(
-        [&](const stewart_msg_ActuatorCommand& cmd, const dds_sample_info_t& info) {
-          if (cmd.platform_id != config_.service.platform_id) return;
-          if (supervisor_.OfferCommand(info.publication_handle, cmd.state_seq,
-                                       FromIdl6(cmd.leg_force), k_, now)) {
-            ++stats_->commands;
-            command_rx_step_ = k_;
-          }
-        });
-    DrainEvents(command_reader_.get());
+    command_reader_.TakeEach([&](const stewart_msg_ActuatorCommand& cmd,
+                                 const dds_sample_info_t& info) {
+      if (cmd.platform_id != config_.service.platform_id) return;
+      const WriterId id = controller_ids_.Of(command_reader_.get(), info.publication_handle, true);
+      if (supervisor_.OfferCommand(id, cmd.state_seq, FromIdl6(cmd.leg_force), k_, now)) {
+        ++stats_->commands;
+        command_rx_step_ = k_;
+      }
+    });
+    DrainEvents();
     return supervisor_.HasCommandFor(k_);
+  }
+
+  // Hot standby: the controllers' statuses qualify them for ENGAGE.
+  void TakeStatuses() {
+    if (!status_reader_) return;
+    status_reader_->TakeEach(
+        [&](const stewart_msg_ControllerStatus& st, const dds_sample_info_t& info) {
+          if (st.platform_id != config_.service.platform_id) return;
+          supervisor_.OfferControllerStatus(
+              controller_ids_.Of(status_reader_->get(), info.publication_handle, false),
+              st.state_seq, k_);
+        });
   }
 
   void TakeReferences() {
@@ -280,7 +300,7 @@ class PlantNode {
       ref.pose_ddot = FromIdl6(r.pose_ddot);
       supervisor_.OfferReference(info.publication_handle, r.state_seq, r.platform_time, ref, k_);
     });
-    DrainEvents(reference_reader_.get());
+    DrainEvents();
   }
 
   // This period's request for this platform: the most urgent of those taken.
@@ -300,6 +320,7 @@ class PlantNode {
     const double dt = config_.dt;
     const std::int64_t k = k_;
     TakeReferences();
+    TakeStatuses();
     SupervisorTick tick;
     tick.t = static_cast<double>(k) * dt;
     tick.k = k;
@@ -311,12 +332,13 @@ class PlantNode {
     tick.command_timed_out = command_timed_out_;
     const PlatformMode before = supervisor_.mode().mode;
     const SupervisorOutput out = supervisor_.Tick(tick);
-    DrainEvents(command_reader_.get());
+    DrainEvents();
     if (out.mode_changed) OnModeChange(before, tick.t, k, out.command_age);
     previous_tick_command_age_ = out.command_age;
 
     applied_ = out.leg_forces;
     source_ = out.source;
+    applied_controller_ = out.controller;
     stats_->peak_applied_force =
         std::max(stats_->peak_applied_force, applied_.cwiseAbs().maxCoeff());
     backend_->Apply(applied_, out.brakes, dt);
@@ -330,6 +352,14 @@ class PlantNode {
 
   nanoseconds CommandDeadline() const {
     return nanoseconds(static_cast<int64_t>(config_.service.command_deadline * 1e9));
+  }
+
+  // With hot standbys the commands are OWNERSHIP EXCLUSIVE: this reader takes the strongest
+  // live controller's (docs/service.md, "Hot standby").
+  dds::Qos CommandReaderQos() const {
+    dds::Qos q = dds::TopicQos(dds::kActuatorCommandTopic, dds::Role::kControl, CommandDeadline());
+    if (config_.service.standby_controllers > 0) q.ExclusiveOwnership(0);
+    return q;
   }
 
   bool WaitForPeers() {
@@ -346,26 +376,31 @@ class PlantNode {
       const bool readers = state_readers() >= wanted;
       const uint32_t writers = command_reader_.MatchedWriters();
       const bool controller = !need_controller || writers >= 1;
-      // Started engaged, the plant binds the one controller on the domain now; with more than
-      // one it waits (and gives up at the timeout) rather than guess.
-      const bool unique = !config_.modes.start_engaged || writers == 1;
+      // Started engaged, the plant binds the controllers on the domain now: the one, or the
+      // primary and its standby_controllers hot standbys; with another number it waits (and
+      // gives up at the timeout) rather than guess.
+      const uint32_t controllers = 1 + static_cast<uint32_t>(config_.service.standby_controllers);
+      const bool unique = !config_.modes.start_engaged || writers == controllers;
       if (readers && controller && unique) {
         spdlog::info("peers discovered: {} state readers ({} telemetry), {} command writers",
                      state_readers(), state_telemetry_.MatchedReaders(), writers);
         if (config_.modes.start_engaged) {
           const auto handles = command_reader_.MatchedWriterHandles();
-          if (handles.size() == 1) {
+          if (handles.size() == controllers) {
             std::lock_guard<std::mutex> lock(mutex_);
-            supervisor_.BindController(handles[0]);
-            DrainEvents(command_reader_.get());
+            for (const auto h : handles) {
+              supervisor_.BindController(controller_ids_.Of(command_reader_.get(), h, true));
+            }
+            DrainEvents();
           }
         }
         return true;
       }
       if (MonotonicNs() > deadline) {
-        spdlog::error("startup timeout: {} of {} state readers, {} command writers after {} s{}",
-                      state_readers(), wanted, writers, config_.service.startup_timeout,
-                      unique ? "" : " (started engaged: exactly one controller is needed)");
+        spdlog::error(
+            "startup timeout: {} of {} state readers, {} command writers after {} s{}",
+            state_readers(), wanted, writers, config_.service.startup_timeout,
+            unique ? "" : " (started engaged: exactly 1 + standby_controllers are needed)");
         return config_.service.loop == LoopMode::kRealTime && !need_controller;
       }
       waitset_.Wait(milliseconds(20));
@@ -411,6 +446,10 @@ class PlantNode {
     msg.mode = static_cast<stewart_msg_PlatformModeKind>(supervisor_.mode().mode);
     msg.fault_bits = supervisor_.mode().faults;
     msg.force_source = static_cast<stewart_msg_ForceSourceKind>(source_);
+    if (const ControllerIds::Entry* c = controller_ids_.Find(applied_controller_)) {
+      msg.controller_guid[0] = c->participant_halves[0];
+      msg.controller_guid[1] = c->participant_halves[1];
+    }
     const dds_return_t rc = state_writer_.Write(msg);
     if (rc != DDS_RETCODE_OK) spdlog::warn("state {} not written: {}", k, dds_strretcode(rc));
     state_telemetry_.Push(msg);
@@ -430,9 +469,24 @@ class PlantNode {
     published_faults_ = m.faults;
   }
 
+  // The GUID (hex, and as halves) that names writer `w` of event `e`: controllers by their
+  // command writer (controller_ids_), the cueing by its reference writer's handle.
+  std::string EventGuid(const SupervisorEvent& e, std::uint64_t halves[2]) const {
+    const bool reference = e.kind == SupervisorEvent::Kind::kReferenceRefused ||
+                           (e.kind == SupervisorEvent::Kind::kBound && e.state_seq == 1);
+    if (reference) {
+      dds::GuidHalvesOfMatchedWriter(reference_reader_.get(), e.writer, halves);
+      return dds::GuidOfMatchedWriter(reference_reader_.get(), e.writer);
+    }
+    const ControllerIds::Entry* c = controller_ids_.Find(e.writer);
+    halves[0] = c != nullptr ? c->writer_halves[0] : 0;
+    halves[1] = c != nullptr ? c->writer_halves[1] : 0;
+    return c != nullptr ? c->writer_hex : "?";
+  }
+
   // Publishes the supervisor's events (refusals at most every 10 ms per kind, reason and
-  // writer, with the running count) and logs the first of each. `reader` matched the writers.
-  void DrainEvents(dds_entity_t reader) {
+  // writer, with the running count) and logs the first of each.
+  void DrainEvents() {
     if (supervisor_.events() == 0) return;  // the common case: no clock read, nothing to do
     const int64_t now = MonotonicNs();
     for (int i = 0; i < supervisor_.events(); ++i) {
@@ -444,7 +498,8 @@ class PlantNode {
         key = FindEventKey(e);
         if (key->last_ns != 0 && now - key->last_ns < 10'000'000) continue;
         if (key->last_ns == 0) {
-          key->guid = dds::GuidOfMatchedWriter(reader, e.writer);
+          std::uint64_t halves[2];
+          key->guid = EventGuid(e, halves);
           spdlog::warn("{} from writer {} refused: {} (state_seq {})",
                        e.kind == SupervisorEvent::Kind::kCommandRefused ? "command" : "reference",
                        key->guid, ToString(static_cast<Refusal>(e.reason)), e.state_seq);
@@ -459,10 +514,9 @@ class PlantNode {
                      e.kind == SupervisorEvent::Kind::kEngageRefused ? "engage" : "reset",
                      ToString(static_cast<RequestRefusal>(e.reason)));
       } else if (e.kind == SupervisorEvent::Kind::kBound) {
-        spdlog::info(
-            "bound {} {}", e.state_seq == 0 ? "controller" : "cueing",
-            dds::GuidOfMatchedWriter(
-                e.state_seq == 0 ? command_reader_.get() : reference_reader_.get(), e.writer));
+        std::uint64_t halves[2];
+        spdlog::info("bound {} {}", e.state_seq == 0 ? "controller" : "cueing",
+                     EventGuid(e, halves));
       } else {
         spdlog::info("controller and cueing unbound (idle)");
       }
@@ -473,9 +527,7 @@ class PlantNode {
       msg.platform_time = static_cast<double>(k_) * config_.dt;
       msg.kind = static_cast<stewart_msg_SafetyEventKind>(e.kind);
       msg.reason = e.reason;
-      dds::GuidHalvesOfMatchedWriter(
-          e.kind == SupervisorEvent::Kind::kReferenceRefused ? reference_reader_.get() : reader,
-          e.writer, msg.writer_guid);
+      EventGuid(e, msg.writer_guid);
       msg.state_seq = e.state_seq;
       msg.count = e.count;
       if (event_writer_.Write(msg) != DDS_RETCODE_OK) ++stats_->events_unwritten;
@@ -536,6 +588,8 @@ class PlantNode {
   dds::Reader<stewart_msg_ActuatorCommand> command_reader_;
   dds::Reader<stewart_msg_Reference> reference_reader_;
   dds::Reader<stewart_msg_ModeRequest> request_reader_;
+  std::optional<dds::Reader<stewart_msg_ControllerStatus>> status_reader_;  // hot standby only
+  ControllerIds controller_ids_;
   dds::GuardCondition guard_;
   dds::WaitSet waitset_;
   StopWake stop_wake_;  // after guard_: removed before it is destroyed
@@ -544,6 +598,7 @@ class PlantNode {
   SensedState sensed_;
   Vector6d applied_ = Vector6d::Zero();
   AppliedSource source_ = AppliedSource::kBrakes;
+  WriterId applied_controller_ = 0;  // whose command source_ == kController applied
   bool publish_ = true;
   bool command_timed_out_ = false;
   StopState stop_state_ = StopState::kRunning;
@@ -600,6 +655,8 @@ std::string FormatPlantStatsJson(const PlantRunStats& s) {
   w.Key("peak_applied_force").Value(s.peak_applied_force);
   w.Key("nonfinite_forces").Value(static_cast<long long>(s.supervisor.nonfinite_forces));
   w.Key("ride_through_ticks").Value(static_cast<long long>(s.supervisor.ride_through_ticks));
+  w.Key("controller_handovers").Value(static_cast<long long>(s.supervisor.controller_handovers));
+  w.Key("duplicate_answers").Value(static_cast<long long>(s.supervisor.duplicate_answers));
   auto by_reason = [&](const char* key, const auto& counts) {
     w.Key(key).BeginObject();
     for (int i = 0; i < static_cast<int>(Refusal::kCount); ++i) {

@@ -62,6 +62,7 @@ inline void ToProto(const stewart_msg_PlatformState& s, msg::PlatformState* p) {
   p->set_mode(static_cast<msg::PlatformModeKind>(s.mode));
   p->set_fault_bits(s.fault_bits);
   p->set_force_source(static_cast<msg::ForceSourceKind>(s.force_source));
+  for (uint64_t h : s.controller_guid) p->add_controller_guid(h);
 }
 
 inline void ToProto(const stewart_msg_SafetyEvent& s, msg::SafetyEvent* p) {

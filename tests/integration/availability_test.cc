@@ -3,16 +3,19 @@
 // killed. A late controller or cueing is ridden through on the plant's own law and the
 // extrapolated reference, with no fault and the platform within 5 mm of its reference; a
 // stalled plant or recorder costs nothing; a silence longer than command_deadline faults and
-// parks. Real processes over Cyclone DDS on 127.0.0.1, domains 125-130, bounded in time.
+// parks; a hot-standby controller takes over from a killed primary. Real processes over
+// Cyclone DDS on 127.0.0.1, domains 125-133, bounded in time.
 
 #include <signal.h>
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -191,6 +194,104 @@ TEST(AvailabilityTest, AKilledCueingFadesThenFaultsAndParks) {
   const Tracking k = TrackingOf(r.mcap);
   EXPECT_TRUE(k.finite);
   EXPECT_GT(k.faulted, 0u);
+}
+
+// A 9 s engaged real-time paper run with one hot-standby controller; at 3 s the `victims`
+// (service names in pids.txt) are SIGKILLed.
+StallRun RunWithStandby(const std::string& name, int domain,
+                        const std::vector<std::string>& victims) {
+  const std::string d = FreshDir(name);
+  const std::string config = d + "/run.toml";
+  std::ofstream(config) << "[service]\nloop = \"realtime\"\n"
+                           "[modes]\nstart_engaged = true\n[scenario]\nmetrics_start = 1.0\n";
+  Process launch(
+      {Exe("stewart-launch"), "--config", config, "--domain", std::to_string(domain), "--out",
+       d + "/run", "--duration", "9", "--standby-controllers", "1", "--keep-going"},
+      d + "/launch.log");
+  WaitForLog(d + "/run/plant.log", "running");
+  std::this_thread::sleep_for(std::chrono::milliseconds(3000));
+  for (const auto& v : victims) {
+    const pid_t pid = PidOf(d + "/run", v);
+    EXPECT_GT(pid, 0) << v;
+    if (pid > 0) kill(pid, SIGKILL);
+  }
+  launch.Wait(std::chrono::seconds(60));
+  StallRun r;
+  r.plant = JsonValue::Parse(ReadText(d + "/run/plant.json"));
+  r.mcap = d + "/run/run.mcap";
+  return r;
+}
+
+std::string GuidText(const msg::PlatformState& s) {
+  std::string g;
+  for (int i = 0; i < s.controller_guid_size(); ++i)
+    g += std::to_string(s.controller_guid(i)) + ":";
+  return g;
+}
+
+// Must show: SIGKILL of the primary controller in the middle of the paper scenario with a hot
+// standby running: no fault, commands continuous (every engaged state driven by a controller
+// or, for the few periods of the hand-over, ridden through), tracking within 2 mm of the
+// reference, and the recording names the controller of every step: the primary, then the
+// standby, one hand-over. Prints the hand-over time.
+TEST(AvailabilityTest, HotStandbyTakesOverWhenThePrimaryControllerIsKilled) {
+  const StallRun r = RunWithStandby("standby_kill_primary", 132, {"stewart-controller"});
+  EXPECT_EQ(r.plant["fault_bits"].number(), 0);
+  // At least the one of the kill (at start-up the owner can change once more while the
+  // ownership settles: the standby's first commands may arrive before the primary's).
+  EXPECT_GE(r.plant["controller_handovers"].number(), 1);
+  ExpectParkedAndBraked(r.plant);
+  const Tracking k = TrackingOf(r.mcap);
+  EXPECT_TRUE(k.finite);
+  EXPECT_EQ(k.faulted, 0u);
+  EXPECT_GT(k.checked, 6000u);
+  EXPECT_LT(k.worst_m, 0.002);
+  EXPECT_LT(k.worst_rad, 0.002);
+  // Who commanded each engaged step.
+  const auto states = Messages<msg::PlatformState>(r.mcap, "stewart_platform_state");
+  std::vector<std::string> owners;  // in order, each change once
+  double last_primary_t = -1.0, first_standby_t = -1.0;
+  size_t brakes = 0;
+  for (const auto& [t, s] : states) {
+    if (s.mode() != msg::MODE_ENGAGED || s.platform_time() < 1.0) continue;
+    if (s.force_source() == msg::FORCE_BRAKES || s.force_source() == msg::FORCE_LOCAL_LAW) ++brakes;
+    if (s.force_source() != msg::FORCE_CONTROLLER) continue;
+    ASSERT_EQ(s.controller_guid_size(), 2);
+    const std::string g = GuidText(s);
+    if (owners.empty() || owners.back() != g) owners.push_back(g);
+    if (owners.size() == 1) last_primary_t = s.platform_time();
+    if (owners.size() == 2 && first_standby_t < 0) first_standby_t = s.platform_time();
+  }
+  EXPECT_EQ(brakes, 0u);
+  ASSERT_EQ(owners.size(), 2u) << "one hand-over, primary to standby";
+  std::printf(
+      "hot standby: hand-over %.1f ms (last primary step t = %.3f s, first standby "
+      "step t = %.3f s), %lld ride-through ticks in the run\n",
+      (first_standby_t - last_primary_t) * 1e3, last_primary_t, first_standby_t,
+      static_cast<long long>(r.plant["ride_through_ticks"].number()));
+  EXPECT_LT(first_standby_t - last_primary_t, 0.1);  // before the command deadline
+}
+
+// Must show: SIGKILL of both controllers: the plant rides through, then faults at the
+// command deadline, parks on its own law and holds the brakes; never a non-finite force.
+TEST(AvailabilityTest, KillingBothControllersFaultsAndParks) {
+  const StallRun r = RunWithStandby("standby_kill_both", 133,
+                                    {"stewart-controller", "stewart-controller-standby-1"});
+  EXPECT_NE(static_cast<int>(r.plant["fault_bits"].number()) & 0x1, 0);  // command timeout
+  EXPECT_TRUE(r.plant["braked_at_exit"].boolean());
+  const Tracking k = TrackingOf(r.mcap);
+  EXPECT_TRUE(k.finite);
+  EXPECT_GT(k.faulted, 0u);
+  const auto states = Messages<msg::PlatformState>(r.mcap, "stewart_platform_state");
+  size_t local = 0;
+  for (const auto& [t, s] : states) {
+    if (s.mode() == msg::MODE_FAULT) {
+      ASSERT_NE(s.force_source(), msg::FORCE_CONTROLLER) << s.seq();
+      if (s.force_source() == msg::FORCE_LOCAL_LAW) ++local;
+    }
+  }
+  EXPECT_GT(local, 100u);  // parked on its own law
+  EXPECT_EQ(states.back().second.force_source(), msg::FORCE_BRAKES);
 }
 
 }  // namespace

@@ -118,6 +118,19 @@ path = "x.mcap"
             "test.toml:2: service.wait_for_readers: value -1 is outside [0, 100]");
   EXPECT_EQ(ErrorOf("[service]\nengage_answers = 0\n"),
             "test.toml:2: service.engage_answers: value 0 is outside [1, 10000]");
+  // Hot standby: a count, an integer strength, a lease the standby can take over within.
+  EXPECT_EQ(ErrorOf("[service]\nstandby_controllers = 4\n"),
+            "test.toml:2: service.standby_controllers: value 4 is outside [0, 3]");
+  EXPECT_EQ(ErrorOf("[controller]\nownership_strength = 1.5\n"),
+            "test.toml:2: controller.ownership_strength: expected an integer");
+  EXPECT_NE(ErrorOf("[service]\nstandby_controllers = 1\ncommand_deadline = 0.01\n")
+                .find("liveliness_lease = 0.01 s must be at least two periods"),
+            std::string::npos);
+  EXPECT_EQ(ErrorOf("[service]\ncommand_deadline = 0.01\n").size(), 0u);  // no standby: no lease
+  EXPECT_EQ(ErrorOf("[service]\nstandby_controllers = 2\n[controller]\nliveliness_lease = 0.005\n"
+                    "ownership_strength = 7\n")
+                .size(),
+            0u);
   EXPECT_EQ(ErrorOf("[service]\ncommand_deadline = 10\n"),
             "test.toml:2: service.command_deadline: value 10 is outside (0, 0.1]");
   EXPECT_EQ(ErrorOf("\n[limits]\nleg_force = 1e7\n"),

@@ -309,6 +309,68 @@ TEST(SafetySupervisorTest, ResetIsRefusedUnlessTheBrakesHold) {
   EXPECT_EQ(h.sup().counters().reset_refused, 2u);
 }
 
+// Hot standby: with standby_controllers = 1 a primary (qualified by its commands) and a
+// standby (by its statuses: DDS ownership hides its commands) are both bound on ENGAGE; when
+// the primary falls silent the standby's commands are applied from the first state it
+// answers, the hand-over counted and the applied controller named; a third writer is still
+// foreign; the first answer to a state stands.
+TEST(SafetySupervisorTest, HotStandbyIsBoundByItsStatusesAndTakesOverWhenThePrimaryStops) {
+  SupervisorParams p = Params();
+  p.standby_controllers = 1;
+  Harness h(p);
+  for (int i = 0; i < 60; ++i) {
+    h.sup().OfferControllerStatus(kSecondController, static_cast<std::uint64_t>(h.k()), h.k());
+    h.Step();
+  }
+  h.sup().OfferControllerStatus(kSecondController, static_cast<std::uint64_t>(h.k()), h.k());
+  h.Step(ModeRequest::kEngage);
+  ASSERT_EQ(h.sup().mode().mode, PlatformMode::kEngaging);
+  EXPECT_TRUE(h.sup().IsBoundController(kController));
+  EXPECT_TRUE(h.sup().IsBoundController(kSecondController));
+  SupervisorOutput out = h.Step();
+  EXPECT_EQ(out.source, AppliedSource::kController);
+  EXPECT_EQ(out.controller, kController);
+  // The primary stops; the standby now owns the topic and answers.
+  for (int i = 0; i < 20; ++i) {
+    EXPECT_TRUE(h.sup().OfferCommand(kSecondController, static_cast<std::uint64_t>(h.k()),
+                                     Forces(222.0), h.k(), h.now()));
+    out = h.Step(ModeRequest::kNone, /*controller=*/false);
+    ASSERT_EQ(out.source, AppliedSource::kController) << i;
+    ASSERT_EQ(out.controller, kSecondController) << i;
+    ASSERT_EQ(out.leg_forces, Forces(222.0));
+  }
+  EXPECT_EQ(h.sup().counters().controller_handovers, 1u);
+  EXPECT_EQ(h.sup().mode().faults, 0u);
+  // Both answer one state: the first stands, the second is neither applied nor refused.
+  EXPECT_TRUE(h.sup().OfferCommand(kSecondController, static_cast<std::uint64_t>(h.k()),
+                                   Forces(222.0), h.k(), h.now()));
+  EXPECT_FALSE(h.sup().OfferCommand(kController, static_cast<std::uint64_t>(h.k()), Forces(999.0),
+                                    h.k(), h.now()));
+  out = h.Tick();
+  EXPECT_EQ(out.leg_forces, Forces(222.0));
+  EXPECT_EQ(h.sup().counters().duplicate_answers, 1u);
+  // A writer that was not bound is foreign, standby or not.
+  EXPECT_FALSE(
+      h.sup().OfferCommand(kRogue, static_cast<std::uint64_t>(h.k()), Forces(1.0), h.k(), h.now()));
+  EXPECT_EQ(Refused(h.sup(), Refusal::kForeignWriter), 1u);
+}
+
+// Three qualified controllers with one standby allowed: the ENGAGE is refused (a rogue among
+// them cannot be told apart without DDS Security).
+TEST(SafetySupervisorTest, MoreControllersThanStandbysAllowedMeansNoEngage) {
+  SupervisorParams p = Params();
+  p.standby_controllers = 1;
+  Harness h(p);
+  for (int i = 0; i < 60; ++i) {
+    h.sup().OfferControllerStatus(kSecondController, static_cast<std::uint64_t>(h.k()), h.k());
+    h.sup().OfferControllerStatus(kRogue, static_cast<std::uint64_t>(h.k()), h.k());
+    h.Step();
+  }
+  h.Step(ModeRequest::kEngage);
+  EXPECT_EQ(h.sup().mode().mode, PlatformMode::kIdle);
+  EXPECT_EQ(h.sup().counters().engage_refused, 1u);
+}
+
 // After a forward-kinematics failure (even one tick) the brakes hold, never the local law; a
 // reset once sensing is back parks on the local law, then IDLE: no restart needed.
 TEST(SafetySupervisorTest, ForwardKinematicsFaultHoldsTheBrakesAndResetRecovers) {

@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# The README's run commands, as written (each must appear verbatim in README.md): the quick
+# start's main job (lockstep), the real-time run, with a hot standby, the in-process run and
+# the soak example. Each must exit 0 with a fault-free result. (The quick start's test command
+# is this suite itself.) Uses the build tree the suite runs in.
+set -u
+root="$1"
+cd "$root"
+fails=0
+check() {
+  local name="$1"; shift
+  if "$@"; then echo "ok   $name"; else echo "FAIL $name"; fails=$((fails + 1)); fi
+}
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+commands=(
+  "bash deploy/run-main.sh"
+  "bash deploy/run-main.sh --loop realtime --duration 20"
+  "bash deploy/run-main.sh --loop realtime --duration 20 --standby-controllers 1"
+  "bash deploy/run-sim.sh"
+  "bash deploy/soak.sh 2 10"
+)
+i=0
+for c in "${commands[@]}"; do
+  i=$((i + 1))
+  check "README shows: $c" grep -qF -- "$c" README.md
+  timeout 600 bash -c "$c" > "$work/$i.txt" 2>&1
+  rc=$?
+  check "$c exits 0" test $rc -eq 0
+  case "$c" in
+    *run-main.sh*) check "$c: no fault" grep -q "fault bits 0x0" "$work/$i.txt" ;;
+    *soak.sh*) check "$c: no fault" grep -q "total: 2 runs, 0 with a fault" "$work/$i.txt" ;;
+    *run-sim.sh*) check "$c: a tracking summary" grep -q "rms" "$work/$i.txt" ;;
+  esac
+  [ $rc -eq 0 ] || tail -20 "$work/$i.txt"
+done
+echo "$fails failed"
+[ $fails -eq 0 ]
