@@ -1,21 +1,24 @@
 #!/usr/bin/env bash
 # Soak of the real-time loop (docs/service.md, "Soak"; not a test): RUNS real-time runs of the
 # default deployment (what `bash deploy/run-main.sh --loop realtime` runs: config/paper-lockstep.toml
-# with --loop realtime), SECONDS each, on the loopback. With --load, a busy loop of its own
+# with --loop realtime and one hot-standby controller; --standby N for another number), SECONDS
+# each, on the loopback. With --load, a busy loop of its own
 # keeps one core loaded beside each run (bounded: it ends with the run). Prints per run and in
 # total: faults, ride-through ticks, tick jitter p50/p99/max, state -> command latency
 # p50/p99/max, commands lost, states left without a command, recorder samples lost.
-# Usage: bash deploy/soak.sh [RUNS] [SECONDS] [--load] [--config FILE]   (default 10 60)
+# Usage: bash deploy/soak.sh [RUNS] [SECONDS] [--load] [--standby N] [--config FILE]
+#   (default 10 60, --standby 1)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build="${STEWART_BUILD_DIR:-$root/build}"
-runs=10 seconds=60 load=0 config="$root/deploy/config/paper-lockstep.toml"
+runs=10 seconds=60 load=0 standby=1 config="$root/deploy/config/paper-lockstep.toml"
 positional=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --load) load=1 ;;
-    --config) config="$2"; shift ;;
-    -h|--help) sed -n 2,9p "$0"; exit 0 ;;
+    --config) config="${2:-}"; shift ;;
+    --standby) standby="${2:-}"; shift ;;
+    -h|--help) sed -n 2,11p "$0"; exit 0 ;;
     -*) echo "soak: unknown option $1" >&2; exit 2 ;;
     *) positional+=("$1") ;;
   esac
@@ -25,6 +28,7 @@ done
 [ ${#positional[@]} -ge 2 ] && seconds="${positional[1]}"
 [[ "$runs" =~ ^[0-9]+$ && "$runs" -ge 1 ]] || { echo "soak: RUNS must be a positive integer, got '$runs'" >&2; exit 2; }
 [[ "$seconds" =~ ^[0-9]+$ && "$seconds" -ge 5 ]] || { echo "soak: SECONDS must be an integer >= 5, got '$seconds'" >&2; exit 2; }
+[[ "$standby" =~ ^[0-3]$ ]] || { echo "soak: --standby must be 0..3, got '$standby'" >&2; exit 2; }
 [ -r "$config" ] || { echo "soak: cannot read config $config" >&2; exit 2; }
 for exe in services/stewart-launch/stewart-launch tests/bench/loop_report; do
   [ -x "$build/$exe" ] || { echo "soak: $build/$exe missing: run bash deploy/build.sh first" >&2; exit 2; }
@@ -34,7 +38,7 @@ out=$(mktemp -d /tmp/stewart-soak.XXXXXX)
 busy=""
 cleanup() { [ -n "$busy" ] && kill "$busy" 2> /dev/null || true; }
 trap cleanup EXIT
-echo "soak: $runs runs of $seconds s, load $load, config $config, outputs $out"
+echo "soak: $runs runs of $seconds s, load $load, standby controllers $standby, config $config, outputs $out"
 printf '%4s %6s %6s %8s %8s %9s %8s %8s %9s %6s %7s %6s\n' run faults ride jit_p50 jit_p99 jit_max \
   s2c_p50 s2c_p99 s2c_max lost no_cmd rec_lost
 for i in $(seq "$runs"); do
@@ -45,7 +49,8 @@ for i in $(seq "$runs"); do
   fi
   rc=0
   "$build/services/stewart-launch/stewart-launch" --config "$config" --loop realtime \
-    --domain $((160 + i % 20)) --out "$d" --duration "$seconds" --log-level warn > "$d.txt" 2>&1 || rc=$?
+    --domain $((160 + i % 20)) --out "$d" --duration "$seconds" --standby-controllers "$standby" \
+    --log-level warn > "$d.txt" 2>&1 || rc=$?
   cleanup
   busy=""
   "$build/tests/bench/loop_report" "$d/run.mcap" > "$d/loop.json" 2> /dev/null || echo '{}' > "$d/loop.json"

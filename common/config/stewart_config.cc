@@ -462,6 +462,18 @@ StewartConfig LoadConfigFile(const std::string& path) {
   return ParseConfig(text.str(), path);
 }
 
+DemandFollowerParams MakeDemandFollowerParams(const StewartConfig& config) {
+  DemandFollowerParams p;
+  p.envelope = config.geometry.envelope;
+  p.envelope_margin = config.cueing.envelope_margin;
+  p.bandwidth = config.cueing.bandwidth;
+  p.max_velocity = config.cueing.max_velocity;
+  p.max_acceleration = config.cueing.max_acceleration;
+  p.max_jerk = config.cueing.max_jerk;
+  p.dt = config.dt;
+  return p;
+}
+
 SupervisorParams MakeSupervisorParams(const StewartConfig& config) {
   SupervisorParams p;
   p.modes = config.modes;

@@ -37,6 +37,7 @@
 #include <string>
 #include <string_view>
 
+#include "common/cueing/cueing.h"
 #include "common/cueing/washout.h"
 #include "common/plant/mode_machine.h"
 #include "common/plant/safety_supervisor.h"
@@ -157,5 +158,8 @@ ScenarioConfig MakeScenarioConfig(const StewartConfig& config);
 // The plant's safety supervisor as the config sets it up: its local law is the controller's
 // nominal model with the same gains.
 SupervisorParams MakeSupervisorParams(const StewartConfig& config);
+
+// The demand follower as the config sets it up (cueing.*, the envelope, the control period).
+DemandFollowerParams MakeDemandFollowerParams(const StewartConfig& config);
 
 }  // namespace stewart

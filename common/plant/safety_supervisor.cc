@@ -184,7 +184,7 @@ void SafetySupervisor::BindController(WriterId writer) {
 void SafetySupervisor::OfferControllerStatus(WriterId writer, std::uint64_t state_seq,
                                              std::int64_t k) {
   // Only a candidate while nothing is bound; statuses never drive the legs.
-  if (n_controllers_ > 0) return;
+  if (n_controllers_ > 0 || writer == 0) return;
   const std::int64_t answered = AsState(state_seq);
   if (answered > k || answered < k - 1) return;
   controller_candidates_.Note(writer, answered, k);
@@ -192,6 +192,8 @@ void SafetySupervisor::OfferControllerStatus(WriterId writer, std::uint64_t stat
 
 bool SafetySupervisor::OfferCommand(WriterId writer, std::uint64_t state_seq,
                                     const Vector6d& leg_forces, std::int64_t k, double now) {
+  // Writer 0: the node could not tell who wrote it (no longer matched): nobody's command.
+  if (writer == 0) return RefuseCommand(Refusal::kForeignWriter, writer, state_seq);
   const bool bound_writer = IsBoundController(writer);
   if (!leg_forces.allFinite()) {
     if (bound_writer) bad_command_ = true;  // a broken controller: the mode machine faults

@@ -1,6 +1,7 @@
 #include "common/telemetry/recording.h"
 
 #include <cstdlib>
+#include <tuple>
 
 namespace stewart::telemetry {
 namespace {
@@ -81,7 +82,8 @@ const char* PlatformModeName(int mode) {
 
 Recording LoadRecording(const std::string& path, const mcap::ReadOptions& options) {
   Recording rec;
-  std::map<std::pair<std::string, std::uint32_t>, SequenceTracker> trackers;
+  // Sequence numbers per writer: (topic, platform, channel); summed per (topic, platform).
+  std::map<std::tuple<std::string, std::uint32_t, std::uint16_t>, SequenceTracker> trackers;
   rec.file = mcap::ReadMcapFile(
       path,
       [&](const mcap::Channel& ch, const mcap::Message& m) {
@@ -117,7 +119,7 @@ Recording LoadRecording(const std::string& path, const mcap::ReadOptions& option
           return;
         }
         const auto key = std::make_pair(t, platform);
-        trackers[key].Add(seq);
+        trackers[std::make_tuple(t, platform, ch.id)].Add(seq);
         TopicStream& s = rec.streams[key];
         if (s.last_log_ns != 0) {
           const double gap = static_cast<double>(m.log_time - s.last_log_ns) * 1e-9;
@@ -128,7 +130,9 @@ Recording LoadRecording(const std::string& path, const mcap::ReadOptions& option
         s.last_log_ns = m.log_time;
       },
       options);
-  for (const auto& [key, tracker] : trackers) rec.streams[key].seq = tracker.counts();
+  for (const auto& [key, tracker] : trackers) {
+    rec.streams[{std::get<0>(key), std::get<1>(key)}].seq += tracker.counts();
+  }
   AttributeWriters(&rec);
   for (const auto& [name, entries] : rec.file.metadata) {
     if (name != "stewart_run") continue;

@@ -42,13 +42,7 @@ class CueingNode {
         stop_wake_(stop, [this] { guard_.Trigger(); }) {
     waitset_.Attach(guard_.get(), 2);
     telemetry_.Start(LoopPriority(config));
-    follower_params_.envelope = config.geometry.envelope;
-    follower_params_.envelope_margin = config.cueing.envelope_margin;
-    follower_params_.bandwidth = config.cueing.bandwidth;
-    follower_params_.max_velocity = config.cueing.max_velocity;
-    follower_params_.max_acceleration = config.cueing.max_acceleration;
-    follower_params_.max_jerk = config.cueing.max_jerk;
-    follower_params_.dt = config.dt;
+    follower_params_ = MakeDemandFollowerParams(config);
     ValidateDemandFollowerParams(follower_params_);
     const Vector6d start =
         config.modes.start_engaged ? config.geometry.neutral_pose : config.modes.park_pose;

@@ -68,7 +68,7 @@ class ChannelWriter {
   // One MCAP message: log_time the time it was taken, publish_time `published`.
   void Write(mcap::McapWriter* writer, uint16_t channel, const Idl& s, uint64_t now,
              uint64_t published) {
-    Track(s.platform_id, s.seq);
+    Track(channel, s.platform_id, s.seq);
     proto_.Clear();
     ToProto(s, &proto_);
     proto_.SerializeToString(&buffer_);
@@ -76,8 +76,8 @@ class ChannelWriter {
   }
 
  private:
-  void Track(uint32_t platform_id, uint64_t seq) {
-    SequenceTracker& t = trackers_[platform_id];
+  void Track(uint16_t channel, uint32_t platform_id, uint64_t seq) {
+    SequenceTracker& t = trackers_[{channel, platform_id}];
     const SequenceCounts before = t.counts();
     t.Add(seq);
     const SequenceCounts& after = t.counts();
@@ -90,7 +90,9 @@ class ChannelWriter {
   TopicRecordStats* stats_;
   Proto proto_;
   std::string buffer_;
-  std::map<uint32_t, SequenceTracker> trackers_;  // per platform id
+  // Per writer (channel) and platform id: each writer numbers its own samples (hot-standby
+  // controllers, two hosts).
+  std::map<std::pair<uint16_t, uint32_t>, SequenceTracker> trackers_;
 };
 
 // A topic published sample by sample (hosts' inputs, mode requests, the platform mode, safety

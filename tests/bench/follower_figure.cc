@@ -145,14 +145,7 @@ int main(int argc, char** argv) {
 
   const StewartConfig config = config_path.empty() ? DefaultConfig() : LoadConfigFile(config_path);
   const ScenarioConfig sc = MakeScenarioConfig(config);
-  DemandFollowerParams fp;
-  fp.envelope = config.geometry.envelope;
-  fp.envelope_margin = config.cueing.envelope_margin;
-  fp.bandwidth = config.cueing.bandwidth;
-  fp.max_velocity = config.cueing.max_velocity;
-  fp.max_acceleration = config.cueing.max_acceleration;
-  fp.max_jerk = config.cueing.max_jerk;
-  fp.dt = sc.dt;
+  const DemandFollowerParams fp = MakeDemandFollowerParams(config);
   ValidateDemandFollowerParams(fp);
 
   // The host's demand times (jittered) and values, shared by both runs.

@@ -4,7 +4,7 @@
 //   host demand -> first command acting on it: for each step in the PoseDemand stream
 //     (a jump of more than 1 mm or 1 mrad), the first Reference stamped after the demand and
 //     the ActuatorCommand answering that reference's state;
-//   states left unanswered and commands lost (gaps in the command sequence).
+//   states left unanswered and commands lost (gaps in each controller's command sequence).
 // Prints one JSON object.
 
 #include <algorithm>
@@ -35,6 +35,8 @@ int main(int argc, char** argv) {
   std::vector<stewart::msg::ActuatorCommand> commands;
   std::vector<stewart::msg::Reference> refs;
   std::vector<stewart::msg::PoseDemand> demands;
+  std::map<uint16_t, uint64_t> last_seq;  // per channel (controller)
+  uint64_t lost = 0;
   const auto r = stewart::mcap::ReadMcapFile(
       argv[1], [&](const stewart::mcap::Channel& ch, const stewart::mcap::Message& m) {
         if (ch.topic == "stewart_platform_state") {
@@ -43,6 +45,11 @@ int main(int argc, char** argv) {
         } else if (ch.topic == "stewart_actuator_cmd") {
           commands.emplace_back();
           commands.back().ParseFromString(m.data);
+          // Gaps per channel: one channel per controller (hot standbys number their own).
+          const uint64_t seq = commands.back().seq();
+          const auto last = last_seq.find(ch.id);
+          if (last != last_seq.end() && seq > last->second + 1) lost += seq - last->second - 1;
+          last_seq[ch.id] = seq;
         } else if (ch.topic == "stewart_reference") {
           refs.emplace_back();
           refs.back().ParseFromString(m.data);
@@ -57,10 +64,8 @@ int main(int argc, char** argv) {
   }
   std::vector<double> latency_us;
   std::map<uint64_t, const stewart::msg::ActuatorCommand*> by_state;
-  uint64_t lost = 0;
   for (size_t i = 0; i < commands.size(); ++i) {
     const auto& c = commands[i];
-    if (i > 0 && c.seq() > commands[i - 1].seq() + 1) lost += c.seq() - commands[i - 1].seq() - 1;
     by_state[c.state_seq()] = &c;
     auto it = state_stamp.find(c.state_seq());
     if (it != state_stamp.end())

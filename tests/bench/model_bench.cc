@@ -170,13 +170,7 @@ BENCHMARK(BM_WashoutStep);
 // braking policy each step), following a jittery 60 Hz heave and roll demand.
 void BM_DemandFollowerStep(benchmark::State& state) {
   const StewartConfig c = DefaultConfig();
-  DemandFollowerParams p;
-  p.envelope = c.geometry.envelope;
-  p.envelope_margin = c.cueing.envelope_margin;
-  p.bandwidth = c.cueing.bandwidth;
-  p.max_velocity = c.cueing.max_velocity;
-  p.max_acceleration = c.cueing.max_acceleration;
-  p.max_jerk = c.cueing.max_jerk;
+  const DemandFollowerParams p = MakeDemandFollowerParams(c);
   DemandFollowerState s;
   s.output.pose = s.target = c.geometry.neutral_pose;
   long long k = 0;

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <string>
 #include <thread>
@@ -37,10 +38,10 @@ struct StallRun {
   std::string mcap;
 };
 
-// A 9 s engaged real-time paper run on `domain`; from 2.5 s on, `service` is stopped for
-// `stall` three times, 1.5 s apart (or killed, when `kill_it`).
-StallRun RunWithStalls(const std::string& name, int domain, const std::string& service,
-                       std::chrono::milliseconds stall, bool kill_it = false) {
+// A 9 s engaged real-time paper run on `domain` with `standbys` hot-standby controllers;
+// 2.5 s after the plant runs, act(run directory) (stalls, kills).
+StallRun RunAndAct(const std::string& name, int domain, int standbys, bool keep_going,
+                   const std::function<void(const std::string&)>& act) {
   const std::string d = FreshDir(name);
   const std::string config = d + "/run.toml";
   std::ofstream(config) << "[service]\nloop = \"realtime\"\n"
@@ -53,33 +54,53 @@ StallRun RunWithStalls(const std::string& name, int domain, const std::string& s
                                    "--out",
                                    d + "/run",
                                    "--duration",
-                                   "9"};
-  if (kill_it) argv.push_back("--keep-going");  // the others run on without it
+                                   "9",
+                                   "--standby-controllers",
+                                   std::to_string(standbys)};
+  if (keep_going) argv.push_back("--keep-going");  // the others run on without the killed
   Process launch(argv, d + "/launch.log");
   WaitForLog(d + "/run/plant.log", "running");
   std::this_thread::sleep_for(std::chrono::milliseconds(2500));
-  const pid_t pid = PidOf(d + "/run", "stewart-" + service);
-  EXPECT_GT(pid, 0) << service;
-  if (pid > 0) {
-    if (kill_it) {
-      kill(pid, SIGKILL);
-    } else {
-      for (int i = 0; i < 3; ++i) {
-        kill(pid, SIGSTOP);
-        std::this_thread::sleep_for(stall);
-        kill(pid, SIGCONT);
-        std::this_thread::sleep_for(std::chrono::milliseconds(1500));
-      }
-    }
-  }
+  act(d + "/run");
   const int rc = launch.Wait(std::chrono::seconds(60));
-  if (!kill_it) {
+  if (!keep_going) {
     EXPECT_EQ(rc, 0) << ReadText(d + "/launch.log");
   }
   StallRun r;
   r.plant = JsonValue::Parse(ReadText(d + "/run/plant.json"));
   r.mcap = d + "/run/run.mcap";
   return r;
+}
+
+// `service` stopped for `stall` three times, 1.5 s apart (or killed, when `kill_it`).
+StallRun RunWithStalls(const std::string& name, int domain, const std::string& service,
+                       std::chrono::milliseconds stall, bool kill_it = false) {
+  return RunAndAct(name, domain, 0, kill_it, [&](const std::string& run) {
+    const pid_t pid = PidOf(run, "stewart-" + service);
+    ASSERT_GT(pid, 0) << service;
+    if (kill_it) {
+      kill(pid, SIGKILL);
+      return;
+    }
+    for (int i = 0; i < 3; ++i) {
+      kill(pid, SIGSTOP);
+      std::this_thread::sleep_for(stall);
+      kill(pid, SIGCONT);
+      std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+    }
+  });
+}
+
+// With one hot-standby controller, the `victims` (names in pids.txt) SIGKILLed.
+StallRun RunWithStandby(const std::string& name, int domain,
+                        const std::vector<std::string>& victims) {
+  return RunAndAct(name, domain, 1, true, [&](const std::string& run) {
+    for (const auto& v : victims) {
+      const pid_t pid = PidOf(run, v);
+      EXPECT_GT(pid, 0) << v;
+      if (pid > 0) kill(pid, SIGKILL);
+    }
+  });
 }
 
 struct Tracking {
@@ -112,48 +133,51 @@ Tracking TrackingOf(const std::string& mcap) {
   return k;
 }
 
-// Must show: a controller silent for 50 ms (three times) is ridden through on the plant's own
-// law: no fault latched, ride-through ticks counted, the platform within 5 mm of its reference.
-TEST(AvailabilityTest, AControllerStalledFor50msIsRiddenThroughWithoutAFault) {
-  const StallRun r =
-      RunWithStalls("stall_controller", 125, "controller", std::chrono::milliseconds(50));
+// No fault, parked and braked at the end, no non-finite force, and every engaged state after
+// 1 s that has a reference within `bound` (m, and rad) of it.
+Tracking ExpectRiddenThrough(const StallRun& r, double bound) {
   EXPECT_EQ(r.plant["fault_bits"].number(), 0);
-  EXPECT_GE(r.plant["ride_through_ticks"].number(), 3 * 40);
   ExpectParkedAndBraked(r.plant);
   const Tracking k = TrackingOf(r.mcap);
   EXPECT_TRUE(k.finite);
   EXPECT_EQ(k.faulted, 0u);
   EXPECT_GT(k.checked, 6000u);
+  EXPECT_LT(k.worst_m, bound);
+  EXPECT_LT(k.worst_rad, bound);
+  return k;
+}
+
+// A command-timeout fault latched, the brakes holding at the end, no non-finite force.
+void ExpectFaultedAndBraked(const StallRun& r) {
+  EXPECT_NE(static_cast<int>(r.plant["fault_bits"].number()) & 0x1, 0);  // command timeout
+  EXPECT_TRUE(r.plant["braked_at_exit"].boolean());
+  const Tracking k = TrackingOf(r.mcap);
+  EXPECT_TRUE(k.finite);
+  EXPECT_GT(k.faulted, 0u);
+}
+
+// Must show: a controller silent for 50 ms (three times) is ridden through on the plant's own
+// law: no fault latched, ride-through ticks counted, the platform within 5 mm of its reference.
+TEST(AvailabilityTest, AControllerStalledFor50msIsRiddenThroughWithoutAFault) {
+  const StallRun r =
+      RunWithStalls("stall_controller", 125, "controller", std::chrono::milliseconds(50));
+  EXPECT_GE(r.plant["ride_through_ticks"].number(), 3 * 40);
+  const Tracking k = ExpectRiddenThrough(r, 0.005);
   EXPECT_GE(k.ride_through, 3u * 40u);
-  EXPECT_LT(k.worst_m, 0.005);
-  EXPECT_LT(k.worst_rad, 0.005);
 }
 
 // Must show: a cueing silent for 50 ms: the controller and the plant carry the last reference
 // on (extrapolated, at most reference_max_age), no fault; the states that have a reference stay
 // within 5 mm of it.
 TEST(AvailabilityTest, ACueingStalledFor50msIsExtrapolatedWithoutAFault) {
-  const StallRun r = RunWithStalls("stall_cueing", 126, "cueing", std::chrono::milliseconds(50));
-  EXPECT_EQ(r.plant["fault_bits"].number(), 0);
-  ExpectParkedAndBraked(r.plant);
-  const Tracking k = TrackingOf(r.mcap);
-  EXPECT_TRUE(k.finite);
-  EXPECT_EQ(k.faulted, 0u);
-  EXPECT_GT(k.checked, 6000u);
-  EXPECT_LT(k.worst_m, 0.005);
-  EXPECT_LT(k.worst_rad, 0.005);
+  ExpectRiddenThrough(RunWithStalls("stall_cueing", 126, "cueing", std::chrono::milliseconds(50)),
+                      0.005);
 }
 
 // Must show: a plant stalled for 50 ms resumes; no fault, the loop goes on.
 TEST(AvailabilityTest, APlantStalledFor50msResumesWithoutAFault) {
-  const StallRun r = RunWithStalls("stall_plant", 127, "plant", std::chrono::milliseconds(50));
-  EXPECT_EQ(r.plant["fault_bits"].number(), 0);
-  ExpectParkedAndBraked(r.plant);
-  const Tracking k = TrackingOf(r.mcap);
-  EXPECT_TRUE(k.finite);
-  EXPECT_EQ(k.faulted, 0u);
-  EXPECT_GT(k.checked, 6000u);
-  EXPECT_LT(k.worst_m, 0.005);
+  ExpectRiddenThrough(RunWithStalls("stall_plant", 127, "plant", std::chrono::milliseconds(50)),
+                      0.005);
 }
 
 // Must show: a recorder stalled for 300 ms (three times) loses nothing (the telemetry queues
@@ -176,11 +200,7 @@ TEST(AvailabilityTest, ARecorderStalledFor300msLosesNothing) {
 TEST(AvailabilityTest, AControllerSilentPastTheDeadlineFaultsAndParks) {
   const StallRun r =
       RunWithStalls("stall_controller_long", 129, "controller", std::chrono::milliseconds(300));
-  EXPECT_NE(static_cast<int>(r.plant["fault_bits"].number()) & 0x1, 0);  // command timeout
-  EXPECT_TRUE(r.plant["braked_at_exit"].boolean());
-  const Tracking k = TrackingOf(r.mcap);
-  EXPECT_TRUE(k.finite);
-  EXPECT_GT(k.faulted, 0u);
+  ExpectFaultedAndBraked(r);
 }
 
 // Must show: a killed cueing: the last reference is carried on for reference_max_age, then
@@ -189,37 +209,7 @@ TEST(AvailabilityTest, AControllerSilentPastTheDeadlineFaultsAndParks) {
 TEST(AvailabilityTest, AKilledCueingFadesThenFaultsAndParks) {
   const StallRun r = RunWithStalls("kill_cueing", 130, "cueing", std::chrono::milliseconds(0),
                                    /*kill_it=*/true);
-  EXPECT_NE(static_cast<int>(r.plant["fault_bits"].number()) & 0x1, 0);  // command timeout
-  EXPECT_TRUE(r.plant["braked_at_exit"].boolean());
-  const Tracking k = TrackingOf(r.mcap);
-  EXPECT_TRUE(k.finite);
-  EXPECT_GT(k.faulted, 0u);
-}
-
-// A 9 s engaged real-time paper run with one hot-standby controller; at 3 s the `victims`
-// (service names in pids.txt) are SIGKILLed.
-StallRun RunWithStandby(const std::string& name, int domain,
-                        const std::vector<std::string>& victims) {
-  const std::string d = FreshDir(name);
-  const std::string config = d + "/run.toml";
-  std::ofstream(config) << "[service]\nloop = \"realtime\"\n"
-                           "[modes]\nstart_engaged = true\n[scenario]\nmetrics_start = 1.0\n";
-  Process launch(
-      {Exe("stewart-launch"), "--config", config, "--domain", std::to_string(domain), "--out",
-       d + "/run", "--duration", "9", "--standby-controllers", "1", "--keep-going"},
-      d + "/launch.log");
-  WaitForLog(d + "/run/plant.log", "running");
-  std::this_thread::sleep_for(std::chrono::milliseconds(3000));
-  for (const auto& v : victims) {
-    const pid_t pid = PidOf(d + "/run", v);
-    EXPECT_GT(pid, 0) << v;
-    if (pid > 0) kill(pid, SIGKILL);
-  }
-  launch.Wait(std::chrono::seconds(60));
-  StallRun r;
-  r.plant = JsonValue::Parse(ReadText(d + "/run/plant.json"));
-  r.mcap = d + "/run/run.mcap";
-  return r;
+  ExpectFaultedAndBraked(r);
 }
 
 std::string GuidText(const msg::PlatformState& s) {
@@ -277,11 +267,7 @@ TEST(AvailabilityTest, HotStandbyTakesOverWhenThePrimaryControllerIsKilled) {
 TEST(AvailabilityTest, KillingBothControllersFaultsAndParks) {
   const StallRun r = RunWithStandby("standby_kill_both", 133,
                                     {"stewart-controller", "stewart-controller-standby-1"});
-  EXPECT_NE(static_cast<int>(r.plant["fault_bits"].number()) & 0x1, 0);  // command timeout
-  EXPECT_TRUE(r.plant["braked_at_exit"].boolean());
-  const Tracking k = TrackingOf(r.mcap);
-  EXPECT_TRUE(k.finite);
-  EXPECT_GT(k.faulted, 0u);
+  ExpectFaultedAndBraked(r);
   const auto states = Messages<msg::PlatformState>(r.mcap, "stewart_platform_state");
   size_t local = 0;
   for (const auto& [t, s] : states) {

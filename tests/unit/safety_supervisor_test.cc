@@ -353,6 +353,10 @@ TEST(SafetySupervisorTest, HotStandbyIsBoundByItsStatusesAndTakesOverWhenThePrim
   EXPECT_FALSE(
       h.sup().OfferCommand(kRogue, static_cast<std::uint64_t>(h.k()), Forces(1.0), h.k(), h.now()));
   EXPECT_EQ(Refused(h.sup(), Refusal::kForeignWriter), 1u);
+  // Nor is a sample whose writer the node could not identify (id 0).
+  EXPECT_FALSE(
+      h.sup().OfferCommand(0, static_cast<std::uint64_t>(h.k()), Forces(1.0), h.k(), h.now()));
+  EXPECT_EQ(Refused(h.sup(), Refusal::kForeignWriter), 2u);
 }
 
 // Three qualified controllers with one standby allowed: the ENGAGE is refused (a rogue among
