@@ -16,8 +16,10 @@ positional=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --load) load=1 ;;
-    --config) config="${2:-}"; shift ;;
-    --standby) standby="${2:-}"; shift ;;
+    --config|--standby)
+      [ $# -ge 2 ] || { echo "soak: $1 needs a value" >&2; exit 2; }
+      if [ "$1" = --config ]; then config="$2"; else standby="$2"; fi
+      shift ;;
     -h|--help) sed -n 2,11p "$0"; exit 0 ;;
     -*) echo "soak: unknown option $1" >&2; exit 2 ;;
     *) positional+=("$1") ;;

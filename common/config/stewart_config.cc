@@ -243,6 +243,11 @@ void ValidateConfig(const StewartConfig& c, std::string_view origin) {
   if (c.service.spin_margin >= c.dt) {
     fail("service.spin_margin must be shorter than one period (plant.dt)");
   }
+  if (c.controller.ownership_strength < c.service.standby_controllers) {
+    fail(
+        "controller.ownership_strength must be at least service.standby_controllers (the "
+        "launcher gives standby i the strength minus i: the primary must stay the strongest)");
+  }
   if (c.service.standby_controllers > 0 &&
       !(c.controller.liveliness_lease >= 2.0 * c.dt &&
         c.controller.liveliness_lease < c.service.command_deadline)) {

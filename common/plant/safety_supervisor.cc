@@ -181,10 +181,11 @@ void SafetySupervisor::BindController(WriterId writer) {
   Emit(SupervisorEvent::Kind::kBound, 0, writer, 0, 0);
 }
 
-void SafetySupervisor::OfferControllerStatus(WriterId writer, std::uint64_t state_seq,
+void SafetySupervisor::OfferControllerStatus(WriterId writer, std::uint64_t state_seq, bool ok,
                                              std::int64_t k) {
-  // Only a candidate while nothing is bound; statuses never drive the legs.
-  if (n_controllers_ > 0 || writer == 0) return;
+  // Only a candidate while nothing is bound; statuses never drive the legs. A status without a
+  // command (stale state or reference, a law fault) breaks the run like a missing answer.
+  if (n_controllers_ > 0 || writer == 0 || !ok) return;
   const std::int64_t answered = AsState(state_seq);
   if (answered > k || answered < k - 1) return;
   controller_candidates_.Note(writer, answered, k);

@@ -176,7 +176,8 @@ class SafetySupervisor {
   // A controller's status for a published state (ControllerStatus.state_seq): a candidate for
   // the next ENGAGE like a command is. With hot standbys the plant's command reader delivers
   // only the owner's commands (OWNERSHIP EXCLUSIVE); the standbys qualify by their statuses.
-  void OfferControllerStatus(WriterId writer, std::uint64_t state_seq, std::int64_t k);
+  // ok: the status says the controller commanded that state (ControllerStatus.status == 0).
+  void OfferControllerStatus(WriterId writer, std::uint64_t state_seq, bool ok, std::int64_t k);
   // With modes.start_engaged: a controller the node found matched before the first state (the
   // primary and up to standby_controllers more; the rest are ignored).
   void BindController(WriterId writer);

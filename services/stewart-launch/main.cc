@@ -237,7 +237,14 @@ int main(int argc, char** argv) {
         if (!kids[i].exited && Reap(&kids[i])) {
           spdlog::error("{} ended early ({}); see {}{}.log", kids[i].name, ExitText(kids[i]), d,
                         kids[i].name.substr(8));
-          early_death = true;
+          // With hot standbys a controller's death is what they are for: the run goes on
+          // while any controller lives.
+          const bool controller = i == 1 || i >= 4;
+          bool controller_alive = false;
+          for (size_t j = 0; j < kids.size(); ++j) {
+            if ((j == 1 || j >= 4) && !kids[j].exited) controller_alive = true;
+          }
+          if (!(controller && controller_alive)) early_death = true;
         }
       }
       if (early_death && !keep_going) break;

@@ -287,7 +287,7 @@ class PlantNode {
           if (st.platform_id != config_.service.platform_id) return;
           supervisor_.OfferControllerStatus(
               controller_ids_.Of(status_reader_->get(), info.publication_handle, false),
-              st.state_seq, k_);
+              st.state_seq, st.status == 0, k_);
         });
   }
 
@@ -374,7 +374,8 @@ class PlantNode {
     };
     while (!stop_->stop_requested()) {
       const bool readers = state_readers() >= wanted;
-      const uint32_t writers = command_reader_.MatchedWriters();
+      const auto handles = command_reader_.MatchedWriterHandles();
+      const auto writers = static_cast<uint32_t>(handles.size());
       const bool controller = !need_controller || writers >= 1;
       // Started engaged, the plant binds the controllers on the domain now: the one, or the
       // primary and its standby_controllers hot standbys; with another number it waits (and
@@ -385,14 +386,11 @@ class PlantNode {
         spdlog::info("peers discovered: {} state readers ({} telemetry), {} command writers",
                      state_readers(), state_telemetry_.MatchedReaders(), writers);
         if (config_.modes.start_engaged) {
-          const auto handles = command_reader_.MatchedWriterHandles();
-          if (handles.size() == controllers) {
-            std::lock_guard<std::mutex> lock(mutex_);
-            for (const auto h : handles) {
-              supervisor_.BindController(controller_ids_.Of(command_reader_.get(), h, true));
-            }
-            DrainEvents();
+          std::lock_guard<std::mutex> lock(mutex_);
+          for (const auto h : handles) {  // the same handles the count was taken from
+            supervisor_.BindController(controller_ids_.Of(command_reader_.get(), h, true));
           }
+          DrainEvents();
         }
         return true;
       }

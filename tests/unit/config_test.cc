@@ -127,6 +127,9 @@ path = "x.mcap"
                 .find("liveliness_lease = 0.01 s must be at least two periods"),
             std::string::npos);
   EXPECT_EQ(ErrorOf("[service]\ncommand_deadline = 0.01\n").size(), 0u);  // no standby: no lease
+  EXPECT_NE(ErrorOf("[service]\nstandby_controllers = 2\n[controller]\nownership_strength = 1\n")
+                .find("ownership_strength must be at least service.standby_controllers"),
+            std::string::npos);
   EXPECT_EQ(ErrorOf("[service]\nstandby_controllers = 2\n[controller]\nliveliness_lease = 0.005\n"
                     "ownership_strength = 7\n")
                 .size(),

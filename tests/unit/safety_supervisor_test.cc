@@ -319,10 +319,11 @@ TEST(SafetySupervisorTest, HotStandbyIsBoundByItsStatusesAndTakesOverWhenThePrim
   p.standby_controllers = 1;
   Harness h(p);
   for (int i = 0; i < 60; ++i) {
-    h.sup().OfferControllerStatus(kSecondController, static_cast<std::uint64_t>(h.k()), h.k());
+    h.sup().OfferControllerStatus(kSecondController, static_cast<std::uint64_t>(h.k()), true,
+                                  h.k());
     h.Step();
   }
-  h.sup().OfferControllerStatus(kSecondController, static_cast<std::uint64_t>(h.k()), h.k());
+  h.sup().OfferControllerStatus(kSecondController, static_cast<std::uint64_t>(h.k()), true, h.k());
   h.Step(ModeRequest::kEngage);
   ASSERT_EQ(h.sup().mode().mode, PlatformMode::kEngaging);
   EXPECT_TRUE(h.sup().IsBoundController(kController));
@@ -359,6 +360,22 @@ TEST(SafetySupervisorTest, HotStandbyIsBoundByItsStatusesAndTakesOverWhenThePrim
   EXPECT_EQ(Refused(h.sup(), Refusal::kForeignWriter), 2u);
 }
 
+// A standby whose statuses say it commanded nothing (stale state, law fault) never qualifies.
+TEST(SafetySupervisorTest, AStandbyThatCommandsNothingDoesNotQualify) {
+  SupervisorParams p = Params();
+  p.standby_controllers = 1;
+  Harness h(p);
+  for (int i = 0; i < 60; ++i) {
+    h.sup().OfferControllerStatus(kSecondController, static_cast<std::uint64_t>(h.k()), false,
+                                  h.k());
+    h.Step();
+  }
+  h.Step(ModeRequest::kEngage);
+  ASSERT_EQ(h.sup().mode().mode, PlatformMode::kEngaging);
+  EXPECT_TRUE(h.sup().IsBoundController(kController));
+  EXPECT_FALSE(h.sup().IsBoundController(kSecondController));
+}
+
 // Three qualified controllers with one standby allowed: the ENGAGE is refused (a rogue among
 // them cannot be told apart without DDS Security).
 TEST(SafetySupervisorTest, MoreControllersThanStandbysAllowedMeansNoEngage) {
@@ -366,8 +383,9 @@ TEST(SafetySupervisorTest, MoreControllersThanStandbysAllowedMeansNoEngage) {
   p.standby_controllers = 1;
   Harness h(p);
   for (int i = 0; i < 60; ++i) {
-    h.sup().OfferControllerStatus(kSecondController, static_cast<std::uint64_t>(h.k()), h.k());
-    h.sup().OfferControllerStatus(kRogue, static_cast<std::uint64_t>(h.k()), h.k());
+    h.sup().OfferControllerStatus(kSecondController, static_cast<std::uint64_t>(h.k()), true,
+                                  h.k());
+    h.sup().OfferControllerStatus(kRogue, static_cast<std::uint64_t>(h.k()), true, h.k());
     h.Step();
   }
   h.Step(ModeRequest::kEngage);
