@@ -84,6 +84,11 @@ class Harness {
     ASSERT_EQ(sup_.mode().mode, PlatformMode::kEngaging);
   }
 
+  // A controller's ControllerStatus for state k (ok: it commanded that state).
+  void Status(WriterId writer, bool ok = true) {
+    sup_.OfferControllerStatus(writer, static_cast<std::uint64_t>(k_), ok, k_);
+  }
+
   double now() const { return static_cast<double>(k_) * kDt; }
   SafetySupervisor& sup() { return sup_; }
   std::int64_t k() const { return k_; }
@@ -319,11 +324,10 @@ TEST(SafetySupervisorTest, HotStandbyIsBoundByItsStatusesAndTakesOverWhenThePrim
   p.standby_controllers = 1;
   Harness h(p);
   for (int i = 0; i < 60; ++i) {
-    h.sup().OfferControllerStatus(kSecondController, static_cast<std::uint64_t>(h.k()), true,
-                                  h.k());
+    h.Status(kSecondController);
     h.Step();
   }
-  h.sup().OfferControllerStatus(kSecondController, static_cast<std::uint64_t>(h.k()), true, h.k());
+  h.Status(kSecondController);
   h.Step(ModeRequest::kEngage);
   ASSERT_EQ(h.sup().mode().mode, PlatformMode::kEngaging);
   EXPECT_TRUE(h.sup().IsBoundController(kController));
@@ -366,8 +370,7 @@ TEST(SafetySupervisorTest, AStandbyThatCommandsNothingDoesNotQualify) {
   p.standby_controllers = 1;
   Harness h(p);
   for (int i = 0; i < 60; ++i) {
-    h.sup().OfferControllerStatus(kSecondController, static_cast<std::uint64_t>(h.k()), false,
-                                  h.k());
+    h.Status(kSecondController, /*ok=*/false);
     h.Step();
   }
   h.Step(ModeRequest::kEngage);
@@ -383,9 +386,8 @@ TEST(SafetySupervisorTest, MoreControllersThanStandbysAllowedMeansNoEngage) {
   p.standby_controllers = 1;
   Harness h(p);
   for (int i = 0; i < 60; ++i) {
-    h.sup().OfferControllerStatus(kSecondController, static_cast<std::uint64_t>(h.k()), true,
-                                  h.k());
-    h.sup().OfferControllerStatus(kRogue, static_cast<std::uint64_t>(h.k()), true, h.k());
+    h.Status(kSecondController);
+    h.Status(kRogue);
     h.Step();
   }
   h.Step(ModeRequest::kEngage);
