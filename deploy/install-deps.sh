@@ -6,6 +6,7 @@ packages=(
   libeigen3-dev libtomlplusplus-dev libcli11-dev libspdlog-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   cyclonedds-dev cyclonedds-tools libprotobuf-dev protobuf-compiler
+  libssl-dev openssl     # DDS Security: identity checks, deploy/security/make-pki.sh
   gnuplot-nox            # stewart-telemetry plot
   python3                # the benchmark scripts' arithmetic
 )

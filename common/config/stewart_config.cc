@@ -1,5 +1,7 @@
 #include "common/config/stewart_config.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -228,6 +230,13 @@ void ValidateConfig(const StewartConfig& c, std::string_view origin) {
   if (!c.geometry.envelope.Contains(c.modes.park_pose)) {
     fail("modes.park_pose must lie inside the envelope");
   }
+  if (c.security.enabled && c.security.dir.empty()) {
+    fail("security.enabled needs security.dir (the site PKI directory, make-pki.sh OUT_DIR)");
+  }
+  if (!c.security.identity.empty() && !IsIdentityName(c.security.identity)) {
+    fail("security.identity '" + c.security.identity +
+         "' is not an identity name (letters, digits, '-' and '_')");
+  }
   if (!(c.service.command_deadline >= c.dt && c.service.command_deadline <= kMaxCommandDeadline)) {
     std::ostringstream os;
     os << "service.command_deadline = " << c.service.command_deadline
@@ -277,7 +286,7 @@ StewartConfig ParseConfig(std::string_view toml_text, std::string_view source_na
 
   static const std::set<std::string> kTables = {
       "geometry", "envelope", "inertia", "controller", "limits",  "actuator", "plant",
-      "scenario", "service",  "modes",   "cueing",     "washout", "recorder"};
+      "scenario", "service",  "modes",   "cueing",     "washout", "recorder", "security"};
   const toml::node* leg_force_node = nullptr;
   std::map<std::string, const toml::table*> tables;
   for (const auto& [k, v] : root) {
@@ -454,9 +463,36 @@ StewartConfig ParseConfig(std::string_view toml_text, std::string_view source_na
     r.Number("flush_interval", &c.recorder.flush_interval, 0.0, 60.0, true);
     r.RejectUnknownKeys();
   }
+  {
+    TableReader r = table("security");
+    if (const toml::node* n = r.Find("enabled")) {
+      if (!n->is_boolean()) r.Fail(n, "enabled", "expected true or false");
+      c.security.enabled = *n->value<bool>();
+    }
+    if (auto dir = r.String("dir")) c.security.dir = *dir;
+    if (auto id = r.String("identity")) {
+      if (!id->empty() && !IsIdentityName(*id)) {
+        r.Fail(r.Find("identity"), "identity",
+               "an identity name is letters, digits, '-' and '_' (a directory of dir/identities)");
+      }
+      c.security.identity = *id;
+    }
+    if (auto dir = r.String("plugin_dir")) c.security.plugin_dir = *dir;
+    if (c.security.enabled && c.security.dir.empty()) {
+      r.Fail(r.Find("enabled"), "enabled", "security on needs dir (the site PKI directory)");
+    }
+    r.RejectUnknownKeys();
+  }
   c.text = std::string(toml_text);
   ValidateConfig(c, source_name);
   return c;
+}
+
+bool IsIdentityName(std::string_view name) {
+  if (name.empty() || name.size() > 64) return false;
+  return std::all_of(name.begin(), name.end(), [](char ch) {
+    return std::isalnum(static_cast<unsigned char>(ch)) || ch == '-' || ch == '_';
+  });
 }
 
 StewartConfig LoadConfigFile(const std::string& path) {

@@ -117,6 +117,16 @@ struct RecorderConfig {
   double flush_interval = 0.1;  // s
 };
 
+// DDS Security (docs/security.md): off by default; on, every participant of the service
+// authenticates with identity `identity` of the site PKI in `dir` (deploy/security/make-pki.sh)
+// and is confined to its permissions.
+struct SecurityConfig {
+  bool enabled = false;
+  std::string dir;         // the site PKI directory
+  std::string identity;    // "": the service's default (plant-<platform_id>, recorder, ...)
+  std::string plugin_dir;  // "": where Debian installs Cyclone's security plugins
+};
+
 struct StewartConfig {
   std::string source = "<defaults>";
   PlatformGeometry geometry;
@@ -138,6 +148,7 @@ struct StewartConfig {
   WashoutParams washout;  // neutral_pose and envelope come from [geometry] / [envelope]
   Eigen::Vector3d pilot_position_P{0.0, 0.0, 0.8};  // m, the pilot's head in P (fidelity)
   RecorderConfig recorder;
+  SecurityConfig security;
   std::string text;  // the TOML text it was parsed from (embedded in recordings)
 };
 
@@ -145,6 +156,9 @@ StewartConfig DefaultConfig();
 
 // Parses TOML text; source_name is used in error messages.
 StewartConfig ParseConfig(std::string_view toml_text, std::string_view source_name);
+
+// A security identity's name: 1-64 letters, digits, '-' and '_'.
+bool IsIdentityName(std::string_view name);
 
 // Reads and parses a file. Throws ConfigError.
 StewartConfig LoadConfigFile(const std::string& path);

@@ -9,15 +9,83 @@ dds_return_t Check(dds_return_t rc, const char* what) {
   return rc;
 }
 
-Participant::Participant(uint32_t domain)
-    : entity_(Check(dds_create_participant(domain, nullptr, nullptr),
-                    ("create participant on domain " + std::to_string(domain)).c_str())) {}
+const char* DefaultSecurityPluginDir() { return STEWART_DDS_SECURITY_PLUGIN_DIR; }
+
+namespace {
+
+// The participant's QoS: USER_DATA and the DDS Security properties (Cyclone reads the plugins
+// and the identity from these; "file:" URIs).
+Qos ParticipantQos(const ParticipantOptions& o) {
+  Qos qos;
+  if (!o.user_data.empty()) {
+    dds_qset_userdata(qos.mutable_get(), o.user_data.data(), o.user_data.size());
+  }
+  if (o.security) {
+    const SecurityFiles& f = *o.security;
+    dds_qos_t* q = qos.mutable_get();
+    const std::string dir = f.plugin_dir.empty() ? DefaultSecurityPluginDir() : f.plugin_dir;
+    const auto file = [](const std::string& path) { return "file:" + path; };
+    dds_qset_prop(q, "dds.sec.auth.library.path", (dir + "/libdds_security_auth.so").c_str());
+    dds_qset_prop(q, "dds.sec.auth.library.init", "init_authentication");
+    dds_qset_prop(q, "dds.sec.auth.library.finalize", "finalize_authentication");
+    dds_qset_prop(q, "dds.sec.crypto.library.path", (dir + "/libdds_security_crypto.so").c_str());
+    dds_qset_prop(q, "dds.sec.crypto.library.init", "init_crypto");
+    dds_qset_prop(q, "dds.sec.crypto.library.finalize", "finalize_crypto");
+    dds_qset_prop(q, "dds.sec.access.library.path", (dir + "/libdds_security_ac.so").c_str());
+    dds_qset_prop(q, "dds.sec.access.library.init", "init_access_control");
+    dds_qset_prop(q, "dds.sec.access.library.finalize", "finalize_access_control");
+    dds_qset_prop(q, "dds.sec.auth.identity_ca", file(f.identity_ca).c_str());
+    dds_qset_prop(q, "dds.sec.auth.identity_certificate", file(f.identity_certificate).c_str());
+    dds_qset_prop(q, "dds.sec.auth.private_key", file(f.private_key).c_str());
+    dds_qset_prop(q, "dds.sec.access.permissions_ca", file(f.permissions_ca).c_str());
+    dds_qset_prop(q, "dds.sec.access.governance", file(f.governance).c_str());
+    dds_qset_prop(q, "dds.sec.access.permissions", file(f.permissions).c_str());
+  }
+  return qos;
+}
+
+Entity Partitioned(dds_entity_t participant, const std::vector<std::string>& partitions,
+                   bool publisher) {
+  if (partitions.empty()) return Entity();
+  std::vector<const char*> names;
+  for (const auto& p : partitions) names.push_back(p.c_str());
+  Qos qos;
+  dds_qset_partition(qos.mutable_get(), static_cast<uint32_t>(names.size()), names.data());
+  return Entity(Check(publisher ? dds_create_publisher(participant, qos.get(), nullptr)
+                                : dds_create_subscriber(participant, qos.get(), nullptr),
+                      publisher ? "create publisher" : "create subscriber"));
+}
+
+}  // namespace
+
+Participant::Participant(uint32_t domain, const ParticipantOptions& options)
+    : entity_(Check(dds_create_participant(domain, ParticipantQos(options).get(), nullptr),
+                    ("create participant on domain " + std::to_string(domain) +
+                     (options.security ? " with DDS Security (identity " +
+                                             options.security->identity_certificate + ")"
+                                       : std::string()))
+                        .c_str())),
+      publisher_(Partitioned(entity_.get(), options.partitions, true)),
+      subscriber_(Partitioned(entity_.get(), options.partitions, false)),
+      context_(options.security ? " (identity " + options.security->identity_certificate +
+                                      ", permissions " + options.security->permissions + ")"
+                                : std::string()) {}
 
 Topic::Topic(const Participant& participant, const dds_topic_descriptor_t* descriptor,
              const std::string& name)
-    : entity_(Check(dds_create_topic(participant.get(), descriptor, name.c_str(), nullptr, nullptr),
-                    ("create topic " + name).c_str())),
-      name_(name) {}
+    : participant_(participant.get()),
+      descriptor_(descriptor),
+      name_(name),
+      context_(participant.context()) {}
+
+dds_entity_t Topic::get() const {
+  if (!entity_) {
+    entity_ =
+        Entity(Check(dds_create_topic(participant_, descriptor_, name_.c_str(), nullptr, nullptr),
+                     ("create topic " + name_ + context_).c_str()));
+  }
+  return entity_.get();
+}
 
 DataListener::DataListener(std::function<void()> on_data)
     : on_data_(std::move(on_data)), listener_(dds_create_listener(this)) {
@@ -133,15 +201,38 @@ PublicationWatch::PublicationWatch(dds_entity_t participant, std::string prefix)
     : reader_(
           Check(dds_create_reader(participant, DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr),
                 "create DCPSPublication reader")),
+      participants_(
+          Check(dds_create_reader(participant, DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, nullptr, nullptr),
+                "create DCPSParticipant reader")),
       prefix_(std::move(prefix)) {}
 
-PublicationWatch::~PublicationWatch() { dds_delete(reader_); }
+PublicationWatch::~PublicationWatch() {
+  dds_delete(reader_);
+  dds_delete(participants_);
+}
 
 int PublicationWatch::Poll(const std::function<void(const WriterIdentity&)>& visit) {
   constexpr size_t kMax = 16;
   void* samples[kMax] = {};
   dds_sample_info_t infos[kMax];
-  int found = 0;
+  for (;;) {  // participants first: a writer's participant is discovered before it
+    const dds_return_t n = dds_take(participants_, samples, infos, kMax, kMax);
+    if (n <= 0) break;
+    for (dds_return_t i = 0; i < n; ++i) {
+      if (!infos[i].valid_data) continue;
+      const auto* p = static_cast<const dds_builtintopic_participant_t*>(samples[i]);
+      void* data = nullptr;
+      size_t size = 0;
+      std::string text;
+      if (p->qos != nullptr && dds_qget_userdata(p->qos, &data, &size) && data != nullptr) {
+        text.assign(static_cast<const char*>(data), size);
+      }
+      dds_free(data);
+      user_data_[GuidHex(p->key)] = text;
+    }
+    dds_return_loan(participants_, samples, n);
+    if (static_cast<size_t>(n) < kMax) break;
+  }
   for (;;) {
     const dds_return_t n = dds_take(reader_, samples, infos, kMax, kMax);
     if (n <= 0) break;
@@ -153,12 +244,20 @@ int PublicationWatch::Poll(const std::function<void(const WriterIdentity&)>& vis
       const auto at = std::lower_bound(seen_.begin(), seen_.end(), id.writer_guid);
       if (at != seen_.end() && *at == id.writer_guid) continue;
       seen_.insert(at, id.writer_guid);
-      visit(id);
-      ++found;
+      pending_.emplace_back(std::move(id), 0);
     }
     dds_return_loan(reader_, samples, n);
     if (static_cast<size_t>(n) < kMax) break;
   }
+  int found = 0;
+  std::erase_if(pending_, [&](std::pair<WriterIdentity, int>& p) {
+    const auto u = user_data_.find(p.first.participant_guid);
+    if (u == user_data_.end() && ++p.second < 50) return false;
+    if (u != user_data_.end()) p.first.participant_user_data = u->second;
+    visit(p.first);
+    ++found;
+    return true;
+  });
   return found;
 }
 

@@ -11,7 +11,9 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -111,6 +113,7 @@ class Qos {
     return *this;
   }
   const dds_qos_t* get() const { return qos_; }
+  dds_qos_t* mutable_get() { return qos_; }
 
  private:
   dds_qos_t* qos_;
@@ -134,6 +137,7 @@ bool MatchedWriterGuids(dds_entity_t reader, dds_instance_handle_t writer, dds_g
 // Who wrote: a writer's GUID, its participant's GUID, its topic and type (as discovery tells).
 struct WriterIdentity {
   std::string writer_guid, participant_guid, topic, type_name;
+  std::string participant_user_data;  // its participant's USER_DATA (PublicationWatch only)
 };
 // The identity of writer `writer` matched by `reader`; false when it is not (or no longer)
 // matched.
@@ -148,34 +152,82 @@ class PublicationWatch {
   ~PublicationWatch();
   PublicationWatch(const PublicationWatch&) = delete;
   PublicationWatch& operator=(const PublicationWatch&) = delete;
+  // Visits each writer first seen since the last call, with its participant's USER_DATA (a
+  // writer whose participant discovery has not reported yet waits for a later call, at most
+  // 50 calls). Returns the number visited.
   int Poll(const std::function<void(const WriterIdentity&)>& visit);
 
  private:
   dds_entity_t reader_ = 0;
+  dds_entity_t participants_ = 0;  // DCPSParticipant: USER_DATA by participant GUID
   std::string prefix_;
   std::vector<std::string> seen_;  // writer GUIDs, sorted
+  std::map<std::string, std::string> user_data_;
+  std::vector<std::pair<WriterIdentity, int>> pending_;  // waiting for their participant
 };
+
+// DDS Security with Cyclone's builtin plugins (authentication, access control, cryptography):
+// the files of one identity, as paths. All of them or none (security off).
+struct SecurityFiles {
+  std::string identity_ca;           // PEM: the CA that signs every identity of the site
+  std::string identity_certificate;  // PEM: this participant's certificate
+  std::string private_key;           // PEM: its key (unencrypted)
+  std::string permissions_ca;        // PEM: the CA that signs governance and permissions
+  std::string governance;            // S/MIME signed governance document
+  std::string permissions;           // S/MIME signed permissions of this identity
+  std::string plugin_dir;            // where libdds_security_{auth,ac,crypto}.so are
+};
+
+struct ParticipantOptions {
+  // The partitions of every writer and reader made on the participant (the platform's, or a
+  // wildcard for recorders and viewers); empty: the default partition.
+  std::vector<std::string> partitions;
+  std::optional<SecurityFiles> security;  // none: no DDS Security
+  std::string user_data;                  // USER_DATA QoS (the service and its identity)
+};
+
+// The default directory of Cyclone's security plugins on Debian 12 (libddsc0debian).
+const char* DefaultSecurityPluginDir();
 
 class Participant {
  public:
-  // Joins `domain`; the Cyclone configuration comes from CYCLONEDDS_URI as usual.
-  explicit Participant(uint32_t domain);
+  // Joins `domain`; the Cyclone configuration comes from CYCLONEDDS_URI as usual. Writers and
+  // readers made with this participant use its publisher and subscriber (options.partitions).
+  explicit Participant(uint32_t domain, const ParticipantOptions& options = {});
   dds_entity_t get() const { return entity_.get(); }
+  // The parents of writers and readers: the participant itself without partitions.
+  dds_entity_t publisher() const { return publisher_ ? publisher_.get() : entity_.get(); }
+  dds_entity_t subscriber() const { return subscriber_ ? subscriber_.get() : entity_.get(); }
+  // For error messages: "" without security, else " (identity CERT, permissions FILE)", so
+  // that a refusal by the permissions names what refused it.
+  const std::string& context() const { return context_; }
 
  private:
   Entity entity_;
+  Entity publisher_;
+  Entity subscriber_;
+  std::string context_;
 };
 
+// A topic, created on its participant when first used (by the first writer or reader made on
+// it): with DDS Security a participant may create only the topics its permissions name, so the
+// service's table of every topic (Topics) must not create the ones it never uses. Not
+// thread-safe: writers and readers are made while a service starts, on one thread.
 class Topic {
  public:
   Topic(const Participant& participant, const dds_topic_descriptor_t* descriptor,
         const std::string& name);
-  dds_entity_t get() const { return entity_.get(); }
+  // The topic's entity; creates it on first use (throws DdsError, e.g. "not allowed by
+  // security" for a topic outside the permissions).
+  dds_entity_t get() const;
   const std::string& name() const { return name_; }
 
  private:
-  Entity entity_;
+  dds_entity_t participant_;
+  const dds_topic_descriptor_t* descriptor_;
+  mutable Entity entity_;
   std::string name_;
+  std::string context_;  // the participant's
 };
 
 // A typed writer of an idlc-generated struct.
@@ -183,8 +235,8 @@ template <typename T>
 class Writer {
  public:
   Writer(const Participant& participant, const Topic& topic, const Qos& qos)
-      : entity_(Check(dds_create_writer(participant.get(), topic.get(), qos.get(), nullptr),
-                      ("create writer for " + topic.name()).c_str())) {}
+      : entity_(Check(dds_create_writer(participant.publisher(), topic.get(), qos.get(), nullptr),
+                      ("create writer for " + topic.name() + participant.context()).c_str())) {}
   // DDS_RETCODE_OK or the error (e.g. DDS_RETCODE_TIMEOUT when reliable history is full).
   dds_return_t Write(const T& sample) { return dds_write(entity_.get(), &sample); }
   // Readers currently matched.
@@ -224,9 +276,9 @@ class Reader {
   Reader(const Participant& participant, const Topic& topic, const Qos& qos,
          std::function<void()> on_data = {})
       : listener_(on_data ? std::make_unique<DataListener>(std::move(on_data)) : nullptr),
-        entity_(Check(dds_create_reader(participant.get(), topic.get(), qos.get(),
+        entity_(Check(dds_create_reader(participant.subscriber(), topic.get(), qos.get(),
                                         listener_ ? listener_->get() : nullptr),
-                      ("create reader for " + topic.name()).c_str())),
+                      ("create reader for " + topic.name() + participant.context()).c_str())),
         condition_(Check(dds_create_readcondition(entity_.get(), DDS_ANY_STATE),
                          "create read condition")) {}
 

@@ -39,6 +39,7 @@ uint64_t TelemetryPublisher::dropped() const {
 }
 
 void TelemetryPublisher::Run(int realtime_priority) {
+  pthread_setname_np(pthread_self(), "telemetry");  // as ps, top and thread_trace show it
   // Set, not inherited: the thread that starts it may run at any priority.
   sched_param sp{};
   if (realtime_priority > 1) {

@@ -249,7 +249,7 @@ void SafetySupervisor::OfferReference(WriterId writer, std::uint64_t state_seq,
   if (cueing_ == 0 && RemoteInCharge()) {
     // Started engaged: the first cueing to answer is bound (ENGAGE binds otherwise).
     cueing_ = writer;
-    Emit(SupervisorEvent::Kind::kBound, 0, writer, 1, 0);
+    Emit(SupervisorEvent::Kind::kBound, 0, writer, 1, static_cast<std::uint64_t>(n_controllers_));
   }
   if (cueing_ == 0) {
     if (!cueing_candidates_.Note(writer, step - 1, k)) {
@@ -303,7 +303,10 @@ ModeRequest SafetySupervisor::FilterRequest(const SupervisorTick& in) {
     for (int i = 0; i < controllers; ++i)
       BindController(controllers_found[static_cast<std::size_t>(i)]);
     cueing_ = cueings_found[0];
-    Emit(SupervisorEvent::Kind::kBound, 0, cueing_, 1, 0);
+    // Fewer controllers than configured is still an ENGAGE (the loop runs on the primary), but
+    // without the redundancy the configuration promised: counted and reported with the binding.
+    if (controllers < 1 + params_.standby_controllers) ++counters_.engaged_without_standby;
+    Emit(SupervisorEvent::Kind::kBound, 0, cueing_, 1, static_cast<std::uint64_t>(controllers));
     controller_candidates_.Clear();
     cueing_candidates_.Clear();
     return ModeRequest::kEngage;

@@ -119,7 +119,9 @@ struct SupervisorEvent {
     kReferenceRefused = 1,
     kEngageRefused = 2,
     kResetRefused = 3,
-    kBound = 4,    // writer: the controller (state_seq 0) or the cueing (state_seq 1) bound
+    kBound = 4,    // writer: the controller (state_seq 0) or the cueing (state_seq 1, count: the
+                   // controllers bound with it, fewer than 1 + standby_controllers when a
+                   // standby did not qualify)
     kUnbound = 5,  // back in IDLE: the binding is released
   };
   Kind kind = Kind::kCommandRefused;
@@ -138,6 +140,7 @@ struct SupervisorCounters {
   std::uint64_t ride_through_ticks = 0;
   std::uint64_t nonfinite_forces = 0;  // a law produced a non-finite force: brakes instead
   std::uint64_t events_dropped = 0;
+  std::uint64_t engaged_without_standby = 0;  // ENGAGEs bound to fewer than 1 + standbys
   std::uint64_t duplicate_answers = 0;     // a second bound controller answered an answered state
   std::uint64_t controller_handovers = 0;  // the applied command came from another bound controller
 };

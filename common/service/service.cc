@@ -11,6 +11,7 @@
 #include <cstring>
 
 #include <fstream>
+#include <stdexcept>
 #include <thread>
 
 #include <spdlog/spdlog.h>
@@ -81,6 +82,10 @@ void AddServiceOptions(CLI::App* app, ServiceOptions* o) {
   app->add_option("--ownership-strength", o->ownership_strength,
                   "this controller's ownership strength (controller.ownership_strength)")
       ->check(CLI::Range(0, 1000000000));
+  app->add_option("--secure", o->secure_dir,
+                  "DDS Security with the site PKI in DIR (security.enabled, security.dir)");
+  app->add_option("--identity", o->identity,
+                  "this service's identity in the PKI (security.identity; default by role)");
   app->add_option("--ready-fd", o->ready_fd,
                   "write one byte to this file descriptor once on the DDS domain (stewart-launch "
                   "orders start-up with it)")
@@ -108,6 +113,11 @@ StewartConfig LoadServiceConfig(const ServiceOptions& o) {
   if (o.loop == "lockstep") c.service.loop = LoopMode::kLockstep;
   if (o.standby_controllers >= 0) c.service.standby_controllers = o.standby_controllers;
   if (o.ownership_strength >= 0) c.controller.ownership_strength = o.ownership_strength;
+  if (!o.secure_dir.empty()) {
+    c.security.enabled = true;
+    c.security.dir = o.secure_dir;
+  }
+  if (!o.identity.empty()) c.security.identity = o.identity;
   ValidateConfig(c, "command line");
   return c;
 }
@@ -123,7 +133,11 @@ std::string PrepareRealTimeThread(int priority) {
   sched_param sp{};
   sp.sched_priority = priority;
   if (const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp); rc != 0) {
-    return what + ", SCHED_FIFO refused (" + std::strerror(rc) + ")";
+    throw std::runtime_error(
+        "service.realtime_priority: SCHED_FIFO " + std::to_string(priority) + " refused (" +
+        std::strerror(rc) +
+        "): run as root, or with CAP_SYS_NICE and an RLIMIT_RTPRIO (ulimit -r) of at least " +
+        std::to_string(priority) + ", or set service.realtime_priority = 0");
   }
   what += ", SCHED_FIFO " + std::to_string(priority);
   if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) what += ", memory locked";

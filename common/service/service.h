@@ -73,6 +73,8 @@ struct ServiceOptions {
   int ready_fd = -1;             // --ready-fd: NotifyReady writes here
   int standby_controllers = -1;  // --standby-controllers: service.standby_controllers
   int ownership_strength = -1;   // --ownership-strength: controller.ownership_strength
+  std::string secure_dir;        // --secure DIR: security.enabled, security.dir
+  std::string identity;          // --identity NAME: security.identity
 };
 
 // Adds the shared options to `app`.
@@ -83,8 +85,9 @@ StewartConfig LoadServiceConfig(const ServiceOptions& options);
 
 // Prepares the calling thread for a periodic loop: 1 ns timer slack (the default 50 µs
 // slack delays every absolute-deadline wake-up), and, when priority > 0, SCHED_FIFO at that
-// priority with all memory locked. Returns a description of what was applied; failures to
-// get SCHED_FIFO are reported there, not thrown (the loop still runs, less precisely).
+// priority with all memory locked. Returns a description of what was applied. A refused
+// SCHED_FIFO throws std::runtime_error saying what it takes (the service then exits 2): a
+// configured real-time priority is never silently dropped.
 std::string PrepareRealTimeThread(int priority);
 
 // The SCHED_FIFO priority the services' loops run at: service.realtime_priority in real-time

@@ -36,6 +36,7 @@ void AttributeWriters(Recording* rec) {
     w.writer_guid = Get(entries, "writer_guid");
     w.participant_guid = Get(entries, "participant_guid");
     w.type_name = Get(entries, "type_name");
+    w.participant = Get(entries, "participant");
     w.first_seen_ns = std::strtoull(Get(entries, "first_seen_ns").c_str(), nullptr, 10);
     by_key.emplace(std::make_pair(w.topic, w.writer_guid), w);
   }

@@ -49,6 +49,7 @@ struct TopicStream {
 // read from telemetry batches, the messages of its participant's batches on that topic.
 struct WriterSeen {
   std::string topic, writer_guid, participant_guid, type_name;
+  std::string participant;  // its participant's USER_DATA: "stewart ROLE [identity=.. subject=..]"
   std::uint64_t first_seen_ns = 0;
   std::uint64_t messages = 0;
 };

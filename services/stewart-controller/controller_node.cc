@@ -10,6 +10,7 @@
 #include "common/dds/telemetry.h"
 #include "common/dds/topics.h"
 #include "common/dds/translate.h"
+#include "common/security/identity.h"
 #include "common/sim/tracking_metrics.h"
 #include "common/trajectory/reference.h"
 #include "common/util/writer_binding.h"
@@ -32,7 +33,8 @@ class ControllerNode {
         stats_(stats),
         model_(MakeScenarioConfig(config).controller),
         metrics_(config.metrics_start),
-        participant_(config.service.domain),
+        participant_(config.service.domain,
+                     security::ServiceParticipantOptions(config, "controller")),
         topics_(participant_),
         command_writer_(participant_, topics_.actuator_command, CommandWriterQos(config)),
         status_writer_(participant_, topics_.controller_status,

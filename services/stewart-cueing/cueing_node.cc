@@ -16,6 +16,7 @@
 #include "common/dds/topics.h"
 #include "common/dds/translate.h"
 #include "common/plant/mode_machine.h"
+#include "common/security/identity.h"
 #include "common/trajectory/paper_trajectory.h"
 #include "common/util/writer_binding.h"
 
@@ -31,7 +32,7 @@ class CueingNode {
       : config_(config),
         stop_(stop),
         stats_(stats),
-        participant_(config.service.domain),
+        participant_(config.service.domain, security::ServiceParticipantOptions(config, "cueing")),
         topics_(participant_),
         reference_writer_(participant_, topics_.reference,
                           dds::TopicQos(dds::kReferenceTopic, dds::Role::kWriter)),

@@ -22,6 +22,7 @@
 #include "common/cueing/manoeuvres.h"
 #include "common/dds/topics.h"
 #include "common/dds/translate.h"
+#include "common/security/identity.h"
 #include "common/service/service.h"
 
 namespace {
@@ -62,7 +63,10 @@ Vector6d SineProfile(const stewart::StewartConfig& c, double t) {
 // requests are volatile on purpose). Returns 0 when acknowledged, 1 on timeout.
 int Request(const stewart::StewartConfig& c, const std::string& what, stewart::StopSignal* stop) {
   using stewart::dds::Role;
-  stewart::dds::Participant participant(c.service.domain);
+  // Mode requests are the operator's (docs/security.md): a host identity may not publish them,
+  // so --request runs as the platform's operator (operator-<platform_id> unless --identity).
+  stewart::dds::Participant participant(
+      c.service.domain, stewart::security::ServiceParticipantOptions(c, "operator"));
   stewart::dds::Topics topics(participant);
   stewart::dds::Writer<stewart_msg_ModeRequest> w(
       participant, topics.mode_request,
@@ -173,7 +177,17 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"engage", "park", "estop", "reset"}));
   return stewart::RunService(&app, &options, argc, argv, [&](const stewart::StewartConfig& c) {
     if (!request.empty()) return Request(c, request, &stop);
-    stewart::dds::Participant participant(c.service.domain);
+    if (engage && c.security.enabled) {
+      // A host identity may not request modes (docs/security.md), and Cyclone gives every
+      // participant of a process on one domain the permissions of the first: the operator
+      // engages from a process of its own.
+      spdlog::error(
+          "--engage with --secure: a host may not request modes; engage as the "
+          "operator: stewart-host-demo --secure DIR --request engage");
+      return 2;
+    }
+    stewart::dds::Participant participant(c.service.domain,
+                                          stewart::security::ServiceParticipantOptions(c, "host"));
     stewart::dds::Topics topics(participant);
     stewart::dds::Writer<stewart_msg_PoseDemand> writer(
         participant, topics.pose_demand,

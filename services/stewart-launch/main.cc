@@ -27,6 +27,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "common/security/identity.h"
 #include "common/service/service.h"
 #include "common/util/json_reader.h"
 
@@ -176,11 +177,38 @@ int main(int argc, char** argv) {
                         std::to_string(c.service.platform_id), "--loop",
                         lockstep ? "lockstep" : "realtime", "--log-level", options.log_level,
                         "--standby-controllers", std::to_string(c.service.standby_controllers)});
-    auto args = [&](std::vector<std::string> extra) {
+    if (c.security.enabled) {
+      common_args.insert(common_args.end(), {"--secure", c.security.dir});
+    }
+    // Secured, each service runs as its own identity (whatever security.identity the shared
+    // config names): checked here first, so that a bad file stops the launch before any
+    // service starts.
+    auto identity = [&](const std::string& role, int standby = 0) {
+      std::string name = stewart::security::DefaultIdentity(role, c.service.platform_id);
+      if (standby > 0) name += "-standby-" + std::to_string(standby);
+      return name;
+    };
+    auto args = [&](std::vector<std::string> extra, const std::string& id) {
       std::vector<std::string> a = common_args;
+      if (c.security.enabled) a.insert(a.end(), {"--identity", id});
       a.insert(a.end(), extra.begin(), extra.end());
       return a;
     };
+    if (c.security.enabled) {
+      std::vector<std::string> ids = {identity("recorder"), identity("controller"),
+                                      identity("cueing"), identity("plant")};
+      for (int i = 1; i <= c.service.standby_controllers; ++i) {
+        ids.push_back(identity("controller", i));
+      }
+      for (const auto& id : ids) {
+        stewart::dds::SecurityFiles f = stewart::security::IdentityFiles(c.security.dir, id);
+        if (const std::string e = stewart::security::CheckIdentityFiles(f, std::time(nullptr));
+            !e.empty()) {
+          spdlog::error("--secure {}: identity '{}': {}", c.security.dir, id, e);
+          return 2;
+        }
+      }
+    }
     auto exe = [&](const std::string& n) { return bin_dir + "/" + n + "/" + n; };
     const std::string d = out_dir + "/";
 
@@ -195,29 +223,34 @@ int main(int argc, char** argv) {
     // Controllers first, then cueing, recorder, plant (which waits for its peers).
     const double ready_timeout = c.service.startup_timeout;
     const int strength = c.controller.ownership_strength;
-    StartInOrder(&kids[1], exe("stewart-controller"),
-                 args({"--summary", d + "controller.json", "--ownership-strength",
-                       std::to_string(strength)}),
-                 d + "controller.log", ready_timeout, stop);
+    StartInOrder(
+        &kids[1], exe("stewart-controller"),
+        args({"--summary", d + "controller.json", "--ownership-strength", std::to_string(strength)},
+             identity("controller")),
+        d + "controller.log", ready_timeout, stop);
     for (int i = 1; i <= standbys; ++i) {
       Child& k = kids[static_cast<size_t>(3 + i)];
       const std::string n = k.name.substr(8);  // "controller-standby-i"
       StartInOrder(&k, exe("stewart-controller"),
                    args({"--summary", d + n + ".json", "--ownership-strength",
-                         std::to_string(std::max(0, strength - i))}),
+                         std::to_string(std::max(0, strength - i))},
+                        identity("controller", i)),
                    d + n + ".log", ready_timeout, stop);
     }
-    StartInOrder(&kids[2], exe("stewart-cueing"), args({"--summary", d + "cueing.json"}),
-                 d + "cueing.log", ready_timeout, stop);
+    StartInOrder(&kids[2], exe("stewart-cueing"),
+                 args({"--summary", d + "cueing.json"}, identity("cueing")), d + "cueing.log",
+                 ready_timeout, stop);
     StartInOrder(&kids[0], exe("stewart-recorder"),
-                 args({"--output", d + "run.mcap", "--summary", d + "recorder.json"}),
+                 args({"--output", d + "run.mcap", "--summary", d + "recorder.json",
+                       "--wait-for-controllers", std::to_string(1 + standbys)},
+                      identity("recorder")),
                  d + "recorder.log", ready_timeout, stop);
     std::vector<std::string> plant_extra = {"--summary", d + "plant.json"};
     if (!lockstep && duration > 0.0) {
       plant_extra.insert(plant_extra.end(), {"--duration", std::to_string(duration)});
     }
-    StartInOrder(&kids[3], exe("stewart-plant"), args(plant_extra), d + "plant.log", ready_timeout,
-                 stop);
+    StartInOrder(&kids[3], exe("stewart-plant"), args(plant_extra, identity("plant")),
+                 d + "plant.log", ready_timeout, stop);
     stewart::NotifyReady();  // the deployment is up (--ready-fd of the launcher itself)
     {
       std::ofstream pids(d + "pids.txt");

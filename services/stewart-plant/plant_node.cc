@@ -14,6 +14,7 @@
 #include "common/dds/topics.h"
 #include "common/dds/translate.h"
 #include "common/plant/safety_supervisor.h"
+#include "common/security/identity.h"
 #include "common/util/json_writer.h"
 #include "services/stewart-plant/actuator_backend.h"
 #include "services/stewart-plant/controller_ids.h"
@@ -47,7 +48,7 @@ class PlantNode {
         stop_(stop),
         stats_(stats),
         supervisor_(MakeSupervisorParams(config)),
-        participant_(config.service.domain),
+        participant_(config.service.domain, security::ServiceParticipantOptions(config, "plant")),
         topics_(participant_),
         state_writer_(participant_, topics_.platform_state,
                       dds::TopicQos(dds::kPlatformStateTopic, dds::Role::kWriter)),
@@ -77,7 +78,9 @@ class PlantNode {
       dds::Qos q;
       q.Reliable().KeepLast(16).Volatile();
       status_reader_.emplace(participant_, topics_.controller_status, q);
+      controller_ids_.Watch(status_reader_->get());
     }
+    controller_ids_.Watch(command_reader_.get());
     waitset_.Attach(command_reader_.condition(), 1);
     waitset_.Attach(guard_.get(), 2);
     telemetry_.Start(LoopPriority(config));
@@ -515,6 +518,13 @@ class PlantNode {
         std::uint64_t halves[2];
         spdlog::info("bound {} {}", e.state_seq == 0 ? "controller" : "cueing",
                      EventGuid(e, halves));
+        const std::uint64_t wanted = 1 + config_.service.standby_controllers;
+        if (e.state_seq == 1 && e.count < wanted) {
+          spdlog::warn(
+              "engaged with {} of {} controllers: no hot standby qualified, a stalled "
+              "controller now faults the platform",
+              e.count, wanted);
+        }
       } else {
         spdlog::info("controller and cueing unbound (idle)");
       }
@@ -667,6 +677,8 @@ std::string FormatPlantStatsJson(const PlantRunStats& s) {
   by_reason("refused_references", s.supervisor.references_refused);
   w.Key("engage_refused").Value(static_cast<long long>(s.supervisor.engage_refused));
   w.Key("reset_refused").Value(static_cast<long long>(s.supervisor.reset_refused));
+  w.Key("engaged_without_standby")
+      .Value(static_cast<long long>(s.supervisor.engaged_without_standby));
   w.Key("foreign_writers").BeginArray();
   for (const auto& g : s.foreign_writers) w.Value(g);
   w.EndArray();

@@ -24,12 +24,17 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(-20, 19));
   app.add_option("--output,-o", output, "MCAP file to write (default: recorder.path)");
   app.add_option("--summary", summary_path, "write per-topic statistics (JSON) here at exit");
+  int wait_for_controllers = 0;
+  app.add_option("--wait-for-controllers", wait_for_controllers,
+                 "ready only once this many controllers' and the cueing's batch writers match "
+                 "(stewart-launch)")
+      ->check(CLI::Range(0, 4));
   return stewart::RunService(&app, &options, argc, argv, [&](const stewart::StewartConfig& c) {
     if (setpriority(PRIO_PROCESS, 0, niceness) != 0)
       spdlog::warn("cannot set niceness {}", niceness);
     stewart::RecorderRunStats stats;
-    const int rc =
-        stewart::RunRecorder(c, output.empty() ? c.recorder.path : output, &stop, &stats);
+    const int rc = stewart::RunRecorder(c, output.empty() ? c.recorder.path : output, &stop, &stats,
+                                        wait_for_controllers);
     if (!summary_path.empty()) {
       stewart::JsonWriter w;
       w.BeginObject().Key("messages").Value(stats.messages);

@@ -4,6 +4,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <google/protobuf/descriptor.pb.h>
@@ -12,6 +13,7 @@
 #include "common/dds/telemetry.h"
 #include "common/dds/topics.h"
 #include "common/mcap/mcap_writer.h"
+#include "common/security/identity.h"
 #include "common/util/sequence_tracker.h"
 #include "services/stewart-recorder/proto_translate.h"
 
@@ -30,6 +32,8 @@ class RecordedTopicBase {
   virtual ~RecordedTopicBase() = default;
   // Takes and writes whatever is waiting; returns the number of samples written.
   virtual long long Drain(mcap::McapWriter* writer) = 0;
+  // The writers its reader matches now.
+  virtual uint32_t MatchedWriters() const = 0;
 };
 
 // The channels of one topic, one per writer, each named by the topic and carrying the
@@ -106,6 +110,8 @@ class RecordedTopic final : public RecordedTopicBase {
         out_(stats),
         reader_(p, topic, dds::TopicQos(topic.name(), dds::Role::kRecorder)) {}
 
+  uint32_t MatchedWriters() const override { return reader_.MatchedWriters(); }
+
   long long Drain(mcap::McapWriter* writer) override {
     long long total = 0;
     for (;;) {
@@ -146,6 +152,8 @@ class RecordedBatchTopic final : public RecordedTopicBase {
         out_(stats),
         reader_(p, batch_topic, dds::TelemetryQos()) {}
 
+  uint32_t MatchedWriters() const override { return reader_.MatchedWriters(); }
+
   long long Drain(mcap::McapWriter* writer) override {
     long long total = 0;
     for (;;) {
@@ -173,8 +181,9 @@ class RecordedBatchTopic final : public RecordedTopicBase {
 }  // namespace
 
 int RunRecorder(const StewartConfig& config, const std::string& path, StopSignal* stop,
-                RecorderRunStats* stats) {
-  dds::Participant participant(config.service.domain);
+                RecorderRunStats* stats, int wait_for_controllers) {
+  dds::Participant participant(config.service.domain,
+                               security::ServiceParticipantOptions(config, "recorder"));
   dds::Topics topics(participant);
   dds::GuardCondition guard(participant);
   dds::WaitSet waitset(participant);
@@ -218,17 +227,21 @@ int RunRecorder(const StewartConfig& config, const std::string& path, StopSignal
                                                        const dds::Topic& batch_topic) {
     recorded.push_back(std::make_unique<RecordedBatchTopic<Idl, Proto>>(
         participant, batch_topic, channels_of(t, Proto::descriptor()), &stats->topics[t.name()]));
+    return recorded.back().get();
   };
   add.operator()<stewart_msg_PoseDemand, msg::PoseDemand>(topics.pose_demand);
   add.operator()<stewart_msg_VehicleMotion, msg::VehicleMotion>(topics.vehicle_motion);
-  add_batched.operator()<stewart_msg_Reference, msg::Reference>(topics.reference,
-                                                                topics.reference_telemetry);
+  const RecordedTopicBase* reference_batches =
+      add_batched.operator()<stewart_msg_Reference, msg::Reference>(topics.reference,
+                                                                    topics.reference_telemetry);
   add_batched.operator()<stewart_msg_PlatformState, msg::PlatformState>(
       topics.platform_state, topics.platform_state_telemetry);
-  add_batched.operator()<stewart_msg_ActuatorCommand, msg::ActuatorCommand>(
-      topics.actuator_command, topics.actuator_command_telemetry);
-  add_batched.operator()<stewart_msg_ControllerStatus, msg::ControllerStatus>(
-      topics.controller_status, topics.controller_status_telemetry);
+  const RecordedTopicBase* command_batches =
+      add_batched.operator()<stewart_msg_ActuatorCommand, msg::ActuatorCommand>(
+          topics.actuator_command, topics.actuator_command_telemetry);
+  const RecordedTopicBase* status_batches =
+      add_batched.operator()<stewart_msg_ControllerStatus, msg::ControllerStatus>(
+          topics.controller_status, topics.controller_status_telemetry);
   add.operator()<stewart_msg_ModeRequest, msg::ModeRequest>(topics.mode_request);
   add.operator()<stewart_msg_PlatformMode, msg::PlatformMode>(topics.platform_mode);
   add.operator()<stewart_msg_SafetyEvent, msg::SafetyEvent>(topics.safety_event);
@@ -242,12 +255,32 @@ int RunRecorder(const StewartConfig& config, const std::string& path, StopSignal
                                           {"participant_guid", id.participant_guid},
                                           {"topic", id.topic},
                                           {"type_name", id.type_name},
+                                          {"participant", id.participant_user_data},
                                           {"first_seen_ns", std::to_string(dds::WallClockNs())}});
       ++stats->writers_seen;
     });
   };
   writer.Flush();
   waitset.Attach(guard.get(), -1);
+  if (wait_for_controllers > 0) {
+    const auto matched = [&] {
+      return reference_batches->MatchedWriters() >= 1 &&
+             command_batches->MatchedWriters() >= static_cast<uint32_t>(wait_for_controllers) &&
+             status_batches->MatchedWriters() >= static_cast<uint32_t>(wait_for_controllers);
+    };
+    const int64_t until =
+        MonotonicNs() + static_cast<int64_t>(config.service.startup_timeout * 1e9);
+    while (!matched() && MonotonicNs() < until && !stop->stop_requested()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    if (!matched()) {
+      spdlog::warn(
+          "ready without every writer: {} reference, {} command, {} status batch "
+          "writers matched of 1, {}, {}",
+          reference_batches->MatchedWriters(), command_batches->MatchedWriters(),
+          status_batches->MatchedWriters(), wait_for_controllers, wait_for_controllers);
+    }
+  }
   spdlog::info("recording domain {} to {}", config.service.domain, path);
   NotifyReady();
 

@@ -35,7 +35,12 @@ struct RecorderRunStats {
   unsigned long long bytes = 0;
 };
 
+// wait_for_controllers > 0 (stewart-launch starts the recorder after the controllers and the
+// cueing): the recorder reports ready (--ready-fd) only once its readers have matched the
+// cueing's reference batches and that many controllers' command and status batches, or after
+// service.startup_timeout; so that a lockstep run's first samples are not published before the
+// recorder hears them (with DDS Security each match waits for a handshake).
 int RunRecorder(const StewartConfig& config, const std::string& path, StopSignal* stop,
-                RecorderRunStats* stats);
+                RecorderRunStats* stats, int wait_for_controllers = 0);
 
 }  // namespace stewart

@@ -1,6 +1,6 @@
 add_executable(stewart-telemetry main.cc report.cc plot.cc replay.cc fidelity_report.cc)
 target_link_libraries(stewart-telemetry PRIVATE stewart_telemetry stewart_config stewart_util
-                                                stewart_service stewart_dds stewart_cueing CLI11::CLI11
+                                                stewart_service stewart_dds stewart_security stewart_cueing CLI11::CLI11
                                                 spdlog::spdlog)
 target_compile_definitions(stewart-telemetry PRIVATE STEWART_VERSION="${PROJECT_VERSION}")
 stewart_set_warnings(stewart-telemetry)

@@ -3,14 +3,17 @@
 #include <time.h>
 
 #include <algorithm>
+#include <ctime>
 #include <limits>
 #include <map>
+#include <set>
 #include <thread>
 #include <vector>
 
 #include <spdlog/spdlog.h>
 
 #include "common/dds/topics.h"
+#include "common/security/identity.h"
 
 namespace stewart::telemetry {
 namespace {
@@ -90,6 +93,10 @@ void AddReplayOptions(CLI::App* app, ReplayOptions* o) {
       ->check(CLI::Range(0.0, 600.0));
   app->add_option("--run-timeout", o->run_timeout, "s: lockstep replay gives up after this")
       ->check(CLI::Range(0.0, 86400.0));
+  app->add_option("--secure", o->secure_dir, "DDS Security with the site PKI in DIR");
+  app->add_option("--identity", o->identity,
+                  "identity in it (default replay-<first platform>; its grant must cover every "
+                  "platform replayed)");
 }
 
 int RunReplay(const Recording& rec, const ReplayOptions& o) {
@@ -152,7 +159,29 @@ int RunReplay(const Recording& rec, const ReplayOptions& o) {
                superseded ? fmt::format(", {} demands superseded before use left out", superseded)
                           : std::string());
 
-  dds::Participant participant(static_cast<uint32_t>(o.domain));
+  // The partitions of the platforms it publishes for (common/security/identity.h).
+  std::set<std::uint32_t> platforms;
+  for (const Item& it : items) {
+    platforms.insert(o.platform_id >= 0 ? static_cast<std::uint32_t>(o.platform_id) : it.platform);
+  }
+  dds::ParticipantOptions participant_options =
+      security::PlatformsParticipantOptions({platforms.begin(), platforms.end()});
+  if (!o.secure_dir.empty()) {  // the replay role: a host's inputs and an operator's requests
+    const std::string identity =
+        !o.identity.empty() ? o.identity : security::DefaultIdentity("replay", *platforms.begin());
+    if (!IsIdentityName(identity)) {
+      spdlog::error("replay: '{}' is not an identity name", identity);
+      return 2;
+    }
+    dds::SecurityFiles files = security::IdentityFiles(o.secure_dir, identity);
+    if (const std::string e = security::CheckIdentityFiles(files, std::time(nullptr)); !e.empty()) {
+      spdlog::error("replay: security identity '{}': {}", identity, e);
+      return 2;
+    }
+    participant_options.security = std::move(files);
+    participant_options.user_data = "stewart replay identity=" + identity;
+  }
+  dds::Participant participant(static_cast<uint32_t>(o.domain), participant_options);
   dds::Topics topics(participant);
   dds::Writer<stewart_msg_PoseDemand> demand_writer(
       participant, topics.pose_demand, dds::TopicQos(dds::kPoseDemandTopic, dds::Role::kWriter));

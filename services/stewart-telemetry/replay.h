@@ -30,6 +30,8 @@ struct ReplayOptions {
   int wait_readers = 2;        // demand readers to match before starting (cueing, recorder)
   double wait_timeout = 10.0;  // s
   double run_timeout = 600.0;  // s (lockstep: the platform must get through the schedule)
+  std::string secure_dir;      // DDS Security with this site PKI (docs/security.md)
+  std::string identity;        // its identity there ("": replay-<platform>)
 };
 
 void AddReplayOptions(CLI::App* app, ReplayOptions* options);

@@ -84,7 +84,7 @@ void WritersText(const Recording& rec, std::ostream& os) {
   if (rec.writers.empty()) return;
   const auto refused = RefusalsByWriter(rec);
   os << Format("\n%-36s %-32s %-32s %9s  %s\n", "writers seen: topic", "writer guid",
-               "participant guid", "messages", "refused");
+               "participant guid", "messages", "refused, then the participant's identity");
   for (const auto& w : rec.writers) {
     os << Format("%-36s %-32s %-32s %9llu ", w.topic.c_str(), w.writer_guid.c_str(),
                  w.participant_guid.c_str(), static_cast<unsigned long long>(w.messages));
@@ -92,6 +92,7 @@ void WritersText(const Recording& rec, std::ostream& os) {
     if (it != refused.end()) {
       for (const auto& r : it->second) os << " [" << r << "]";
     }
+    if (!w.participant.empty()) os << " (" << w.participant << ")";
     os << "\n";
   }
 }
@@ -265,6 +266,7 @@ std::string SummaryJson(const Recording& rec, const std::vector<PlatformAnalysis
   for (const auto& wr : rec.writers) {
     w.BeginObject().Key("topic").Value(wr.topic).Key("writer_guid").Value(wr.writer_guid);
     w.Key("participant_guid").Value(wr.participant_guid).Key("type_name").Value(wr.type_name);
+    w.Key("participant").Value(wr.participant);
     w.Key("messages").Value(static_cast<long long>(wr.messages));
     w.Key("refused").BeginArray();
     const auto it = refused.find(wr.writer_guid);

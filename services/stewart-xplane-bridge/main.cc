@@ -19,6 +19,7 @@
 
 #include "common/dds/topics.h"
 #include "common/dds/translate.h"
+#include "common/security/identity.h"
 #include "common/service/service.h"
 #include "common/util/json_writer.h"
 #include "common/xplane/xplane_data.h"
@@ -61,7 +62,8 @@ class UdpSocket {
 int RunBridge(const stewart::StewartConfig& c, const std::string& address, int port,
               stewart::StopSignal* stop, BridgeStats* stats) {
   UdpSocket sock(address, port);
-  stewart::dds::Participant participant(c.service.domain);
+  stewart::dds::Participant participant(c.service.domain,
+                                        stewart::security::ServiceParticipantOptions(c, "host"));
   stewart::dds::Topics topics(participant);
   stewart::dds::Writer<stewart_msg_VehicleMotion> writer(
       participant, topics.vehicle_motion,

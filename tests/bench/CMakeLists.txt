@@ -19,10 +19,16 @@ stewart_set_warnings(mcap_bench)
 
 # A synthetic 4-platform domain for the recorder benchmark (deploy/bench-recorder.sh).
 add_executable(recorder_load recorder_load.cc)
-target_link_libraries(recorder_load PRIVATE stewart_dds)
+target_link_libraries(recorder_load PRIVATE stewart_dds stewart_security)
 stewart_set_warnings(recorder_load)
 
 # The demand follower before and after issue 10 in closed loop (deploy/follower-figure.sh).
 add_executable(follower_figure follower_figure.cc)
 target_link_libraries(follower_figure PRIVATE stewart_sim stewart_config stewart_cueing CLI11::CLI11)
 stewart_set_warnings(follower_figure)
+
+# Per-CPU heartbeats and every stewart-* thread's scheduler accounting during a run
+# (deploy/soak.sh --trace).
+add_executable(thread_trace thread_trace.cc)
+target_link_libraries(thread_trace PRIVATE stewart_util Threads::Threads)
+stewart_set_warnings(thread_trace)

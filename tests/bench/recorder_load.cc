@@ -17,6 +17,7 @@
 
 #include "common/dds/telemetry.h"
 #include "common/dds/topics.h"
+#include "common/security/identity.h"
 
 namespace {
 
@@ -39,7 +40,9 @@ int main(int argc, char** argv) {
   const int platforms = std::atoi(argv[2]);
   const double rate = std::atof(argv[3]), duration = std::atof(argv[4]);
   if (platforms < 1 || !(rate > 0) || !(duration > 0)) return 2;
-  dds::Participant p(domain);
+  std::vector<uint32_t> ids;  // every platform's partition, as each platform's services
+  for (int id = 0; id < platforms; ++id) ids.push_back(static_cast<uint32_t>(id));
+  dds::Participant p(domain, security::PlatformsParticipantOptions(ids));
   dds::Topics topics(p);
   using dds::Role;
   using dds::TopicQos;

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The README's run commands, as written (each must appear verbatim in README.md): the quick
-# start's main job (lockstep), the real-time run, with a hot standby, the in-process run and
-# the soak example. Each must exit 0 with a fault-free result. (The quick start's test command
+# start's main job (lockstep), the real-time run, with a hot standby, the in-process run, the
+# soak example, and the secured main job with its PKI (made in /tmp/stewart-pki, as written). Each must exit 0 with a fault-free result. (The quick start's test command
 # is this suite itself.) Uses the build tree the suite runs in.
 set -u
 root="$1"
@@ -19,6 +19,8 @@ commands=(
   "bash deploy/run-main.sh --loop realtime --duration 20 --standby-controllers 1"
   "bash deploy/run-sim.sh"
   "bash deploy/soak.sh 2 10"
+  "bash deploy/security/make-pki.sh /tmp/stewart-pki"
+  "bash deploy/run-main.sh --secure /tmp/stewart-pki"
 )
 i=0
 for c in "${commands[@]}"; do
@@ -31,6 +33,7 @@ for c in "${commands[@]}"; do
     *run-main.sh*) check "$c: no fault" grep -q "fault bits 0x0" "$work/$i.txt" ;;
     *soak.sh*) check "$c: no fault" grep -q "total: 2 runs, 0 with a fault" "$work/$i.txt" ;;
     *run-sim.sh*) check "$c: a tracking summary" grep -q "rms" "$work/$i.txt" ;;
+    *make-pki.sh*) check "$c: the plant's identity" build/services/stewart-security/stewart-security check --dir /tmp/stewart-pki --identity plant-0 ;;
   esac
   [ $rc -eq 0 ] || tail -20 "$work/$i.txt"
 done

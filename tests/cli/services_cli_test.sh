@@ -60,5 +60,26 @@ check "telemetry missing file says so" grep -q "cannot open" "$work/out"
 "$tel" plot "$work/bad.toml" --out "$work/p" > "$work/out" 2>&1; rc=$?
 check "telemetry non-MCAP exits 1" test $rc -eq 1
 check "telemetry non-MCAP says so" grep -q "not an MCAP file" "$work/out"
+# A configured real-time priority the process may not have is an error, never silently dropped:
+# as an unprivileged user (setpriv, when this runs as root) SCHED_FIFO is refused, exit 2.
+printf '[service]\nloop = "realtime"\nrealtime_priority = 60\ndomain = 115\n' > "$work/rt.toml"
+unpriv() { setpriv --reuid 65534 --regid 65534 --clear-groups --inh-caps=-all "$@"; }
+chmod 755 "$work"; chmod 644 "$work/rt.toml"
+if [ "$(id -u)" != 0 ] || ! command -v setpriv > /dev/null; then
+  echo "skip refused SCHED_FIFO: needs root and setpriv to run a service unprivileged"
+elif ! unpriv test -x "$bin/stewart-controller/stewart-controller" -a -r "$work/rt.toml"; then
+  echo "skip refused SCHED_FIFO: the build tree is not readable by an unprivileged user"
+else
+  setpriv --reuid 65534 --regid 65534 --clear-groups --inh-caps=-all \
+    "$bin/stewart-controller/stewart-controller" --config "$work/rt.toml" > "$work/out" 2>&1; rc=$?
+  check "refused SCHED_FIFO exits 2" test $rc -eq 2
+  check "refused SCHED_FIFO says what it takes" grep -q "SCHED_FIFO 60 refused.*realtime_priority = 0" "$work/out"
+fi
+# DDS Security: a missing PKI is an error naming the file, before the service joins a domain.
+"$bin/stewart-plant/stewart-plant" --domain 115 --secure "$work/no-pki" > "$work/out" 2>&1; rc=$?
+check "--secure without a PKI exits 2" test $rc -eq 2
+check "--secure without a PKI names the file" grep -q "identity CA $work/no-pki/identity_ca.pem: cannot read" "$work/out"
+"$bin/stewart-plant/stewart-plant" --domain 115 --secure "$work" --identity ../x > "$work/out" 2>&1; rc=$?
+check "--identity ../x exits 2" test $rc -eq 2
 echo "$fails failed"
 test $fails -eq 0

@@ -44,13 +44,22 @@ stewart_integration_test(telemetry_batch_test TIMEOUT 120
 
 # The X-Plane UDP bridge as a process (loopback UDP port 49517, DDS domain 108).
 stewart_integration_test(xplane_bridge_test TIMEOUT 120
-  LIBS stewart_dds stewart_xplane stewart_util SERVICES stewart-xplane-bridge)
+  LIBS stewart_dds stewart_security stewart_xplane stewart_util SERVICES stewart-xplane-bridge)
 
 # The plant's safety supervisor through real processes (domains 120-124): a rogue participant,
 # a killed controller, a stopped plant, two platforms on one domain.
 stewart_integration_test(safety_test LOCK TIMEOUT 300
-  LIBS stewart_dds stewart_mcap stewart_proto stewart_util SERVICES ${deployment_services})
+  LIBS stewart_dds stewart_security stewart_mcap stewart_proto stewart_util SERVICES ${deployment_services})
 
 # The real-time loop under stalls (SIGSTOP) and kills of each process (domains 125-130).
 stewart_integration_test(availability_test LOCK TIMEOUT 300
   LIBS stewart_mcap stewart_proto stewart_util SERVICES ${deployment_services})
+
+# The plant's controller ids with controllers coming and going (domain 114).
+stewart_integration_test(controller_ids_test TIMEOUT 120 LIBS stewart_dds SERVICES stewart-plant)
+
+# DDS Security (domains 134-139): the site PKI of deploy/security/make-pki.sh, the secured
+# lockstep and real-time deployments, refused rogues, hosts, files and forgeries.
+stewart_integration_test(security_test LOCK TIMEOUT 400
+  LIBS stewart_dds stewart_security stewart_mcap stewart_proto stewart_util
+  SERVICES ${deployment_services} stewart-security)

@@ -29,24 +29,7 @@ TEST(DeploymentTest, LockstepRunMatchesStewartSim) {
   RunPaperSimAndLockstep(d, 101);
   if (HasFatalFailure()) return;
 
-  const JsonValue expected = JsonValue::Parse(ReadText(d + "/sim.json"));
-  const JsonValue actual = JsonValue::Parse(ReadText(d + "/run/controller.json"));
-  EXPECT_EQ(actual["steps"].number(), 20000);
-  ExpectJsonNear(expected, actual, "summary");
-
-  // Every state, reference and command was recorded, none lost. (A state re-published when
-  // its answer is late, and the repeated answers, are duplicates, not new samples.) The cueing
-  // runs a step ahead: state k is answered with step k + 1's reference, and state 0 with step
-  // 0's too, so there is one reference more than there are states.
-  const JsonValue rec = JsonValue::Parse(ReadText(d + "/run/recorder.json"));
-  for (const char* t : {"stewart_platform_state", "stewart_reference", "stewart_actuator_cmd",
-                        "stewart_controller_status"}) {
-    const JsonValue& topic = rec["topics"][t];
-    const double expected_samples = std::string(t) == "stewart_reference" ? 20001 : 20000;
-    EXPECT_EQ(topic["samples"].number() - topic["duplicates"].number(), expected_samples) << t;
-    EXPECT_EQ(topic["lost"].number(), 0) << t;
-    EXPECT_EQ(topic["restarts"].number(), 0) << t;
-  }
+  ExpectLockstepRunIsTheSim(d);
   mcap::ReadResult r;
   const auto states =
       Messages<msg::PlatformState>(d + "/run/run.mcap", "stewart_platform_state", &r);

@@ -21,6 +21,13 @@ extern char** environ;
 
 namespace stewart::testing {
 
+// Test traffic stays on the loopback: a test binary run by hand (without ctest's environment)
+// still uses the loopback Cyclone configuration, for its own participants and its children.
+inline const bool kLoopbackOnly = [] {
+  setenv("CYCLONEDDS_URI", "file://" STEWART_SOURCE_DIR "/deploy/cyclonedds-loopback.xml", 0);
+  return true;
+}();
+
 class Process {
  public:
   // dup_fds: (descriptor here, descriptor in the child) pairs passed on.

@@ -99,19 +99,26 @@ inline std::vector<std::pair<uint64_t, Proto>> Messages(const std::string& path,
 
 // The paper scenario by stewart-sim (DIR/sim.json) and by the four-process lockstep deployment
 // on `domain` (DIR/run/: statistics, run.mcap). Fails the calling test when either fails.
-// `during`, when given, runs once the plant is running (e.g. a rogue participant).
+// `during`, when given, runs once the plant is running (e.g. a rogue participant);
+// `launch_extra` are more stewart-launch arguments (e.g. --secure DIR).
 inline void RunPaperSimAndLockstep(const std::string& dir, int domain,
-                                   const std::function<void()>& during = {}) {
+                                   const std::function<void()>& during = {},
+                                   const std::vector<std::string>& launch_extra = {}) {
   using testing::Exe;
   const std::string source = STEWART_SOURCE_DIR;
   testing::Process sim({Exe("stewart-sim"), "--quiet", "--config",
                         source + "/deploy/config/paper.toml", "--json", dir + "/sim.json"},
                        dir + "/sim.log");
   ASSERT_EQ(sim.Wait(std::chrono::seconds(60)), 0) << testing::ReadText(dir + "/sim.log");
-  testing::Process launch(
-      {Exe("stewart-launch"), "--config", source + "/deploy/config/paper-lockstep.toml", "--domain",
-       std::to_string(domain), "--out", dir + "/run"},
-      dir + "/launch.log");
+  std::vector<std::string> argv = {Exe("stewart-launch"),
+                                   "--config",
+                                   source + "/deploy/config/paper-lockstep.toml",
+                                   "--domain",
+                                   std::to_string(domain),
+                                   "--out",
+                                   dir + "/run"};
+  argv.insert(argv.end(), launch_extra.begin(), launch_extra.end());
+  testing::Process launch(argv, dir + "/launch.log");
   if (during) {
     for (int i = 0;
          i < 600 && testing::ReadText(dir + "/run/plant.log").find("running") == std::string::npos;
@@ -121,6 +128,28 @@ inline void RunPaperSimAndLockstep(const std::string& dir, int domain,
     during();
   }
   ASSERT_EQ(launch.Wait(std::chrono::seconds(180)), 0) << testing::ReadText(dir + "/launch.log");
+}
+
+// The lockstep run in DIR/run (RunPaperSimAndLockstep) is the stewart-sim run in DIR/sim.json
+// on every summary field, with every state, reference, command and status recorded and none
+// lost. (A state re-published when its answer is late, and the repeated answers, are
+// duplicates, not new samples.) The cueing runs a step ahead: state k is answered with step
+// k + 1's reference, and state 0 with step 0's too, so there is one reference more than there
+// are states.
+inline void ExpectLockstepRunIsTheSim(const std::string& dir) {
+  const JsonValue expected = JsonValue::Parse(testing::ReadText(dir + "/sim.json"));
+  const JsonValue actual = JsonValue::Parse(testing::ReadText(dir + "/run/controller.json"));
+  EXPECT_EQ(actual["steps"].number(), 20000);
+  ExpectJsonNear(expected, actual, "summary");
+  const JsonValue rec = JsonValue::Parse(testing::ReadText(dir + "/run/recorder.json"));
+  for (const char* t : {"stewart_platform_state", "stewart_reference", "stewart_actuator_cmd",
+                        "stewart_controller_status"}) {
+    const JsonValue& topic = rec["topics"][t];
+    const double expected_samples = std::string(t) == "stewart_reference" ? 20001 : 20000;
+    EXPECT_EQ(topic["samples"].number() - topic["duplicates"].number(), expected_samples) << t;
+    EXPECT_EQ(topic["lost"].number(), 0) << t;
+    EXPECT_EQ(topic["restarts"].number(), 0) << t;
+  }
 }
 
 }  // namespace stewart

@@ -79,21 +79,68 @@ class Rogue {
 
   // Creates the writers with the copied QoS and starts publishing.
   bool Start() {
+    if (qos_.size() < 4) return false;
+    // The platform's partition, as discovery shows it on the controller's command writer: the
+    // rogue's publisher and subscriber join it.
+    dds_qos_t* part = dds_create_qos();
+    uint32_t n_partitions = 0;
+    char** partitions = nullptr;
+    if (dds_qget_partition(qos_["stewart_actuator_cmd"], &n_partitions, &partitions) &&
+        n_partitions > 0) {
+      dds_qset_partition(part, n_partitions, const_cast<const char**>(partitions));
+      for (uint32_t i = 0; i < n_partitions; ++i) dds_free(partitions[i]);
+      dds_free(partitions);
+    }
+    return StartIn(part);
+  }
+
+  // Without discovery (a secured domain shows it nothing): reliable writers in `partition`,
+  // as the IDL and the docs describe them.
+  bool StartBlind(const std::string& partition) {
+    for (const char* t : {"stewart_actuator_cmd", "stewart_platform_state", "stewart_reference",
+                          "stewart_mode_request"}) {
+      if (qos_.count(t)) dds_delete_qos(qos_[t]);
+      qos_[t] = dds_create_qos();
+      dds_qset_reliability(qos_[t], DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
+      dds_qset_history(qos_[t], DDS_HISTORY_KEEP_LAST, 16);
+    }
+    dds_qos_t* part = dds_create_qos();
+    const char* name = partition.c_str();
+    dds_qset_partition(part, 1, &name);
+    return StartIn(part);
+  }
+
+  // Readers its command writer matched (0 on a domain that refused it).
+  uint32_t MatchedReaders() const {
+    dds_publication_matched_status_t st{};
+    if (command_writer_ <= 0 || dds_get_publication_matched_status(command_writer_, &st) < 0) {
+      return 0;
+    }
+    return st.current_count;
+  }
+
+ private:
+  // Starts with a publisher and subscriber of `part` (a partition QoS, deleted here).
+  bool StartIn(dds_qos_t* part) {
     auto& qos = qos_;
-    if (qos.size() < 4) return false;
-    command_writer_ =
-        dds_create_writer(participant_, command_topic_, qos["stewart_actuator_cmd"], nullptr);
-    state_writer_ =
-        dds_create_writer(participant_, state_topic_, qos["stewart_platform_state"], nullptr);
-    reference_writer_ =
-        dds_create_writer(participant_, reference_topic_, qos["stewart_reference"], nullptr);
-    request_writer_ =
-        dds_create_writer(participant_, request_topic_, qos["stewart_mode_request"], nullptr);
+    const dds_entity_t pub = dds_create_publisher(participant_, part, nullptr);
+    const dds_entity_t sub = dds_create_subscriber(participant_, part, nullptr);
+    dds_delete_qos(part);
+    if (pub < 0 || sub < 0) return false;
+    for (auto& [t, q] : qos) {  // the writers' own policies: the partition is the publisher's
+      dds_qos_t* own = WriterPolicies(q);
+      dds_delete_qos(q);
+      q = own;
+    }
+    command_writer_ = dds_create_writer(pub, command_topic_, qos["stewart_actuator_cmd"], nullptr);
+    state_writer_ = dds_create_writer(pub, state_topic_, qos["stewart_platform_state"], nullptr);
+    reference_writer_ = dds_create_writer(pub, reference_topic_, qos["stewart_reference"], nullptr);
+    request_writer_ = dds_create_writer(pub, request_topic_, qos["stewart_mode_request"], nullptr);
     for (auto& [t, q] : qos) dds_delete_qos(q);
     dds_qos_t* rq = dds_create_qos();
     dds_qset_reliability(rq, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
     dds_qset_history(rq, DDS_HISTORY_KEEP_LAST, 1);
-    state_reader_ = dds_create_reader(participant_, state_topic_, rq, nullptr);
+    state_reader_ = dds_create_reader(sub, state_topic_, rq, nullptr);
     dds_delete_qos(rq);
     qos.clear();
     if (!(command_writer_ > 0 && state_writer_ > 0 && reference_writer_ > 0 &&
@@ -103,6 +150,8 @@ class Rogue {
     thread_ = std::thread([this] { Loop(); });
     return true;
   }
+
+ public:
   void Stop() {
     running_ = false;
     if (thread_.joinable()) thread_.join();
@@ -121,10 +170,35 @@ class Rogue {
   }
   long long commands() const { return commands_; }
   long long states() const { return states_; }
+  long long states_received() const { return received_; }  // the platform's, read
   long long references() const { return references_; }
   long long requests() const { return requests_; }
 
  private:
+  // The policies of a discovered writer that a writer sets itself (the partition is its
+  // publisher's, set in Start()).
+  static dds_qos_t* WriterPolicies(const dds_qos_t* from) {
+    dds_qos_t* q = dds_create_qos();
+    dds_reliability_kind_t rel;
+    dds_duration_t blocking;
+    if (dds_qget_reliability(from, &rel, &blocking)) dds_qset_reliability(q, rel, blocking);
+    dds_durability_kind_t dur;
+    if (dds_qget_durability(from, &dur)) dds_qset_durability(q, dur);
+    dds_history_kind_t hist;
+    int32_t depth;
+    if (dds_qget_history(from, &hist, &depth)) dds_qset_history(q, hist, depth);
+    dds_ownership_kind_t own;
+    if (dds_qget_ownership(from, &own)) dds_qset_ownership(q, own);
+    int32_t strength;
+    if (dds_qget_ownership_strength(from, &strength)) dds_qset_ownership_strength(q, strength);
+    dds_liveliness_kind_t live;
+    dds_duration_t lease;
+    if (dds_qget_liveliness(from, &live, &lease)) dds_qset_liveliness(q, live, lease);
+    dds_duration_t deadline;
+    if (dds_qget_deadline(from, &deadline)) dds_qset_deadline(q, deadline);
+    return q;
+  }
+
   dds_entity_t Topic(const dds_topic_descriptor_t* desc, const char* name) {
     const dds_entity_t t = dds_create_topic(participant_, desc, name, nullptr, nullptr);
     if (t < 0) throw std::runtime_error(std::string("rogue: topic ") + name);
@@ -142,6 +216,7 @@ class Rogue {
       while (dds_take(state_reader_, &ptr, &info, 1, 1) > 0) {
         if (info.valid_data && s.platform_id == platform_id_ && s.seq < (uint64_t{1} << 62)) {
           newest = s.seq;
+          ++received_;
         }
       }
       // The right answer to the newest state, with forces that would throw the platform.
@@ -196,7 +271,7 @@ class Rogue {
   std::map<std::string, dds_qos_t*> qos_;
   std::atomic<bool> running_{true};
   std::thread thread_;
-  std::atomic<long long> commands_{0}, states_{0}, references_{0}, requests_{0};
+  std::atomic<long long> commands_{0}, states_{0}, references_{0}, requests_{0}, received_{0};
 };
 
 }  // namespace stewart::testing

@@ -12,6 +12,7 @@
 
 #include "common/dds/topics.h"
 #include "common/mcap/mcap_reader.h"
+#include "common/security/identity.h"
 #include "common/util/json_reader.h"
 #include "stewart.pb.h"
 #include "tests/integration/process.h"
@@ -151,7 +152,7 @@ TEST(SafetyTest, ARogueDuringTheLockstepPaperRunLeavesItIdenticalToStewartSim) {
 class Operator {
  public:
   explicit Operator(uint32_t domain)
-      : participant_(domain),
+      : participant_(domain, security::PlatformsParticipantOptions({0})),  // platform 0's
         topics_(participant_),
         requests_(participant_, topics_.mode_request,
                   dds::TopicQos(dds::kModeRequestTopic, dds::Role::kWriter)),
@@ -299,7 +300,8 @@ TEST(SafetyTest, TwoPlatformsOnOneDomainEachApplyExactlyTheirOwnDemands) {
              d + "/p7.log");
   WaitForLog(d + "/p0/plant.log", "running");
   WaitForLog(d + "/p7/plant.log", "running");
-  dds::Participant participant(124);
+  // A host of both platforms: in both partitions.
+  dds::Participant participant(124, security::PlatformsParticipantOptions({0, 7}));
   dds::Topics topics(participant);
   dds::Writer<stewart_msg_PoseDemand> hosts(
       participant, topics.pose_demand, dds::TopicQos(dds::kPoseDemandTopic, dds::Role::kWriter));

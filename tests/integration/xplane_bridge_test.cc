@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "common/dds/topics.h"
+#include "common/security/identity.h"
 #include "common/util/json_reader.h"
 #include "common/xplane/xplane_data.h"
 #include "tests/integration/process.h"
@@ -42,7 +43,7 @@ TEST(XPlaneBridgeTest, PublishesGoodDatagramsAndDropsMalformedOnes) {
   Process bridge({Exe("stewart-xplane-bridge"), "--domain", std::to_string(kDomain), "--port",
                   std::to_string(kPort), "--summary", d + "/bridge.json"},
                  d + "/bridge.log");
-  dds::Participant participant(kDomain);
+  dds::Participant participant(kDomain, security::PlatformsParticipantOptions({0}));
   dds::Topics topics(participant);
   dds::Reader<stewart_msg_VehicleMotion> reader(
       participant, topics.vehicle_motion,

@@ -155,6 +155,27 @@ path = "x.mcap"
   EXPECT_EQ(paper.modes.park_pose, c.geometry.neutral_pose - 0.15 * Vector6d::Unit(kZ));
 }
 
+TEST(ConfigTest, SecuritySection) {
+  const StewartConfig c = ParseConfig(
+      "[security]\nenabled = true\ndir = \"/etc/stewart/pki\"\nidentity = \"host-3\"\n", "t");
+  EXPECT_TRUE(c.security.enabled);
+  EXPECT_EQ(c.security.dir, "/etc/stewart/pki");
+  EXPECT_EQ(c.security.identity, "host-3");
+  EXPECT_FALSE(DefaultConfig().security.enabled);
+  EXPECT_EQ(ErrorOf("[security]\nenabled = true\n"),
+            "test.toml:2: security.enabled: security on needs dir (the site PKI directory)");
+  EXPECT_EQ(ErrorOf("[security]\nenabled = \"yes\"\n"),
+            "test.toml:2: security.enabled: expected true or false");
+  EXPECT_NE(ErrorOf("[security]\ndir = \"/p\"\nidentity = \"../plant-0\"\n")
+                .find("test.toml:3: security.identity:"),
+            std::string::npos);
+  EXPECT_EQ(ErrorOf("[security]\nidentiy = \"x\"\n"), "test.toml:2: security.identiy: unknown key");
+  EXPECT_TRUE(IsIdentityName("controller-0-standby-1"));
+  EXPECT_FALSE(IsIdentityName(""));
+  EXPECT_FALSE(IsIdentityName("a/b"));
+  EXPECT_FALSE(IsIdentityName(std::string(65, 'a')));
+}
+
 TEST(ConfigTest, MissingFileIsAnError) {
   EXPECT_THROW(LoadConfigFile("/nonexistent/stewart.toml"), ConfigError);
 }

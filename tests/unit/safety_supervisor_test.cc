@@ -345,6 +345,7 @@ TEST(SafetySupervisorTest, HotStandbyIsBoundByItsStatusesAndTakesOverWhenThePrim
     ASSERT_EQ(out.leg_forces, Forces(222.0));
   }
   EXPECT_EQ(h.sup().counters().controller_handovers, 1u);
+  EXPECT_EQ(h.sup().counters().engaged_without_standby, 0u);
   EXPECT_EQ(h.sup().mode().faults, 0u);
   // Both answer one state: the first stands, the second is neither applied nor refused.
   EXPECT_TRUE(h.sup().OfferCommand(kSecondController, static_cast<std::uint64_t>(h.k()),
@@ -377,6 +378,7 @@ TEST(SafetySupervisorTest, AStandbyThatCommandsNothingDoesNotQualify) {
   ASSERT_EQ(h.sup().mode().mode, PlatformMode::kEngaging);
   EXPECT_TRUE(h.sup().IsBoundController(kController));
   EXPECT_FALSE(h.sup().IsBoundController(kSecondController));
+  EXPECT_EQ(h.sup().counters().engaged_without_standby, 1u);  // counted, the node warns
 }
 
 // Three qualified controllers with one standby allowed: the ENGAGE is refused (a rogue among
