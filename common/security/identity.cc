@@ -283,9 +283,8 @@ std::string CheckIdentityFiles(const dds::SecurityFiles& f, std::time_t now) {
   }
   VerifiedContent("governance", f.governance, permissions_ca.get(), f.permissions_ca, now, &why);
   if (!why.empty()) return why;
-  const std::string permissions =
-      VerifiedContent("permissions", f.permissions, permissions_ca.get(), f.permissions_ca, now,
-                      &why);
+  const std::string permissions = VerifiedContent(
+      "permissions", f.permissions, permissions_ca.get(), f.permissions_ca, now, &why);
   if (!why.empty()) return why;
   return CheckGrant(f.permissions, permissions, CertificateSubject(f.identity_certificate), now);
 }
@@ -332,7 +331,8 @@ dds::ParticipantOptions ServiceParticipantOptions(const StewartConfig& config,
                                std::strerror(errno) + "): security.plugin_dir");
     }
   }
-  o.user_data += " identity=" + identity + " subject=" + CertificateSubject(files.identity_certificate);
+  o.user_data +=
+      " identity=" + identity + " subject=" + CertificateSubject(files.identity_certificate);
   o.security = std::move(files);
   return o;
 }

@@ -25,8 +25,8 @@
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
 #include <toml++/toml.h>
+#include <CLI/CLI.hpp>
 
 #include "common/config/stewart_config.h"
 #include "common/security/identity.h"
@@ -100,8 +100,9 @@ std::vector<std::string> Topics(const std::string& file, const toml::table& t,
   for (const toml::node& e : *a) {
     const auto s = e.value<std::string>();
     if (!s || !IsTopicPattern(*s)) {
-      Fail(file, &e, where + "." + key + ": '" + (s ? *s : std::string("?")) +
-                         "' is not a stewart_ topic name or pattern");
+      Fail(file, &e,
+           where + "." + key + ": '" + (s ? *s : std::string("?")) +
+               "' is not a stewart_ topic name or pattern");
     }
     out.push_back(*s);
   }
@@ -187,7 +188,8 @@ Table LoadTable(const std::string& file) {
     id.name = *name;
     const auto role = (*e)["role"].value<std::string>();
     if (!role || !t.roles.count(*role)) {
-      Fail(file, &n, "identity " + id.name + ": role '" + role.value_or("") + "' is not in [roles]");
+      Fail(file, &n,
+           "identity " + id.name + ": role '" + role.value_or("") + "' is not in [roles]");
     }
     id.role = *role;
     const toml::node* p = e->get("platforms");

@@ -150,7 +150,7 @@ struct ThreadTrace {
   int schedstat_fd = -1, stat_fd = -1;
   Sample first, last;
   double max_wait_ms = 0, max_run_ms = 0;  // in one window
-  std::vector<Window> windows;  // waited over 3 ms, ran 90 % of it, or a major fault
+  std::vector<Window> windows;             // waited over 3 ms, ran 90 % of it, or a major fault
 };
 
 std::string Trim(std::string s) {
@@ -185,7 +185,6 @@ std::vector<int> Tasks(int pid) {
   closedir(d);
   return out;
 }
-
 
 }  // namespace
 

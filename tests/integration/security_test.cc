@@ -78,8 +78,8 @@ std::unique_ptr<Process> StartSecured(const std::string& d, const std::string& p
                                       int seconds) {
   auto p = std::make_unique<Process>(
       std::vector<std::string>{Exe("stewart-launch"), "--config",
-                               kSource + "/deploy/config/paper-lockstep.toml", "--loop",
-                               "realtime", "--domain", std::to_string(domain), "--duration",
+                               kSource + "/deploy/config/paper-lockstep.toml", "--loop", "realtime",
+                               "--domain", std::to_string(domain), "--duration",
                                std::to_string(seconds), "--out", d + "/run", "--secure", pki},
       d + "/launch.log");
   WaitForLog(d + "/run/plant.log", "running", 60);
@@ -101,7 +101,8 @@ void ExpectUndisturbed(const std::string& run) {
   EXPECT_EQ(plant["fault_bits"].number(), 0);
   EXPECT_EQ(plant["foreign_writers"].array().size(), 0u);
   // Commands come late now and then (refused as late, the plant rides through); nothing else.
-  for (const char* reason : {"foreign writer", "future state", "non-finite", "over the force limit"}) {
+  for (const char* reason :
+       {"foreign writer", "future state", "non-finite", "over the force limit"}) {
     EXPECT_EQ(plant["refused_commands"][reason].number(), 0) << reason;
   }
   EXPECT_GT(plant["commands"].number(), 1000);
@@ -187,9 +188,9 @@ TEST(SecurityTest, AHostMayDemandButNotCommandAndTheOperatorMayPark) {
         host, topics.mode_request, dds::TopicQos(dds::kModeRequestTopic, dds::Role::kWriter));
   }));
   // The operator parks the platform.
-  Process park({Exe("stewart-host-demo"), "--domain", "136", "--secure", sites.site, "--request",
-                "park"},
-               d + "/park.log");
+  Process park(
+      {Exe("stewart-host-demo"), "--domain", "136", "--secure", sites.site, "--request", "park"},
+      d + "/park.log");
   EXPECT_EQ(park.Wait(30s), 0) << ReadText(d + "/park.log");
   ASSERT_EQ(launch->Wait(60s), 0) << ReadText(d + "/launch.log");
   // Parked by the request, long before the end of the run parks it.
@@ -246,18 +247,17 @@ TEST(SecurityTest, BadIdentityFilesEndTheServiceWithExitTwo) {
     const std::string log = ReadText(d + "/" + c.name + ".log");
     EXPECT_NE(log.find(c.expect), std::string::npos) << c.name << ": " << log;
     EXPECT_NE(log.find(pki + id), std::string::npos) << c.name << ": names the file: " << log;
-    Process launch({Exe("stewart-launch"), "--config",
-                    kSource + "/deploy/config/paper-lockstep.toml", "--domain", "137", "--out",
-                    d + "/" + c.name + "_run", "--secure", pki},
-                   d + "/" + c.name + "_launch.log");
+    Process launch(
+        {Exe("stewart-launch"), "--config", kSource + "/deploy/config/paper-lockstep.toml",
+         "--domain", "137", "--out", d + "/" + c.name + "_run", "--secure", pki},
+        d + "/" + c.name + "_launch.log");
     EXPECT_EQ(launch.Wait(30s), 2) << c.name;
     EXPECT_FALSE(fs::exists(d + "/" + c.name + "_run/controller.log")) << c.name;
   }
   // The second wall: DDS itself will not create a participant with the expired certificate
   // (the only participant of this process on domain 137).
-  EXPECT_THROW(
-      dds::Participant(137, Secured(security::IdentityFiles(d + "/expired", "plant-0"))),
-      dds::DdsError);
+  EXPECT_THROW(dds::Participant(137, Secured(security::IdentityFiles(d + "/expired", "plant-0"))),
+               dds::DdsError);
 }
 
 // An attacker's participant in this process with `files` (skipping the services' checks), its
