@@ -314,27 +314,34 @@ dds::ParticipantOptions ServiceParticipantOptions(const StewartConfig& config,
                                  : PlatformPartition(config.service.platform_id)};
   o.user_data = "stewart " + role;
   if (!config.security.enabled) return o;
-  const std::string identity = config.security.identity.empty()
-                                   ? DefaultIdentity(role, config.service.platform_id)
-                                   : config.security.identity;
-  dds::SecurityFiles files = IdentityFiles(config.security.dir, identity);
-  files.plugin_dir = config.security.plugin_dir;
+  Secure(&o, config.security.dir,
+         config.security.identity.empty() ? DefaultIdentity(role, config.service.platform_id)
+                                          : config.security.identity,
+         config.security.plugin_dir);
+  return o;
+}
+
+void Secure(dds::ParticipantOptions* o, const std::string& dir, const std::string& identity,
+            const std::string& plugin_dir) {
+  if (!IsIdentityName(identity)) {
+    throw std::runtime_error("'" + identity + "' is not an identity name");
+  }
+  dds::SecurityFiles files = IdentityFiles(dir, identity);
+  files.plugin_dir = plugin_dir;
   if (const std::string e = CheckIdentityFiles(files, std::time(nullptr)); !e.empty()) {
     throw std::runtime_error("security identity '" + identity + "': " + e);
   }
+  const std::string plugins = plugin_dir.empty() ? dds::DefaultSecurityPluginDir() : plugin_dir;
   for (const char* lib : {"auth", "ac", "crypto"}) {
-    const std::string dir =
-        files.plugin_dir.empty() ? dds::DefaultSecurityPluginDir() : files.plugin_dir;
-    const std::string path = dir + "/libdds_security_" + lib + ".so";
+    const std::string path = plugins + "/libdds_security_" + lib + ".so";
     if (access(path.c_str(), R_OK) != 0) {
       throw std::runtime_error("security plugin " + path + ": cannot read (" +
                                std::strerror(errno) + "): security.plugin_dir");
     }
   }
-  o.user_data +=
+  o->user_data +=
       " identity=" + identity + " subject=" + CertificateSubject(files.identity_certificate);
-  o.security = std::move(files);
-  return o;
+  o->security = std::move(files);
 }
 
 }  // namespace stewart::security

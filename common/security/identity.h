@@ -54,4 +54,10 @@ std::string DefaultIdentity(const std::string& role, uint32_t platform_id);
 dds::ParticipantOptions ServiceParticipantOptions(const StewartConfig& config,
                                                   const std::string& role);
 
+// Secures `options` with identity `identity` of the PKI in `dir` (plugins in `plugin_dir`, ""
+// for Debian's): checks the name, its files (CheckIdentityFiles) and the plugins, names the
+// identity and its subject in the USER_DATA. Throws std::runtime_error with the problem.
+void Secure(dds::ParticipantOptions* options, const std::string& dir, const std::string& identity,
+            const std::string& plugin_dir);
+
 }  // namespace stewart::security

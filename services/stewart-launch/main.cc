@@ -201,10 +201,11 @@ int main(int argc, char** argv) {
         ids.push_back(identity("controller", i));
       }
       for (const auto& id : ids) {
-        stewart::dds::SecurityFiles f = stewart::security::IdentityFiles(c.security.dir, id);
-        if (const std::string e = stewart::security::CheckIdentityFiles(f, std::time(nullptr));
-            !e.empty()) {
-          spdlog::error("--secure {}: identity '{}': {}", c.security.dir, id, e);
+        stewart::dds::ParticipantOptions checked;  // what each service will check again
+        try {
+          stewart::security::Secure(&checked, c.security.dir, id, c.security.plugin_dir);
+        } catch (const std::runtime_error& e) {
+          spdlog::error("--secure {}: {}", c.security.dir, e.what());
           return 2;
         }
       }

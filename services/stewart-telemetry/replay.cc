@@ -3,7 +3,6 @@
 #include <time.h>
 
 #include <algorithm>
-#include <ctime>
 #include <limits>
 #include <map>
 #include <set>
@@ -167,19 +166,17 @@ int RunReplay(const Recording& rec, const ReplayOptions& o) {
   dds::ParticipantOptions participant_options =
       security::PlatformsParticipantOptions({platforms.begin(), platforms.end()});
   if (!o.secure_dir.empty()) {  // the replay role: a host's inputs and an operator's requests
-    const std::string identity =
-        !o.identity.empty() ? o.identity : security::DefaultIdentity("replay", *platforms.begin());
-    if (!IsIdentityName(identity)) {
-      spdlog::error("replay: '{}' is not an identity name", identity);
+    participant_options.user_data = "stewart replay";
+    try {
+      security::Secure(&participant_options, o.secure_dir,
+                       !o.identity.empty()
+                           ? o.identity
+                           : security::DefaultIdentity("replay", *platforms.begin()),
+                       "");
+    } catch (const std::runtime_error& e) {
+      spdlog::error("replay: {}", e.what());
       return 2;
     }
-    dds::SecurityFiles files = security::IdentityFiles(o.secure_dir, identity);
-    if (const std::string e = security::CheckIdentityFiles(files, std::time(nullptr)); !e.empty()) {
-      spdlog::error("replay: security identity '{}': {}", identity, e);
-      return 2;
-    }
-    participant_options.security = std::move(files);
-    participant_options.user_data = "stewart replay identity=" + identity;
   }
   dds::Participant participant(static_cast<uint32_t>(o.domain), participant_options);
   dds::Topics topics(participant);
