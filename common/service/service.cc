@@ -8,8 +8,10 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 
+#include <filesystem>
 #include <fstream>
 #include <stdexcept>
 #include <thread>
@@ -90,12 +92,25 @@ void AddServiceOptions(CLI::App* app, ServiceOptions* o) {
                   "write one byte to this file descriptor once on the DDS domain (stewart-launch "
                   "orders start-up with it)")
       ->check(CLI::Range(0, 1023));
+  app->add_option("--health-file", o->health_file,
+                  "create this file once on the domain (the plant: once publishing states), "
+                  "for container health checks; removed at start");
   app->set_version_flag("--version", std::string(app->get_name()) + " " + STEWART_VERSION);
 }
 
 namespace {
 std::atomic<int> g_ready_fd{-1};
+std::string g_health_file;  // set before the service's threads start
+std::atomic<bool> g_healthy{false};
 }  // namespace
+
+void NotifyHealthy() {
+  if (g_health_file.empty() || g_healthy.exchange(true)) return;
+  std::ofstream out(g_health_file, std::ios::trunc);
+  out << getpid() << '\n';
+  out.close();
+  if (!out) spdlog::warn("--health-file {}: cannot write it", g_health_file);
+}
 
 void NotifyReady() {
   const int fd = g_ready_fd.exchange(-1);
@@ -167,6 +182,19 @@ int RunService(CLI::App* app, ServiceOptions* options, int argc, char** argv,
   spdlog::set_level(spdlog::level::from_str(options->log_level));
   spdlog::set_pattern(std::string("[%H:%M:%S.%e] [") + app->get_name() + "] [%l] %v");
   g_ready_fd = options->ready_fd;
+  g_health_file = options->health_file;
+  if (!g_health_file.empty()) {
+    const std::filesystem::path dir = std::filesystem::absolute(g_health_file).parent_path();
+    if (std::remove(g_health_file.c_str()) != 0 && errno != ENOENT) {
+      spdlog::error("--health-file {}: {}", g_health_file, std::strerror(errno));
+      return 2;
+    }
+    if (access(dir.c_str(), W_OK) != 0) {
+      spdlog::error("--health-file {}: directory {}: {}", g_health_file, dir.string(),
+                    std::strerror(errno));
+      return 2;
+    }
+  }
   try {
     return body(LoadServiceConfig(*options));
   } catch (const std::exception& e) {

@@ -71,6 +71,7 @@ struct ServiceOptions {
   std::string loop;
   std::string log_level = "info";
   int ready_fd = -1;             // --ready-fd: NotifyReady writes here
+  std::string health_file;       // --health-file: NotifyHealthy creates it
   int standby_controllers = -1;  // --standby-controllers: service.standby_controllers
   int ownership_strength = -1;   // --ownership-strength: controller.ownership_strength
   std::string secure_dir;        // --secure DIR: security.enabled, security.dir
@@ -104,6 +105,12 @@ bool WriteSummaryFile(const std::string& path, const std::string& text);
 // indices, and with them the order in which Cyclone sends a sample to its readers, are the
 // same in every run. Does nothing without --ready-fd, or after the first call.
 void NotifyReady();
+
+// Marks the service healthy for a container health check (--health-file PATH): creates PATH
+// (removed when the service starts, so a restarted container is unhealthy until it is back).
+// The services call it once on the domain with their readers and writers; the plant once it
+// publishes states. Does nothing without --health-file, or after the first call.
+void NotifyHealthy();
 
 // Runs `body` with the parsed config, turning exceptions into a log line and exit code 2 and
 // CLI errors into CLI11's usual exit. `app` must already hold the service's own options.

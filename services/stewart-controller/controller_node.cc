@@ -61,6 +61,7 @@ class ControllerNode {
 
   int Run() {
     NotifyReady();
+    NotifyHealthy();
     spdlog::info("controller ready (platform {}, domain {}, {} switching)",
                  config_.service.platform_id, config_.service.domain,
                  ToString(model_.gains.switching));

@@ -7,6 +7,8 @@
 //
 // Outputs in --out DIR: <service>.log, <service>.json (each service's statistics),
 // run.mcap (the recording) and summary.json (all of it in one object).
+// --netns SERVICE=NETNS runs a service in a network namespace (several hosts on one machine:
+// tests/integration/netns_test.sh, docs/deploy.md).
 
 #include <fcntl.h>
 #include <poll.h>
@@ -37,6 +39,7 @@ namespace {
 
 struct Child {
   std::string name;
+  std::string netns{};  // --netns: the network namespace it runs in ("": the launcher's)
   pid_t pid = -1;
   int status = 0;
   bool exited = false;
@@ -46,8 +49,10 @@ struct Child {
 constexpr int kReadyFd = 3;
 
 // Starts `exe` with its output in `log`; ready_write_fd (>= 0) becomes the child's kReadyFd.
+// With a network namespace, through `ip netns exec NETNS` (which execs it: the pid is the
+// service's).
 pid_t Spawn(const std::string& exe, const std::vector<std::string>& args, const std::string& log,
-            int ready_write_fd = -1) {
+            int ready_write_fd = -1, const std::string& netns = "") {
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
   posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
@@ -60,12 +65,15 @@ pid_t Spawn(const std::string& exe, const std::vector<std::string>& args, const 
   sigemptyset(&none);
   posix_spawnattr_setsigmask(&attr, &none);  // children must see SIGTERM
   posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK);
+  std::vector<std::string> words;
+  if (!netns.empty()) words = {"ip", "netns", "exec", netns};
+  words.push_back(exe);
+  words.insert(words.end(), args.begin(), args.end());
   std::vector<char*> argv;
-  argv.push_back(const_cast<char*>(exe.c_str()));
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  for (auto& w : words) argv.push_back(w.data());
   argv.push_back(nullptr);
   pid_t pid = -1;
-  const int rc = posix_spawn(&pid, exe.c_str(), &fa, &attr, argv.data(), environ);
+  const int rc = posix_spawnp(&pid, argv[0], &fa, &attr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&fa);
   posix_spawnattr_destroy(&attr);
   if (rc != 0) throw std::runtime_error(exe + ": cannot start: " + std::strerror(rc));
@@ -84,7 +92,7 @@ void StartInOrder(Child* c, const std::string& exe, std::vector<std::string> arg
   if (pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error(std::string("pipe: ") + strerror(errno));
   args.insert(args.end(), {"--ready-fd", std::to_string(kReadyFd)});
   try {
-    c->pid = Spawn(exe, args, log, fds[1]);
+    c->pid = Spawn(exe, args, log, fds[1], c->netns);
   } catch (...) {
     close(fds[0]);
     close(fds[1]);
@@ -162,6 +170,10 @@ int main(int argc, char** argv) {
   app.add_option("--bin-dir", bin_dir, "where the stewart-* service executables are");
   app.add_option("--dds-config", dds_config,
                  "Cyclone DDS XML (default: $CYCLONEDDS_URI, else deploy/cyclonedds-loopback.xml)");
+  std::vector<std::string> netns_options;
+  app.add_option("--netns", netns_options,
+                 "SERVICE=NETNS: run plant, controller, controller-standby-N, cueing or recorder "
+                 "in network namespace NETNS (ip netns; several hosts on one machine)");
   return stewart::RunService(&app, &options, argc, argv, [&](const stewart::StewartConfig& c) {
     if (!dds_config.empty()) {
       setenv("CYCLONEDDS_URI", ("file://" + dds_config).c_str(), 1);
@@ -220,6 +232,28 @@ int main(int argc, char** argv) {
     const int standbys = c.service.standby_controllers;
     for (int i = 1; i <= standbys; ++i) {
       kids.push_back({"stewart-controller-standby-" + std::to_string(i)});
+    }
+    for (const auto& o : netns_options) {
+      const size_t eq = o.find('=');
+      const std::string service = o.substr(0, eq),
+                        ns = eq == std::string::npos ? "" : o.substr(eq + 1);
+      Child* kid = nullptr;
+      for (auto& k : kids) {
+        if (k.name == "stewart-" + service) kid = &k;
+      }
+      if (kid == nullptr || ns.empty()) {
+        spdlog::error(
+            "--netns {}: expected SERVICE=NETNS with SERVICE one of plant, controller, "
+            "cueing, recorder, controller-standby-1..{}",
+            o, standbys);
+        return 2;
+      }
+      if (!std::filesystem::exists("/run/netns/" + ns)) {
+        spdlog::error("--netns {}: no network namespace {} (/run/netns/{}; ip netns add {})", o, ns,
+                      ns, ns);
+        return 2;
+      }
+      kid->netns = ns;
     }
     // Controllers first, then cueing, recorder, plant (which waits for its peers).
     const double ready_timeout = c.service.startup_timeout;

@@ -110,6 +110,7 @@ class PlantNode {
       Publish(0);
       PublishModeIfChanged(true);
     }
+    NotifyHealthy();  // publishing states
     if (lockstep) {
       RunLockstep();
     } else {

@@ -73,6 +73,7 @@ int RunBridge(const stewart::StewartConfig& c, const std::string& address, int p
       "domain {})",
       address, port, c.service.platform_id, c.service.domain);
   stewart::NotifyReady();
+  stewart::NotifyHealthy();
   std::vector<std::uint8_t> buf(65536);
   std::vector<stewart::XPlaneGroup> groups;
   uint64_t seq = 0;

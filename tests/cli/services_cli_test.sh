@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Every service's command line: --help and --version work, wrong options and bad config exit
-# non-zero with a message naming the problem (config: file:line). No DDS traffic is needed.
+# non-zero with a message naming the problem (config: file:line). No DDS traffic is needed but
+# for the health-file check, which is on loopback only (the inline Cyclone config below).
 set -u
 bin="$1"
 work=$(mktemp -d)
@@ -75,6 +76,26 @@ else
   check "refused SCHED_FIFO exits 2" test $rc -eq 2
   check "refused SCHED_FIFO says what it takes" grep -q "SCHED_FIFO 60 refused.*realtime_priority = 0" "$work/out"
 fi
+# Container health files: a directory that cannot take the file is refused at start; a stale
+# file (a restarted container's) is removed at start, and created again once the service is on
+# the domain.
+"$bin/stewart-controller/stewart-controller" --domain 115 --health-file /nonexistent/h > "$work/out" 2>&1; rc=$?
+check "--health-file in a missing directory exits 2" test $rc -eq 2
+check "--health-file in a missing directory names it" grep -q "health-file /nonexistent/h: directory /nonexistent" "$work/out"
+echo stale > "$work/healthy"
+CYCLONEDDS_URI='<General><Interfaces><NetworkInterface address="127.0.0.1"/></Interfaces><AllowMulticast>false</AllowMulticast></General>' \
+  "$bin/stewart-controller/stewart-controller" --domain 115 --health-file "$work/healthy" > "$work/hc.log" 2>&1 &
+hc=$!
+for _ in $(seq 100); do grep -q "^[0-9]" "$work/healthy" 2> /dev/null && break; sleep 0.05; done
+check "--health-file: the stale file replaced by the service's pid once on the domain" grep -qx "$hc" "$work/healthy"
+kill "$hc"; wait "$hc"
+# stewart-launch --netns: an unknown service or namespace is refused before anything starts.
+"$bin/stewart-launch/stewart-launch" --domain 115 --netns bogus=x > "$work/out" 2>&1; rc=$?
+check "--netns bogus=x exits 2" test $rc -eq 2
+check "--netns bogus=x names the services" grep -q "expected SERVICE=NETNS" "$work/out"
+"$bin/stewart-launch/stewart-launch" --domain 115 --netns plant=stewart-no-such-ns > "$work/out" 2>&1; rc=$?
+check "--netns with a missing namespace exits 2" test $rc -eq 2
+check "--netns with a missing namespace names it" grep -q "no network namespace stewart-no-such-ns" "$work/out"
 # DDS Security: a missing PKI is an error naming the file, before the service joins a domain.
 "$bin/stewart-plant/stewart-plant" --domain 115 --secure "$work/no-pki" > "$work/out" 2>&1; rc=$?
 check "--secure without a PKI exits 2" test $rc -eq 2

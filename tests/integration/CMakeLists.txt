@@ -63,3 +63,10 @@ stewart_integration_test(controller_ids_test TIMEOUT 120 LIBS stewart_dds SERVIC
 stewart_integration_test(security_test LOCK TIMEOUT 400
   LIBS stewart_dds stewart_security stewart_mcap stewart_proto stewart_util
   SERVICES ${deployment_services} stewart-security)
+
+# Several hosts on one machine: network namespaces joined by veth links on a bridge (root;
+# skipped otherwise). Domains 140-142.
+add_test(NAME netns_deployment
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/netns_test.sh ${PROJECT_BINARY_DIR}
+                 ${PROJECT_SOURCE_DIR} 140)
+set_tests_properties(netns_deployment PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
