@@ -67,17 +67,13 @@ check "lockstep across namespaces: 20000 states" checks steps "$work/lockstep/co
 check "lockstep across namespaces: nothing lost" checks no-loss "$work/lockstep/recorder.json"
 
 # 2. The controller's link down, then up; RESET + ENGAGE resumes.
+# Real time engaged at SCHED_FIFO 60, as shipped (root): the loop is not the test's variable.
+realtime_config() {  # FILE EXTRA_TOML (more [modes] keys, then other sections)
+  printf '[service]\nloop = "realtime"\nrealtime_priority = 60\n[modes]\nstart_engaged = true\n%s\n' \
+    "$2" > "$1"
+}
 cfg="$work/link.toml"
-cat > "$cfg" << 'EOF'
-[service]
-loop = "realtime"
-realtime_priority = 60   # as shipped (root): the loop is not the test's variable
-[modes]
-start_engaged = true
-fallback_duration = 2.0
-[scenario]
-metrics_start = 1.0
-EOF
+realtime_config "$cfg" $'fallback_duration = 2.0\n[scenario]\nmetrics_start = 1.0'
 "$svc/stewart-launch/stewart-launch" --config "$cfg" --domain $((domain + 1)) \
   --out "$work/link" --duration 24 --keep-going "${netns[@]}" > "$work/link.log" 2>&1 &
 launch=$!
@@ -115,15 +111,7 @@ check "link: parked before the RESET" checks parked "$states"
 
 # 3. The host's link down (unicast peers): the cueing fades to neutral, no fault.
 cfg="$work/host.toml"
-cat > "$cfg" << 'EOF'
-[service]
-loop = "realtime"
-realtime_priority = 60   # as shipped (root): the loop is not the test's variable
-[modes]
-start_engaged = true
-[cueing]
-source = "host"
-EOF
+realtime_config "$cfg" $'[cueing]\nsource = "host"'
 export CYCLONEDDS_URI="file://$root/deploy/cyclonedds-lan-peers.xml"
 export STEWART_DDS_PEERS="10.77.0.2,10.77.0.3,10.77.0.4,10.77.0.5"
 "$svc/stewart-launch/stewart-launch" --config "$cfg" --domain $((domain + 2)) \
