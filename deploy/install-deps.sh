@@ -38,10 +38,25 @@ if [ "$mode" = all ]; then
   command -v node > /dev/null || missing+=(nodejs)
   command -v npm > /dev/null || missing+=(npm)
 fi
-if [ ${#missing[@]} -eq 0 ]; then
+# Fast DDS 2.9 and fastddsgen for the foreign-vendor host test: optional (the test skips,
+# saying so, when they cannot be installed).
+optional=()
+if [ "$mode" = all ]; then
+  for p in libfastrtps-dev fastddsgen; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || optional+=("$p")
+  done
+fi
+if [ ${#missing[@]} -eq 0 ] && [ ${#optional[@]} -eq 0 ]; then
   exit 0
 fi
-echo "install-deps: installing ${missing[*]}" >&2
 export DEBIAN_FRONTEND=noninteractive
 apt-get update -qq
-apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "install-deps: installing ${missing[*]}" >&2
+  apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+if [ ${#optional[@]} -gt 0 ]; then
+  echo "install-deps: installing ${optional[*]} (optional)" >&2
+  apt-get install -y -qq --no-install-recommends "${optional[@]}" >/dev/null ||
+    echo "install-deps: ${optional[*]} not installed: the Fast DDS host test will be skipped" >&2
+fi

@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- A flight-sim host written against RTI Connext (XML Application Creation, loaded by
      rti_host.js through npm's rticonnextdds-connector) that drives the platform over DDS on
-     loopback next to the Cyclone DDS 0.10.2 services (tests/interop/rti_host_test.sh).
+     loopback next to the Cyclone DDS 0.10.2 services (tests/interop/foreign_host_test.sh rti).
 
      Types: idl/stewart.idl, module stewart::msg, member for member (names, order, widths,
      array bounds, sequence bounds, keys). Every struct is extensibility="final" as the IDL says
