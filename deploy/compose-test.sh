@@ -18,7 +18,8 @@
 # real-time run records with 0 loss and is read by the host's stewart-telemetry; a crashed
 # controller container (SIGKILL of its process) latches the fault and parks the platform, the
 # restart policy brings it back idle, and an operator's RESET + ENGAGE (from a container)
-# resumes; docker-compose 1.29 runs the lockstep paper scenario the same.
+# resumes; docker-compose 1.29 runs the lockstep paper scenario the same (with the unicast-peers
+# Cyclone XML). Each service's PKI volume holds its own identity only.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 keep=0
@@ -117,6 +118,7 @@ project=stewartct
 out="$state/out"
 rm -rf "$out" && mkdir -p "$out"
 export STEWART_IMAGE="$image" STEWART_DOMAIN=7
+run_id=$(date +%s)  # the runs' file names on the recordings volume: this run's only
 pc() { (cd "$compose_dir" && podman-compose -p "$project" -f compose.yaml "$@"); }
 health_pid=""
 stop_health() { [ -n "$health_pid" ] && kill "$health_pid" 2> /dev/null; health_pid=""; }
@@ -127,7 +129,7 @@ cleanup() {
   podman ps -a --filter "label=io.podman.compose.project=$project" -q | xargs -r podman rm -f > /dev/null 2>&1 || true
   podman ps -a --filter "label=com.docker.compose.project=$project" -q | xargs -r podman rm -f > /dev/null 2>&1 || true
   podman network rm -f "${project}_dds" > /dev/null 2>&1 || true
-  [ $keep = 1 ] || podman volume rm -f "${project}_pki" "${project}_recordings" > /dev/null 2>&1 || true
+  [ $keep = 1 ] || podman volume ls -q | grep "^${project}_" | xargs -r podman volume rm -f > /dev/null 2>&1 || true
 }
 trap cleanup EXIT
 cleanup
@@ -159,8 +161,7 @@ export_states() {  # MCAP: its platform states as CSV in $out/export
     --topic stewart_platform_state "$1" > /dev/null
 }
 operator() {  # REQUEST: one ModeRequest as identity operator-0, from a one-off container
-  pc run --rm --no-deps host-demo stewart-host-demo --config /etc/stewart/stewart.toml \
-    --domain "$STEWART_DOMAIN" --request "$1" > "$out/operator-$1.log" 2>&1
+  pc run --rm --no-deps operator --request "$1" > "$out/operator-$1.log" 2>&1
 }
 
 "$build/services/stewart-sim/stewart-sim" --quiet --config "$root/deploy/config/paper.toml" \
@@ -172,18 +173,31 @@ log "podman-compose: the site PKI"
 pc up -d pki > "$out/up-pki.log" 2>&1
 timeout 120 podman wait "$(container pki)" > "$out/pki.rc" || true
 check "the pki service made the site PKI" test "$(cat "$out/pki.rc")" = 0
+# Each service's volume holds its own identity and no CA key; only pki-ca holds those.
+key_isolation() {
+  local v d ids
+  for v in plant controller cueing recorder host operator; do
+    d=$(podman volume inspect -f '{{.Mountpoint}}' "${project}_pki-$v") || return 1
+    ids=$(ls "$d/site/identities")
+    [ "$(echo "$ids" | wc -l)" = 1 ] && [ ! -e "$d/site/private" ] || { echo "pki-$v: $ids"; return 1; }
+    find "$d" -name 'key.pem' | grep -q . || return 1
+  done
+  d=$(podman volume inspect -f '{{.Mountpoint}}' "${project}_pki-ca")
+  ls "$d/site/private" | grep -q key  # the CA keys: here only
+}
+check "each service's PKI volume holds one identity and no CA key" key_isolation
 t0=$(date +%s)
 log "podman-compose: lockstep paper run"
-STEWART_CONFIG=./config/lockstep.toml STEWART_RUN=lockstep pc up -d plant > "$out/up-lockstep.log" 2>&1
+STEWART_CONFIG=./config/lockstep.toml STEWART_RUN=lockstep-$run_id pc up -d plant > "$out/up-lockstep.log" 2>&1
 plant_rc=$(timeout 300 podman wait "$(container plant)" || echo timeout)
 check "lockstep: the plant ran the scenario to its end (exit $plant_rc)" test "$plant_rc" = 0
-STEWART_CONFIG=./config/lockstep.toml STEWART_RUN=lockstep pc stop > /dev/null 2>&1
+STEWART_CONFIG=./config/lockstep.toml STEWART_RUN=lockstep-$run_id pc stop > /dev/null 2>&1
 log "lockstep run and stop took $(($(date +%s) - t0)) s"
 for s in plant controller cueing recorder; do podman logs "$(container $s)" > "$out/lockstep-$s.log" 2>&1 || true; done
 vol=$(volume_dir)
-check "lockstep across containers == stewart-sim to 1e-9" checks near "$out/sim.json" "$vol/lockstep.controller.json"
-check "lockstep: 20000 steps" checks steps "$vol/lockstep.controller.json" 20000
-"$build/services/stewart-telemetry/stewart-telemetry" summary --json "$vol/lockstep.mcap" > "$out/lockstep-summary.json"
+check "lockstep across containers == stewart-sim to 1e-9" checks near "$out/sim.json" "$vol/lockstep-$run_id.controller.json"
+check "lockstep: 20000 steps" checks steps "$vol/lockstep-$run_id.controller.json" 20000
+"$build/services/stewart-telemetry/stewart-telemetry" summary --json "$vol/lockstep-$run_id.mcap" > "$out/lockstep-summary.json"
 check "lockstep: the host reads the recording, 20000 states, none without a command" python3 -c "
 import json, sys
 p = json.load(open('$out/lockstep-summary.json'))['platforms'][0]
@@ -194,7 +208,7 @@ pc down > /dev/null 2>&1
 
 # 2. Real time: engage, crash the controller, the fault parks, restart, RESET + ENGAGE resumes.
 log "podman-compose: real-time run"
-STEWART_RUN=realtime pc up -d plant > "$out/up-realtime.log" 2>&1
+STEWART_RUN=realtime-$run_id pc up -d plant > "$out/up-realtime.log" 2>&1
 check "real time: the plant is healthy (publishing states)" wait_healthy plant 60
 check "real time: the operator's ENGAGE is sent" operator engage
 sleep 8
@@ -202,29 +216,33 @@ controller=$(container controller)
 pid=$(podman inspect -f '{{.State.Pid}}' "$controller")
 log "SIGKILL of the controller container's process ($controller, pid $pid)"
 kill -9 "$pid"
-sleep 8
-restarts=$(podman inspect -f '{{.RestartCount}}' "$controller")
+restarts=0
+for _ in $(seq 60); do
+  restarts=$(podman inspect -f '{{.RestartCount}}' "$controller")
+  [ "$restarts" -ge 1 ] && break
+  sleep 0.5
+done
 check "real time: the restart policy brought the controller back ($restarts restarts)" test "$restarts" -ge 1
 check "real time: the controller is healthy again" wait_healthy controller 30
 check "real time: the operator's RESET is sent" operator reset
 sleep 1
 check "real time: the operator's ENGAGE is sent again" operator engage
 sleep 8
-STEWART_RUN=realtime pc stop > /dev/null 2>&1
+STEWART_RUN=realtime-$run_id pc stop > /dev/null 2>&1
 for s in plant controller cueing recorder; do podman logs "$(container $s)" > "$out/realtime-$s.log" 2>&1 || true; done
 stop_health
-check "real time: the plant latched the command-timeout fault" grep -q "engaged -> fault" "$out/realtime-plant.log"
+check "real time: the plant latched the command-timeout fault" grep -q "engaged -> fault (faults 0x1)" "$out/realtime-plant.log"
 check "real time: resumed after RESET + ENGAGE" \
   bash -c "grep -A1000 'engaged -> fault' '$out/realtime-plant.log' | grep -q 'engaging -> engaged'"
-export_states "$vol/realtime.mcap"
+export_states "$vol/realtime-$run_id.mcap"
 check "real time: the recording shows engaged, fault, and engaged again" \
   checks modes "$out/export/stewart_platform_state_p0.csv" "ENGAGED.*FAULT.*ENGAGED"
 check "real time: parked (the park pose, at rest) before the RESET" \
   checks parked "$out/export/stewart_platform_state_p0.csv"
-check "real time: recorded with 0 loss" checks no-loss "$vol/realtime.recorder.json"
+check "real time: recorded with 0 loss" checks no-loss "$vol/realtime-$run_id.recorder.json"
 summary_reads() { "$build/services/stewart-telemetry/stewart-telemetry" summary "$1" > "$2"; }
 check "real time: the host's stewart-telemetry summary reads it" \
-  summary_reads "$vol/realtime.mcap" "$out/realtime-summary.txt"
+  summary_reads "$vol/realtime-$run_id.mcap" "$out/realtime-summary.txt"
 pc down > /dev/null 2>&1
 
 # 3. docker-compose 1.29 (the Docker API) against podman system service.
@@ -236,15 +254,17 @@ for _ in $(seq 50); do [ -S "$sock" ] && break; sleep 0.2; done
 dc() { (cd "$compose_dir" && DOCKER_HOST="unix://$sock" docker-compose -p "$project" -f compose.yaml "$@"); }
 run_health & health_pid=$!
 t0=$(date +%s)
-STEWART_CONFIG=./config/lockstep.toml STEWART_RUN=dc-lockstep dc up -d plant > "$out/dc-up.log" 2>&1 ||
+# This phase's DDS: unicast discovery to the services by name (cyclonedds-compose-peers.xml).
+STEWART_DDS_XML=cyclonedds-compose-peers.xml STEWART_CONFIG=./config/lockstep.toml \
+  STEWART_RUN=dc-lockstep-$run_id dc up -d plant > "$out/dc-up.log" 2>&1 ||
   { log "docker-compose up failed"; tail -20 "$out/dc-up.log"; }
 dcplant=$(podman ps -a --filter "label=com.docker.compose.project=$project" \
             --filter "label=com.docker.compose.service=plant" --format '{{.Names}}' | head -1)
 dc_rc=$( [ -n "$dcplant" ] && timeout 300 podman wait "$dcplant" || echo none)
 check "docker-compose: the plant ran the scenario to its end (exit $dc_rc)" test "$dc_rc" = 0
-STEWART_CONFIG=./config/lockstep.toml STEWART_RUN=dc-lockstep dc stop > /dev/null 2>&1 || true
+STEWART_CONFIG=./config/lockstep.toml STEWART_RUN=dc-lockstep-$run_id dc stop > /dev/null 2>&1 || true
 log "docker-compose lockstep run took $(($(date +%s) - t0)) s"
-check "docker-compose: lockstep == stewart-sim to 1e-9" checks near "$out/sim.json" "$vol/dc-lockstep.controller.json"
+check "docker-compose (unicast peers): lockstep == stewart-sim to 1e-9" checks near "$out/sim.json" "$vol/dc-lockstep-$run_id.controller.json"
 dc down > /dev/null 2>&1 || true
 stop_health
 

@@ -39,9 +39,10 @@ if [ "$mode" = all ]; then
   command -v npm > /dev/null || missing+=(npm)
 fi
 # Fast DDS 2.9 and fastddsgen for the foreign-vendor host test: optional (the test skips,
-# saying so, when they cannot be installed).
+# saying so, when they cannot be installed), and tried only along with missing required
+# packages, so that a machine with everything required needs no apt mirror.
 optional=()
-if [ "$mode" = all ]; then
+if [ "$mode" = all ] && [ ${#missing[@]} -gt 0 ]; then
   for p in libfastrtps-dev fastddsgen; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || optional+=("$p")
   done

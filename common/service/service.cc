@@ -184,17 +184,28 @@ int RunService(CLI::App* app, ServiceOptions* options, int argc, char** argv,
   g_ready_fd = options->ready_fd;
   g_health_file = options->health_file;
   if (!g_health_file.empty()) {
-    const std::filesystem::path dir = std::filesystem::absolute(g_health_file).parent_path();
-    if (std::remove(g_health_file.c_str()) != 0 && errno != ENOENT) {
+    std::error_code ec;
+    const std::filesystem::path path = std::filesystem::absolute(g_health_file, ec);
+    if (ec || std::filesystem::is_directory(path, ec)) {
+      spdlog::error("--health-file {}: {}", g_health_file, ec ? ec.message() : "a directory");
+      return 2;
+    }
+    if (std::remove(path.c_str()) != 0 && errno != ENOENT) {
       spdlog::error("--health-file {}: {}", g_health_file, std::strerror(errno));
       return 2;
     }
-    if (access(dir.c_str(), W_OK) != 0) {
-      spdlog::error("--health-file {}: directory {}: {}", g_health_file, dir.string(),
-                    std::strerror(errno));
+    if (access(path.parent_path().c_str(), W_OK) != 0) {
+      spdlog::error("--health-file {}: directory {}: {}", g_health_file,
+                    path.parent_path().string(), std::strerror(errno));
       return 2;
     }
   }
+  // Not healthy once the service has ended (the file says "running and on the domain").
+  struct RemoveHealthFile {
+    ~RemoveHealthFile() {
+      if (!g_health_file.empty()) std::remove(g_health_file.c_str());
+    }
+  } remove_health_file;
   try {
     return body(LoadServiceConfig(*options));
   } catch (const std::exception& e) {

@@ -1,9 +1,10 @@
 # The stewart deployment in containers: one platform (plant, controller, cueing, recorder) on
 # one DDS domain over the compose network, secured by default (the pki service makes the site
-# PKI on a volume once). docs/deploy.md.
+# PKI once; each service sees only its own identity). docs/deploy.md.
 #
 #   docker compose -f deploy/compose/compose.yaml up -d              # build the image first:
 #   docker build -t localhost/stewart:latest -f deploy/compose/Containerfile .
+#   docker compose -f deploy/compose/compose.yaml run --rm operator --request engage
 #   docker compose -f deploy/compose/compose.yaml --profile host up  # + the host demo
 #   STEWART_CONFIG=./config/lockstep.toml docker compose ... up      # the paper, lockstep
 #
@@ -14,7 +15,9 @@
 # STEWART_DOMAIN (the DDS domain id).
 #
 # Restarts never engage: a service that dies is restarted (on-failure) and comes back idle;
-# the plant latches the fault and parks, and only an operator's RESET + ENGAGE resumes.
+# the plant latches the fault and parks, and only an operator's RESET + ENGAGE resumes. (The
+# lockstep config starts engaged, as the paper's experiment does: a lockstep plant that
+# crashed would rerun the scenario from its start.)
 # podman-compose 1.0.3 knows no profiles nor depends_on conditions: name the services
 # (`podman-compose up -d plant`) and see deploy/compose-test.sh for the order it takes.
 
@@ -24,12 +27,10 @@ x-stewart: &stewart
   init: true
   stop_grace_period: 15s
   networks: [dds]
-  volumes:
-    - ${STEWART_CONFIG:-./config/realtime.toml}:/etc/stewart/stewart.toml:ro
-    - pki:/pki
-    - recordings:/data
+  # volumes: per service (the config, the recordings, and that service's own PKI volume)
   environment:
     CYCLONEDDS_URI: file:///etc/stewart/${STEWART_DDS_XML:-cyclonedds-compose.xml}
+  tmpfs: [/tmp]  # the health file: a restarted container starts without one
   healthcheck:
     # healthy: on the domain with its readers and writers (the plant: publishing states)
     test: ["CMD", "test", "-f", "/tmp/stewart.healthy"]
@@ -39,15 +40,28 @@ x-stewart: &stewart
     start_period: 2s
 
 services:
-  # The site PKI (deploy/security/make-pki.sh) on the pki volume: made once, kept on restarts.
+  # The site PKI (deploy/compose/pki.sh): made once on pki-ca, the only volume with a CA key;
+  # each service's volume gets the CA certificates, the governance and its own identity only.
   pki:
     <<: *stewart
     restart: "no"
     healthcheck: {test: ["NONE"]}
-    command: ["bash", "/usr/local/share/stewart/security/make-pki.sh", "/pki/site"]
+    volumes:
+      - pki-ca:/pki/ca
+      - pki-plant:/pki/plant
+      - pki-controller:/pki/controller
+      - pki-cueing:/pki/cueing
+      - pki-recorder:/pki/recorder
+      - pki-host:/pki/host
+      - pki-operator:/pki/operator
+    command: ["bash", "/usr/local/share/stewart/compose-pki.sh"]
 
   controller:
     <<: *stewart
+    volumes:
+      - ${STEWART_CONFIG:-./config/realtime.toml}:/etc/stewart/stewart.toml:ro
+      - recordings:/data
+      - pki-controller:/pki:ro
     depends_on:
       pki: {condition: service_completed_successfully}
     command: ["stewart-controller", "--config", "/etc/stewart/stewart.toml",
@@ -56,6 +70,10 @@ services:
 
   cueing:
     <<: *stewart
+    volumes:
+      - ${STEWART_CONFIG:-./config/realtime.toml}:/etc/stewart/stewart.toml:ro
+      - recordings:/data
+      - pki-cueing:/pki:ro
     depends_on:
       pki: {condition: service_completed_successfully}
     command: ["stewart-cueing", "--config", "/etc/stewart/stewart.toml",
@@ -64,6 +82,10 @@ services:
 
   recorder:
     <<: *stewart
+    volumes:
+      - ${STEWART_CONFIG:-./config/realtime.toml}:/etc/stewart/stewart.toml:ro
+      - recordings:/data
+      - pki-recorder:/pki:ro
     depends_on:
       controller: {condition: service_healthy}
       cueing: {condition: service_healthy}
@@ -75,6 +97,10 @@ services:
 
   plant:
     <<: *stewart
+    volumes:
+      - ${STEWART_CONFIG:-./config/realtime.toml}:/etc/stewart/stewart.toml:ro
+      - recordings:/data
+      - pki-plant:/pki:ro
     depends_on:
       controller: {condition: service_healthy}
       cueing: {condition: service_healthy}
@@ -83,11 +109,13 @@ services:
               "--domain", "${STEWART_DOMAIN:-0}", "--health-file", "/tmp/stewart.healthy",
               "--summary", "/data/${STEWART_RUN:-run}.plant.json"]
 
-  # A flight-sim host stand-in: pose demands as identity host-<platform>. ENGAGE, PARK, RESET
-  # are an operator's (identity operator-<platform>): `run --rm host-demo stewart-host-demo
-  # --config /etc/stewart/stewart.toml --request engage`.
+  # A flight-sim host stand-in: pose demands as identity host-0.
   host-demo:
     <<: *stewart
+    volumes:
+      - ${STEWART_CONFIG:-./config/realtime.toml}:/etc/stewart/stewart.toml:ro
+      - recordings:/data
+      - pki-host:/pki:ro
     profiles: [host]
     restart: "no"
     depends_on:
@@ -96,9 +124,29 @@ services:
               "--domain", "${STEWART_DOMAIN:-0}", "--health-file", "/tmp/stewart.healthy",
               "--profile", "sine", "--duration", "60"]
 
+  # The operator: ENGAGE, PARK, ESTOP, RESET as identity operator-0 (the host may not):
+  #   run --rm operator --request engage
+  operator:
+    <<: *stewart
+    profiles: [operator]
+    restart: "no"
+    healthcheck: {test: ["NONE"]}
+    depends_on:
+      pki: {condition: service_completed_successfully}
+    volumes:
+      - ${STEWART_CONFIG:-./config/realtime.toml}:/etc/stewart/stewart.toml:ro
+      - pki-operator:/pki:ro
+    entrypoint: ["stewart-host-demo", "--config", "/etc/stewart/stewart.toml",
+                 "--domain", "${STEWART_DOMAIN:-0}"]
+    command: ["--request", "engage"]
+
   # X-Plane's UDP DATA output -> VehicleMotion (set X-Plane's data target to this host's port).
   xplane-bridge:
     <<: *stewart
+    volumes:
+      - ${STEWART_CONFIG:-./config/realtime.toml}:/etc/stewart/stewart.toml:ro
+      - recordings:/data
+      - pki-host:/pki:ro
     profiles: [xplane]
     depends_on:
       plant: {condition: service_healthy}
@@ -111,5 +159,11 @@ networks:
   dds: {}
 
 volumes:
-  pki: {}
   recordings: {}
+  pki-ca: {}
+  pki-plant: {}
+  pki-controller: {}
+  pki-cueing: {}
+  pki-recorder: {}
+  pki-host: {}
+  pki-operator: {}

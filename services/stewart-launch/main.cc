@@ -180,7 +180,6 @@ int main(int argc, char** argv) {
     } else if (getenv("CYCLONEDDS_URI") == nullptr) {
       setenv("CYCLONEDDS_URI", "file://" STEWART_SOURCE_DIR "/deploy/cyclonedds-loopback.xml", 1);
     }
-    std::filesystem::create_directories(out_dir);
     const bool lockstep = c.service.loop == stewart::LoopMode::kLockstep;
     std::vector<std::string> common_args;
     if (!options.config_path.empty()) common_args = {"--config", options.config_path};
@@ -222,7 +221,11 @@ int main(int argc, char** argv) {
         }
       }
     }
-    auto exe = [&](const std::string& n) { return bin_dir + "/" + n + "/" + n; };
+    // The build tree's layout (BIN/<name>/<name>), else an installed one (BIN/<name>: the image).
+    auto exe = [&](const std::string& n) {
+      const std::string built = bin_dir + "/" + n + "/" + n;
+      return std::filesystem::exists(built) ? built : bin_dir + "/" + n;
+    };
     const std::string d = out_dir + "/";
 
     std::vector<Child> kids = {
@@ -248,13 +251,18 @@ int main(int argc, char** argv) {
             o, standbys);
         return 2;
       }
-      if (!std::filesystem::exists("/run/netns/" + ns)) {
+      const bool name_ok = ns.find_first_not_of(
+                               "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                               "0123456789._-") == std::string::npos &&
+                           ns[0] != '.';
+      if (!name_ok || !std::filesystem::exists("/run/netns/" + ns)) {
         spdlog::error("--netns {}: no network namespace {} (/run/netns/{}; ip netns add {})", o, ns,
                       ns, ns);
         return 2;
       }
       kid->netns = ns;
     }
+    std::filesystem::create_directories(out_dir);
     // Controllers first, then cueing, recorder, plant (which waits for its peers).
     const double ready_timeout = c.service.startup_timeout;
     const int strength = c.controller.ownership_strength;
@@ -287,6 +295,7 @@ int main(int argc, char** argv) {
     StartInOrder(&kids[3], exe("stewart-plant"), args(plant_extra, identity("plant")),
                  d + "plant.log", ready_timeout, stop);
     stewart::NotifyReady();  // the deployment is up (--ready-fd of the launcher itself)
+    stewart::NotifyHealthy();
     {
       std::ofstream pids(d + "pids.txt");
       for (const auto& k : kids) pids << k.name << ' ' << k.pid << '\n';

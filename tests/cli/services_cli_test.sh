@@ -89,13 +89,17 @@ hc=$!
 for _ in $(seq 100); do grep -q "^[0-9]" "$work/healthy" 2> /dev/null && break; sleep 0.05; done
 check "--health-file: the stale file replaced by the service's pid once on the domain" grep -qx "$hc" "$work/healthy"
 kill "$hc"; wait "$hc"
+check "--health-file: removed once the service has ended" test ! -e "$work/healthy"
 # stewart-launch --netns: an unknown service or namespace is refused before anything starts.
-"$bin/stewart-launch/stewart-launch" --domain 115 --netns bogus=x > "$work/out" 2>&1; rc=$?
+"$bin/stewart-launch/stewart-launch" --domain 115 --out "$work/l1" --netns bogus=x > "$work/out" 2>&1; rc=$?
 check "--netns bogus=x exits 2" test $rc -eq 2
 check "--netns bogus=x names the services" grep -q "expected SERVICE=NETNS" "$work/out"
-"$bin/stewart-launch/stewart-launch" --domain 115 --netns plant=stewart-no-such-ns > "$work/out" 2>&1; rc=$?
+"$bin/stewart-launch/stewart-launch" --domain 115 --out "$work/l2" --netns plant=stewart-no-such-ns > "$work/out" 2>&1; rc=$?
 check "--netns with a missing namespace exits 2" test $rc -eq 2
 check "--netns with a missing namespace names it" grep -q "no network namespace stewart-no-such-ns" "$work/out"
+check "--netns refused before the output directory is made" test ! -e "$work/l1" -a ! -e "$work/l2"
+"$bin/stewart-launch/stewart-launch" --domain 115 --out "$work/l3" --netns plant=../.. > "$work/out" 2>&1; rc=$?
+check "--netns plant=../.. exits 2" test $rc -eq 2
 # DDS Security: a missing PKI is an error naming the file, before the service joins a domain.
 "$bin/stewart-plant/stewart-plant" --domain 115 --secure "$work/no-pki" > "$work/out" 2>&1; rc=$?
 check "--secure without a PKI exits 2" test $rc -eq 2

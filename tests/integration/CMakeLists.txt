@@ -69,4 +69,4 @@ stewart_integration_test(security_test LOCK TIMEOUT 400
 add_test(NAME netns_deployment
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/netns_test.sh ${PROJECT_BINARY_DIR}
                  ${PROJECT_SOURCE_DIR} 140)
-set_tests_properties(netns_deployment PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+set_tests_properties(netns_deployment PROPERTIES TIMEOUT 420 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)

@@ -58,7 +58,7 @@ operator() {  # REQUEST DOMAIN CONFIG: a mode request from the host namespace
 
 # 1. Lockstep across namespaces.
 "$svc/stewart-sim/stewart-sim" --quiet --config "$root/deploy/config/paper.toml" --json "$work/sim.json"
-timeout 300 "$svc/stewart-launch/stewart-launch" --config "$root/deploy/config/paper-lockstep.toml" \
+timeout -k 5 120 "$svc/stewart-launch/stewart-launch" --config "$root/deploy/config/paper-lockstep.toml" \
   --domain "$domain" --out "$work/lockstep" "${netns[@]}" > "$work/lockstep.log" 2>&1
 check "lockstep across namespaces: the launch exits 0" test $? -eq 0
 check "lockstep across namespaces == stewart-sim (1e-9)" \
@@ -74,7 +74,7 @@ realtime_config() {  # FILE EXTRA_TOML (more [modes] keys, then other sections)
 }
 cfg="$work/link.toml"
 realtime_config "$cfg" $'fallback_duration = 2.0\n[scenario]\nmetrics_start = 1.0'
-"$svc/stewart-launch/stewart-launch" --config "$cfg" --domain $((domain + 1)) \
+timeout -k 5 90 "$svc/stewart-launch/stewart-launch" --config "$cfg" --domain $((domain + 1)) \
   --out "$work/link" --duration 24 --keep-going "${netns[@]}" > "$work/link.log" 2>&1 &
 launch=$!
 pids+=("$launch")
@@ -90,7 +90,9 @@ check "link: RESET sent" operator reset $((domain + 1)) "$cfg"
 sleep 0.5
 check "link: ENGAGE sent" operator engage $((domain + 1)) "$cfg"
 wait "$launch"
-check "link: the launch exits 0" test $? -eq 0
+rc=$?
+pids=()
+check "link: the launch exits 0" test $rc -eq 0
 pj="$work/link/plant.json"
 check "link: the command-timeout fault was latched (cleared by the RESET after)" \
   grep -q "engaged -> fault (faults 0x1)" "$work/link/plant.log"
@@ -114,7 +116,7 @@ cfg="$work/host.toml"
 realtime_config "$cfg" $'[cueing]\nsource = "host"'
 export CYCLONEDDS_URI="file://$root/deploy/cyclonedds-lan-peers.xml"
 export STEWART_DDS_PEERS="10.77.0.2,10.77.0.3,10.77.0.4,10.77.0.5"
-"$svc/stewart-launch/stewart-launch" --config "$cfg" --domain $((domain + 2)) \
+timeout -k 5 90 "$svc/stewart-launch/stewart-launch" --config "$cfg" --domain $((domain + 2)) \
   --out "$work/host" --duration 16 --keep-going "${netns[@]}" > "$work/host.log" 2>&1 &
 launch=$!
 pids+=("$launch")
@@ -126,7 +128,9 @@ sleep 6
 ip -n "$tag-sw" link set p-host down
 echo "host link down"
 wait "$launch"
-check "host: the launch exits 0" test $? -eq 0
+rc=$?
+pids=("${pids[@]/$launch/}")
+check "host: the launch exits 0" test $rc -eq 0
 check "host: no fault" python3 -c "
 import json, sys
 p = json.load(open('$work/host/plant.json')); print('fault_bits', p['fault_bits'])

@@ -26,7 +26,7 @@ if(fastrtps_FOUND AND STEWART_FASTDDSGEN)
     DEPENDS ${PROJECT_SOURCE_DIR}/idl/stewart.idl
     COMMENT "fastddsgen idl/stewart.idl (the Fast DDS host's types)")
   add_executable(fastdds_host fastdds_host.cc ${gen_sources})
-  target_include_directories(fastdds_host PRIVATE ${gen})
+  target_include_directories(fastdds_host SYSTEM PRIVATE ${gen})
   target_link_libraries(fastdds_host PRIVATE fastrtps fastcdr)
   stewart_set_warnings(fastdds_host)
   # The generated code is fastddsgen's, not held to the project's warnings.

@@ -26,11 +26,14 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <iterator>
 #include <memory>
 #include <string>
 #include <thread>
@@ -54,24 +57,12 @@ int64_t WallNs() {
       .count();
 }
 
+// PlatformModeKind's names, in the IDL's order.
 const char* ModeName(msg::PlatformModeKind m) {
-  switch (m) {
-    case msg::MODE_POWER_UP:
-      return "POWER_UP";
-    case msg::MODE_IDLE:
-      return "IDLE";
-    case msg::MODE_ENGAGING:
-      return "ENGAGING";
-    case msg::MODE_ENGAGED:
-      return "ENGAGED";
-    case msg::MODE_PARKING:
-      return "PARKING";
-    case msg::MODE_FAULT:
-      return "FAULT";
-    case msg::MODE_ESTOP:
-      return "ESTOP";
-  }
-  return "?";
+  static constexpr const char* kNames[] = {"POWER_UP", "IDLE",  "ENGAGING", "ENGAGED",
+                                           "PARKING",  "FAULT", "ESTOP"};
+  const auto i = static_cast<size_t>(m);
+  return i < std::size(kNames) ? kNames[i] : "?";
 }
 
 struct Heave {
@@ -129,23 +120,43 @@ struct Options {
   double timeout_s = 60;
 };
 
+// Integer options only; a wrong one is named.
 bool ParseArgs(int argc, char** argv, Options* o) {
+  if (argc % 2 != 1) {
+    std::fprintf(stderr, "fastdds_host: every option takes a value\n");
+    return false;
+  }
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i];
     char* end = nullptr;
-    const double value = std::strtod(argv[i + 1], &end);
-    if (*end != '\0' || !std::isfinite(value)) return false;
+    errno = 0;
+    const long long value = std::strtoll(argv[i + 1], &end, 10);
+    if (*argv[i + 1] == '\0' || *end != '\0' || errno != 0) {
+      std::fprintf(stderr, "fastdds_host: %s %s: not an integer\n", argv[i], argv[i + 1]);
+      return false;
+    }
     if (k == "--domain" && value >= 0 && value <= 230) {
       o->domain = static_cast<int>(value);
-    } else if (k == "--platform-id" && value >= 0 && value <= 1e9) {
+    } else if (k == "--platform-id" && value >= 0 && value <= 1000000000) {
       o->platform_id = static_cast<uint32_t>(value);
-    } else if (k == "--timeout" && value > 0) {
-      o->timeout_s = value;
+    } else if (k == "--timeout" && value > 0 && value <= 3600) {
+      o->timeout_s = static_cast<double>(value);
     } else {
+      std::fprintf(stderr, "fastdds_host: %s %s: unknown option or out of range\n", argv[i],
+                   argv[i + 1]);
       return false;
     }
   }
-  return argc % 2 == 1 && o->domain >= 0;
+  if (o->domain < 0) std::fprintf(stderr, "fastdds_host: --domain is required\n");
+  return o->domain >= 0;
+}
+
+// A JSON number, or null when not finite (a NaN is not JSON).
+std::string Num(double v) {
+  if (!std::isfinite(v)) return "null";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
 }
 
 }  // namespace
@@ -186,9 +197,12 @@ int main(int argc, char** argv) {
   TypeSupport demand_type(new msg::PoseDemandPubSubType());
   TypeSupport request_type(new msg::ModeRequestPubSubType());
   TypeSupport state_type(new msg::PlatformStatePubSubType());
-  demand_type.register_type(participant);
-  request_type.register_type(participant);
-  state_type.register_type(participant);
+  if (demand_type.register_type(participant) != ReturnCode_t::RETCODE_OK ||
+      request_type.register_type(participant) != ReturnCode_t::RETCODE_OK ||
+      state_type.register_type(participant) != ReturnCode_t::RETCODE_OK) {
+    std::printf("{\"ok\":false,\"error\":\"register_type failed\"}\n");
+    return 1;
+  }
   Topic* demand_topic = participant->create_topic("stewart_pose_demand",
                                                   demand_type.get_type_name(), TOPIC_QOS_DEFAULT);
   Topic* request_topic = participant->create_topic("stewart_mode_request",
@@ -326,17 +340,19 @@ int main(int argc, char** argv) {
   const SineFit fit = FitSine(heave);
   std::string mode_list;
   for (const auto& m : modes) mode_list += (mode_list.empty() ? "\"" : ",\"") + m + "\"";
+  const bool seen = heave_max >= heave_min;  // some ENGAGED state was read
   std::printf(
       "{\"ok\":%s,\"error\":\"%s\",\"platform_id\":%u,\"domain\":%d,\"states\":%lld,"
-      "\"modes\":[%s],\"heave_min\":%.6g,\"heave_max\":%.6g,\"amplitude\":%.6g,\"lag_s\":%.6g,"
-      "\"fit\":{\"offset\":%.6g,\"rms_residual\":%.3g,\"window_s\":[%.3f,%.3f],\"samples\":%zu},"
+      "\"modes\":[%s],\"heave_min\":%s,\"heave_max\":%s,\"amplitude\":%s,\"lag_s\":%s,"
+      "\"fit\":{\"offset\":%s,\"rms_residual\":%s,\"window_s\":[%.3f,%.3f],\"samples\":%zu},"
       "\"demands_sent\":%lld,\"requests_sent\":{\"engage\":%lld,\"park\":%lld},"
       "\"fault_bits_seen\":%u}\n",
       error.empty() && fit.ok ? "true" : "false", error.c_str(), opt.platform_id, opt.domain,
-      states, mode_list.c_str(), heave_min, heave_max, fit.amplitude, fit.lag_s, fit.offset,
-      fit.rms_residual, heave.empty() ? 0.0 : heave.front().t_s,
-      heave.empty() ? 0.0 : heave.back().t_s, heave.size(), demands_sent, engage_sent, park_sent,
-      fault_bits_seen);
+      states, mode_list.c_str(), seen ? Num(heave_min).c_str() : "null",
+      seen ? Num(heave_max).c_str() : "null", Num(fit.amplitude).c_str(), Num(fit.lag_s).c_str(),
+      Num(fit.offset).c_str(), Num(fit.rms_residual).c_str(),
+      heave.empty() ? 0.0 : heave.front().t_s, heave.empty() ? 0.0 : heave.back().t_s, heave.size(),
+      demands_sent, engage_sent, park_sent, fault_bits_seen);
   participant->delete_contained_entities();
   DomainParticipantFactory::get_instance()->delete_participant(participant);
   return error.empty() && fit.ok ? 0 : 1;

@@ -209,7 +209,9 @@ check "host saw ENGAGED, then PARKING or IDLE" \
   '(() => { const m = h.modes, e = m.indexOf("ENGAGED"); return [e >= 0 && m.slice(e + 1).some((x) => x === "PARKING" || x === "IDLE"), "(" + m.join(" > ") + ")"] })()'
 check "heave amplitude within 20 % of 0.05 m" \
   '[Math.abs(h.amplitude - 0.05) <= 0.01, "(" + h.amplitude + " m, fit over " + h.fit.window_s.join("..") + " s, " + h.fit.samples + " states)"]'
-check "heave lag behind the demand < 0.3 s" '[h.lag_s >= 0 && h.lag_s < 0.3, "(" + h.lag_s + " s)"]'
+# The phase: the platform follows the demand (a lag of about 0.09 s through the 25 rad/s
+# follower), not the opposite phase nor a different frequency; a generous bound, not a timing.
+check "heave in phase with the demand (lag in [0, 0.5) s)" '[h.lag_s >= 0 && h.lag_s < 0.5, "(" + h.lag_s + " s)"]'
 check "heave range while engaged" \
   '[h.heave_min > 0.45 && h.heave_max < 0.65 && h.heave_max - h.heave_min > 0.08, "(" + h.heave_min + " .. " + h.heave_max + " m)"]'
 
