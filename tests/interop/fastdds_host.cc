@@ -282,10 +282,12 @@ int main(int argc, char** argv) {
       fault_bits_seen |= s.fault_bits();
       if (modes.empty() || modes.back() != ModeName(mode)) modes.emplace_back(ModeName(mode));
       if (phase == Phase::kEngaged && mode == msg::MODE_ENGAGED) {
+        // The steady part, after 1 s of ENGAGED (the engagement transient out): the fit's
+        // window and the reported range.
         const double z = s.pose()[2];
-        heave_min = std::min(heave_min, z);
-        heave_max = std::max(heave_max, z);
         if (Clock::now() - engaged_since > std::chrono::seconds(1)) {
+          heave_min = std::min(heave_min, z);
+          heave_max = std::max(heave_max, z);
           heave.push_back({static_cast<double>(s.stamp_ns() - origin_ns) * 1e-9, z});
         }
       }

@@ -212,7 +212,7 @@ check "heave amplitude within 20 % of 0.05 m" \
 # The phase: the platform follows the demand (a lag of about 0.09 s through the 25 rad/s
 # follower), not the opposite phase nor a different frequency; a generous bound, not a timing.
 check "heave in phase with the demand (lag in [0, 0.5) s)" '[h.lag_s >= 0 && h.lag_s < 0.5, "(" + h.lag_s + " s)"]'
-check "heave range while engaged" \
+check "heave range while engaged (steady part, after 1 s)" \
   '[h.heave_min > 0.45 && h.heave_max < 0.65 && h.heave_max - h.heave_min > 0.08, "(" + h.heave_min + " .. " + h.heave_max + " m)"]'
 
 # What the platform side saw.

@@ -191,8 +191,6 @@ async function main () {
     faultBits: 0,
     firstSeq: null,
     lastSeq: null,
-    engagedMin: Infinity,
-    engagedMax: -Infinity,
     firstEngagedTau: null,
     // (tau, z) of every ENGAGED state, tau in s since the first demand (host clock).
     engagedT: [],
@@ -225,8 +223,8 @@ async function main () {
       domain: opt.domain,
       states: seen.states,
       modes: seen.modes,
-      heave_min: seen.engagedT.length ? round(seen.engagedMin) : null,
-      heave_max: seen.engagedT.length ? round(seen.engagedMax) : null,
+      heave_min: fit && fit.zMin !== null ? round(fit.zMin) : null,
+      heave_max: fit && fit.zMax !== null ? round(fit.zMax) : null,
       amplitude: fit && fit.fit ? round(fit.fit.amplitude) : null,
       lag_s: fit && fit.fit ? round(fit.fit.lag_s) : null,
       fit: fit
@@ -283,7 +281,10 @@ async function main () {
       }
     }
     const last = ts.length ? ts[ts.length - 1] : from
-    return { from, to: last, n: ts.length, fit: ts.length >= 10 ? fitSine(ts, zs, W) : null }
+    // The heave's range over the same steady window as the fit (the engagement transient out).
+    const zMin = zs.length ? Math.min(...zs) : null
+    const zMax = zs.length ? Math.max(...zs) : null
+    return { from, to: last, n: ts.length, zMin, zMax, fit: ts.length >= 10 ? fitSine(ts, zs, W) : null }
   }
 
   function demandZ (tau) {
@@ -359,8 +360,6 @@ async function main () {
           seen.engagedT.push(tau)
           seen.engagedZ.push(z)
         }
-        if (z < seen.engagedMin) seen.engagedMin = z
-        if (z > seen.engagedMax) seen.engagedMax = z
       }
     }
     stateIn.returnSamples()
