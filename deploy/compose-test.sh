@@ -155,10 +155,8 @@ wait_healthy() {  # SERVICE SECONDS
 }
 volume_dir() { podman volume inspect -f '{{.Mountpoint}}' "${project}_recordings"; }
 checks() { python3 "$root/deploy/run_checks.py" "$@"; }
-export_states() {  # MCAP: its platform states as CSV in $out/export
-  rm -rf "$out/export"
-  "$build/services/stewart-telemetry/stewart-telemetry" export -o "$out/export" \
-    --topic stewart_platform_state "$1" > /dev/null
+export_topic() {  # MCAP TOPIC DIR: the topic's CSV (its path printed)
+  checks export "$build/services/stewart-telemetry/stewart-telemetry" "$@"
 }
 operator() {  # REQUEST: one ModeRequest as identity operator-0, from a one-off container
   pc run --rm --no-deps operator --request "$1" > "$out/operator-$1.log" 2>&1
@@ -234,11 +232,11 @@ stop_health
 check "real time: the plant latched the command-timeout fault" grep -q "engaged -> fault (faults 0x1)" "$out/realtime-plant.log"
 check "real time: resumed after RESET + ENGAGE" \
   bash -c "grep -A1000 'engaged -> fault' '$out/realtime-plant.log' | grep -q 'engaging -> engaged'"
-export_states "$vol/realtime-$run_id.mcap"
+states=$(export_topic "$vol/realtime-$run_id.mcap" stewart_platform_state "$out/export-$run_id")
 check "real time: the recording shows engaged, fault, and engaged again" \
-  checks modes "$out/export/stewart_platform_state_p0.csv" "ENGAGED.*FAULT.*ENGAGED"
+  checks modes "$states" "ENGAGED.*FAULT.*ENGAGED"
 check "real time: parked (the park pose, at rest) before the RESET" \
-  checks parked "$out/export/stewart_platform_state_p0.csv"
+  checks parked "$states"
 check "real time: recorded with 0 loss" checks no-loss "$vol/realtime-$run_id.recorder.json"
 summary_reads() { "$build/services/stewart-telemetry/stewart-telemetry" summary "$1" > "$2"; }
 check "real time: the host's stewart-telemetry summary reads it" \

@@ -16,10 +16,15 @@
                                                 state) is the neutral pose [0 0 0.55 0 0 0]
                                                 (1 mm, 1 mrad), and the references before it
                                                 had moved (some axis over 1 cm or 10 mrad)
+  run_checks.py export TELEMETRY MCAP TOPIC DIR  runs TELEMETRY (stewart-telemetry) export of
+                                                TOPIC into DIR and prints the CSV's path (for
+                                                modes, parked, neutral)
 """
 import csv
 import json
+import os
 import re
+import subprocess
 import sys
 
 AXES = ("x", "y", "z", "roll", "pitch", "yaw")
@@ -99,6 +104,12 @@ def main(argv):
         target = [0, 0, 0.55, 0, 0, 0]
         neutral = all(abs(p - t) < 0.001 for p, t in zip(refs[-1], target))
         return 0 if neutral and max(spans) > 0.01 else 1
+    if what == "export" and len(argv) == 6:
+        telemetry, mcap, topic, out = argv[2:6]
+        subprocess.run([telemetry, "export", "-o", out, "--topic", topic, mcap], check=True,
+                       stdout=subprocess.DEVNULL)
+        print(os.path.join(out, topic + "_p0.csv"))
+        return 0
     sys.stderr.write(__doc__)
     return 2
 

@@ -1,5 +1,7 @@
 #include "common/config/stewart_config.h"
 
+#include <arpa/inet.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -285,8 +287,8 @@ StewartConfig ParseConfig(std::string_view toml_text, std::string_view source_na
   c.source = std::string(source_name);
 
   static const std::set<std::string> kTables = {
-      "geometry", "envelope", "inertia", "controller", "limits",  "actuator", "plant",
-      "scenario", "service",  "modes",   "cueing",     "washout", "recorder", "security"};
+      "geometry", "envelope", "inertia", "controller", "limits",   "actuator", "plant", "scenario",
+      "service",  "modes",    "cueing",  "washout",    "recorder", "security", "drives"};
   const toml::node* leg_force_node = nullptr;
   std::map<std::string, const toml::table*> tables;
   for (const auto& [k, v] : root) {
@@ -367,6 +369,8 @@ StewartConfig ParseConfig(std::string_view toml_text, std::string_view source_na
     r.Vector3("disturbance_torque", &c.disturbance.torque_B, -1e6, 1e6);
     r.Number("end_stop_stiffness", &c.end_stop_stiffness, 0.0, 1e9);
     r.Number("end_stop_damping", &c.end_stop_damping, 0.0, 1e8);
+    r.Choice<PlantBackend>("backend", {{"sim", PlantBackend::kSim}, {"udp", PlantBackend::kUdp}},
+                           &c.plant_backend);
     r.RejectUnknownKeys();
   }
   {
@@ -464,6 +468,31 @@ StewartConfig ParseConfig(std::string_view toml_text, std::string_view source_na
     r.RejectUnknownKeys();
   }
   {
+    TableReader r = table("drives");
+    DrivesConfig& d = c.drives;
+    for (auto [key, out] :
+         {std::pair{"address", &d.address}, std::pair{"bridge_address", &d.bridge_address}}) {
+      if (auto text = r.String(key)) {
+        if (!IsHostPort(*text)) {
+          r.Fail(r.Find(key), key, "expected IPv4-ADDRESS:PORT, e.g. \"127.0.0.1:7710\"");
+        }
+        *out = *text;
+      }
+    }
+    r.Number("watchdog_timeout", &d.watchdog_timeout, 0.0, 1.0, true);
+    r.Number("feedback_timeout", &d.feedback_timeout, 0.0, 1.0, true);
+    r.Number("reset_timeout", &d.reset_timeout, 0.0, 10.0, true);
+    r.Number("force_bandwidth", &d.force_bandwidth, 0.0, 1e4);
+    r.Number("brake_deceleration", &d.brake_deceleration, 0.0, 1e3, true);
+    r.Number("encoder_resolution", &d.encoder_resolution, 0.0, 0.001);
+    r.Number("continuous_force", &d.continuous_force, 0.0, 1e7, true);
+    r.Number("thermal_time_constant", &d.thermal_time_constant, 0.0, 1e5, true);
+    if (d.watchdog_timeout < c.dt) {
+      r.Fail(r.Find("watchdog_timeout"), "watchdog_timeout", "must be at least one period (dt)");
+    }
+    r.RejectUnknownKeys();
+  }
+  {
     TableReader r = table("security");
     if (const toml::node* n = r.Find("enabled")) {
       if (!n->is_boolean()) r.Fail(n, "enabled", "expected true or false");
@@ -486,6 +515,19 @@ StewartConfig ParseConfig(std::string_view toml_text, std::string_view source_na
   c.text = std::string(toml_text);
   ValidateConfig(c, source_name);
   return c;
+}
+
+bool IsHostPort(std::string_view text) {
+  const size_t colon = text.rfind(':');
+  if (colon == std::string_view::npos || colon == 0) return false;
+  const std::string host(text.substr(0, colon)), port(text.substr(colon + 1));
+  in_addr a{};
+  if (inet_pton(AF_INET, host.c_str(), &a) != 1) return false;
+  if (port.empty() || port.size() > 5 ||
+      port.find_first_not_of("0123456789") != std::string::npos) {
+    return false;
+  }
+  return std::stoi(port) <= 65535;
 }
 
 bool IsIdentityName(std::string_view name) {
@@ -525,6 +567,8 @@ SupervisorParams MakeSupervisorParams(const StewartConfig& config) {
   p.leg_force_limit = config.gains.leg_force_limit;
   p.engage_answers = config.service.engage_answers;
   p.standby_controllers = config.service.standby_controllers;
+  p.drive_reset_ticks =
+      std::max(1, static_cast<int>(std::ceil(config.drives.reset_timeout / config.dt)));
   return p;
 }
 

@@ -31,6 +31,10 @@
 //                 rotational_gain, angular_rate_limit, rot_hp_frequency, rot_hp_damping
 //                 (roll pitch yaw), pilot_position (m, in P)
 //   [recorder]    path, flush_interval
+//   [plant]       backend ("sim" | "udp")
+//   [drives]      address, bridge_address, watchdog_timeout, feedback_timeout, reset_timeout,
+//                 force_bandwidth, brake_deceleration, encoder_resolution, continuous_force,
+//                 thermal_time_constant
 
 #include <cstdint>
 #include <stdexcept>
@@ -112,6 +116,28 @@ struct CueingConfig {
   double switch_duration = 1.0;  // s: blend between demand and washout cueing (source "host")
 };
 
+// What stands behind the plant service (docs/drives.md): the simulated platform in-process
+// ("sim", the default, what lockstep runs use) or drives over the cyclic UDP protocol ("udp";
+// stewart-drive-sim, or hardware speaking it).
+enum class PlantBackend { kSim, kUdp };
+
+// [drives]: the cyclic drive protocol and the drive simulator (common/drive/).
+struct DrivesConfig {
+  std::string address = "127.0.0.1:7710";      // the drives (stewart-drive-sim listens here)
+  std::string bridge_address = "127.0.0.1:0";  // the plant's end (port 0: any)
+  double watchdog_timeout = 0.005;             // s without a valid setpoint -> STO
+  // s without feedback -> the plant faults. The drives' own watchdog (watchdog_timeout) is
+  // what removes torque when the bridge stops; this only has to notice a dead drive link, and
+  // is longer than a scheduling hiccup of two unsynchronised processes (docs/drives.md).
+  double feedback_timeout = 0.05;
+  double reset_timeout = 0.2;           // s a RESET waits for the drives to clear
+  double force_bandwidth = 0.0;         // Hz, first-order force loop; 0: ideal
+  double brake_deceleration = 5.0;      // m/s² of the fastest leg while braking
+  double encoder_resolution = 0.0;      // m per count; 0: exact
+  double continuous_force = 4000.0;     // N (i²t)
+  double thermal_time_constant = 30.0;  // s
+};
+
 struct RecorderConfig {
   std::string path = "stewart.mcap";
   double flush_interval = 0.1;  // s
@@ -149,6 +175,8 @@ struct StewartConfig {
   Eigen::Vector3d pilot_position_P{0.0, 0.0, 0.8};  // m, the pilot's head in P (fidelity)
   RecorderConfig recorder;
   SecurityConfig security;
+  PlantBackend plant_backend = PlantBackend::kSim;  // [plant] backend
+  DrivesConfig drives;
   std::string text;  // the TOML text it was parsed from (embedded in recordings)
 };
 
@@ -156,6 +184,9 @@ StewartConfig DefaultConfig();
 
 // Parses TOML text; source_name is used in error messages.
 StewartConfig ParseConfig(std::string_view toml_text, std::string_view source_name);
+
+// "A.B.C.D:PORT" (IPv4, port 0..65535).
+bool IsHostPort(std::string_view text);
 
 // A security identity's name: 1-64 letters, digits, '-' and '_'.
 bool IsIdentityName(std::string_view name);

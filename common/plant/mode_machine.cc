@@ -79,12 +79,13 @@ void Fault(ModeMachineState* s, std::uint32_t bits, const ModeInputs& in, ModeOu
 
 ModeOutputs StepModeMachine(const ModeParams& p, const ModeInputs& in, ModeMachineState* s) {
   ModeOutputs out;
-  const bool fk_latched = (s->faults & kFaultForwardKinematics) != 0;
-  if (!in.sensing_ok) {
-    // Without a pose no law can run: brakes, and a latched fault.
-    if (!fk_latched || s->mode != PlatformMode::kFault) {
-      Fault(s, kFaultForwardKinematics, in, &out);
-    }
+  // Faults on which only the brakes can hold the platform: no pose, or no drives.
+  constexpr std::uint32_t kBrakeFaults = kFaultForwardKinematics | kFaultDrive;
+  const bool brake_latched = (s->faults & kBrakeFaults) != 0;
+  if (!in.sensing_ok || !in.drives_ok) {
+    const std::uint32_t bits =
+        (in.sensing_ok ? 0u : kFaultForwardKinematics) | (in.drives_ok ? 0u : kFaultDrive);
+    if ((s->faults & bits) != bits || s->mode != PlatformMode::kFault) Fault(s, bits, in, &out);
     out.source = ForceSource::kBrakes;
     return out;
   }
@@ -128,8 +129,9 @@ ModeOutputs StepModeMachine(const ModeParams& p, const ModeInputs& in, ModeMachi
     case PlatformMode::kFault:
     case PlatformMode::kEStop:
       if (in.request == ModeRequest::kReset) {
-        if (fk_latched) {
-          // Braked where the pose was lost; sensing is back: park from there on the local law.
+        if (brake_latched) {
+          // Braked where the pose (or the drives) was lost; both are back: park from there on
+          // the local law.
           s->faults = 0;
           s->local_parking = true;
           Enter(s, PlatformMode::kParking, in, &out);
@@ -175,7 +177,7 @@ ModeOutputs StepModeMachine(const ModeParams& p, const ModeInputs& in, ModeMachi
       break;
     case PlatformMode::kFault:
     case PlatformMode::kEStop:
-      if ((s->faults & kFaultForwardKinematics) != 0 || parked) {
+      if ((s->faults & kBrakeFaults) != 0 || parked) {
         out.source = ForceSource::kBrakes;  // parked (or no trusted pose): hold on the brakes
       } else {
         out.source = ForceSource::kLocal;

@@ -16,6 +16,9 @@
 //   forward kinematics failing in any mode --> FAULT on the brakes (no pose to control), which
 //          stay on, even when sensing recovers, until a reset: then PARKING on the local law
 //          from where the brakes held it (the pose is trusted again) --settled--> IDLE.
+//   the drives reporting STO or a fault, or silent, in any mode --> FAULT on the brakes (the
+//          drives cannot apply a force), latched as the FK fault is: a reset, once the drives
+//          are clear again, parks on the local law from where the brakes stopped it --> IDLE.
 //   stop (SIGTERM, end of a run): ENGAGING/ENGAGED/PARKING --> PARKING on the local law over
 //          park_duration --settled--> IDLE; an engage is no longer taken (category 1 stop).
 //
@@ -47,6 +50,7 @@ enum FaultBits : std::uint32_t {
   kFaultForwardKinematics = 1u << 2,
   kFaultBadCommand = 1u << 3,  // a non-finite leg force was commanded
   kFaultEStop = 1u << 4,
+  kFaultDrive = 1u << 5,  // the drives report STO or a fault, or their feedback stopped
 };
 
 // Values match stewart::msg::ModeRequestKind, plus kNone.
@@ -87,6 +91,7 @@ struct ModeInputs {
   double t = 0.0;  // s, platform time
   ModeRequest request = ModeRequest::kNone;
   bool sensing_ok = true;         // forward kinematics succeeded
+  bool drives_ok = true;          // the drives answer and report no fault (or STO)
   bool command_received = false;  // a command arrived since the last step
   bool command_fresh = false;     // the newest command is within the deadline
   bool command_bad = false;       // the bound controller commanded a non-finite force

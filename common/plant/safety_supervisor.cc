@@ -71,6 +71,8 @@ const char* ToString(RequestRefusal r) {
       return "stopping";
     case RequestRefusal::kNotBraked:
       return "brakes not holding";
+    case RequestRefusal::kDrivesNotReady:
+      return "drives did not clear their fault";
   }
   return "unknown";
 }
@@ -97,6 +99,10 @@ void ValidateSupervisorParams(const SupervisorParams& p) {
   if (p.engage_answers < 1 || p.engage_answers > 100000) {
     throw std::invalid_argument("engage_answers must be in [1, 100000], got " +
                                 std::to_string(p.engage_answers));
+  }
+  if (p.drive_reset_ticks < 1) {
+    throw std::invalid_argument("drive_reset_ticks must be >= 1, got " +
+                                std::to_string(p.drive_reset_ticks));
   }
 }
 
@@ -344,7 +350,25 @@ SupervisorOutput SafetySupervisor::Tick(const SupervisorTick& in) {
   ModeInputs mi;
   mi.t = in.t;
   mi.request = FilterRequest(in);
+  // A RESET of a drive fault: the drives first clear theirs; the mode machine gets the RESET
+  // once they report clear, or it is refused after drive_reset_ticks.
+  if (mi.request == ModeRequest::kReset && (mode_.faults & kFaultDrive) != 0) {
+    drive_reset_pending_ = params_.drive_reset_ticks;
+  }
+  if (drive_reset_pending_ > 0) {
+    mi.request = ModeRequest::kNone;
+    out.acknowledge_drive_faults = true;
+    if (in.drives_ok) {
+      mi.request = ModeRequest::kReset;
+      drive_reset_pending_ = 0;
+    } else if (--drive_reset_pending_ == 0) {
+      Emit(SupervisorEvent::Kind::kResetRefused,
+           static_cast<std::uint8_t>(RequestRefusal::kDrivesNotReady), 0,
+           static_cast<std::uint64_t>(in.k), ++counters_.reset_refused);
+    }
+  }
   mi.sensing_ok = in.sensing_ok;
+  mi.drives_ok = in.drives_ok;
   mi.command_received = HasCommandFor(in.k);
   mi.command_fresh = have_accepted_ && !in.command_timed_out &&
                      in.now - last_accept_time_ <= params_.command_deadline;

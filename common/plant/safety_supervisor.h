@@ -27,7 +27,9 @@
 //     the sensed pose; counted. The command deadline (time
 //     since the last accepted command) still faults.
 //  4. Interlocks. ENGAGE only from IDLE with both bound and no stop under way; RESET only while
-//     the brakes hold; forward-kinematics failure: brakes until RESET (mode_machine.h).
+//     the brakes hold; forward-kinematics failure or drive fault: brakes until RESET
+//     (mode_machine.h). A RESET of a drive fault first asks the drives to clear
+//     (acknowledge_drive_faults) and is taken once they do, refused after drive_reset_ticks.
 //  5. Controlled stop. RequestStop: a controller-driven mode parks on the local law, then the
 //     brakes hold; Stopped() says when the plant may exit.
 //  Always: a non-finite force never leaves (brakes instead), every force is clamped to the limit.
@@ -69,8 +71,9 @@ enum class RequestRefusal : std::uint8_t {
   kSeveralControllers = 2,
   kNoCueing = 3,
   kSeveralCueings = 4,
-  kStopping = 5,   // a controlled stop is under way
-  kNotBraked = 6,  // RESET while the brakes do not hold
+  kStopping = 5,        // a controlled stop is under way
+  kNotBraked = 6,       // RESET while the brakes do not hold
+  kDrivesNotReady = 7,  // RESET of a drive fault: the drives did not clear within reset_ticks
 };
 const char* ToString(RequestRefusal refusal);
 
@@ -82,6 +85,7 @@ struct SupervisorParams {
   double leg_force_limit = 5000.0;  // N, the actuators' limit
   int engage_answers = 50;          // consecutive answered states to be bound on ENGAGE
   int standby_controllers = 0;      // hot standbys ENGAGE may bind beside the primary (0..3)
+  int drive_reset_ticks = 200;      // periods a RESET of a drive fault waits for the drives
 };
 
 // Throws std::invalid_argument naming the bad value.
@@ -154,6 +158,7 @@ struct SupervisorTick {
   Vector6d pose = Vector6d::Zero();      // sensed P (m, rad)
   Vector6d pose_dot = Vector6d::Zero();  // sensed Ṗ
   bool command_timed_out = false;        // lockstep: no answer within lockstep_timeout
+  bool drives_ok = true;                 // the drives answer and report no fault or STO
 };
 
 struct SupervisorOutput {
@@ -163,6 +168,9 @@ struct SupervisorOutput {
   bool brakes = true;
   bool mode_changed = false;  // the mode or the fault bits changed
   double command_age = -1.0;  // s since the last accepted command at this tick, -1: none
+  // A RESET of a drive fault is under way: the node asks the drives to clear their faults
+  // (the control word's fault reset); the mode machine takes the RESET once they report clear.
+  bool acknowledge_drive_faults = false;
 };
 
 class SafetySupervisor {
@@ -244,6 +252,7 @@ class SafetySupervisor {
   std::array<std::int64_t, kRing> reference_state_{-1, -1, -1, -1};
   std::array<double, kRing> reference_time_{};
   std::int64_t newest_reference_ = -1;
+  int drive_reset_pending_ = 0;  // periods left for the drives to clear after a RESET
   SupervisorCounters counters_;
   std::array<SupervisorEvent, kEventCapacity> events_{};
   int event_count_ = 0;

@@ -290,7 +290,9 @@ std::string CheckIdentityFiles(const dds::SecurityFiles& f, std::time_t now) {
 }
 
 std::string PlatformPartition(uint32_t platform_id) {
-  return "stewart/platform/" + std::to_string(platform_id);
+  std::string name = "stewart/platform/";  // (not literal + string: g++ 12's LTO misreads that)
+  name += std::to_string(platform_id);
+  return name;
 }
 
 dds::ParticipantOptions PlatformsParticipantOptions(const std::vector<uint32_t>& platform_ids) {

@@ -84,6 +84,12 @@ void AddServiceOptions(CLI::App* app, ServiceOptions* o) {
   app->add_option("--ownership-strength", o->ownership_strength,
                   "this controller's ownership strength (controller.ownership_strength)")
       ->check(CLI::Range(0, 1000000000));
+  app->add_option("--backend", o->backend,
+                  "what stands behind the plant: the in-process simulation or drives over UDP "
+                  "(plant.backend)")
+      ->check(CLI::IsMember({"sim", "udp"}));
+  app->add_option("--drives-address", o->drives_address,
+                  "the drives' IPv4-ADDRESS:PORT (drives.address)");
   app->add_option("--secure", o->secure_dir,
                   "DDS Security with the site PKI in DIR (security.enabled, security.dir)");
   app->add_option("--identity", o->identity,
@@ -94,7 +100,7 @@ void AddServiceOptions(CLI::App* app, ServiceOptions* o) {
       ->check(CLI::Range(0, 1023));
   app->add_option("--health-file", o->health_file,
                   "create this file once on the domain (the plant: once publishing states), "
-                  "for container health checks; removed at start");
+                  "for container health checks; removed at start and at exit");
   app->set_version_flag("--version", std::string(app->get_name()) + " " + STEWART_VERSION);
 }
 
@@ -112,7 +118,8 @@ void NotifyHealthy() {
   if (!out) spdlog::warn("--health-file {}: cannot write it", g_health_file);
 }
 
-void NotifyReady() {
+void NotifyReady(Health health) {
+  if (health == Health::kNow) NotifyHealthy();
   const int fd = g_ready_fd.exchange(-1);
   if (fd < 0) return;
   const char byte = 1;
@@ -128,6 +135,15 @@ StewartConfig LoadServiceConfig(const ServiceOptions& o) {
   if (o.loop == "lockstep") c.service.loop = LoopMode::kLockstep;
   if (o.standby_controllers >= 0) c.service.standby_controllers = o.standby_controllers;
   if (o.ownership_strength >= 0) c.controller.ownership_strength = o.ownership_strength;
+  if (o.backend == "sim") c.plant_backend = PlantBackend::kSim;
+  if (o.backend == "udp") c.plant_backend = PlantBackend::kUdp;
+  if (!o.drives_address.empty()) {
+    if (!IsHostPort(o.drives_address)) {
+      throw ConfigError("--drives-address " + o.drives_address +
+                        ": expected IPv4-ADDRESS:PORT, e.g. 127.0.0.1:7710");
+    }
+    c.drives.address = o.drives_address;
+  }
   if (!o.secure_dir.empty()) {
     c.security.enabled = true;
     c.security.dir = o.secure_dir;

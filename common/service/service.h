@@ -74,6 +74,8 @@ struct ServiceOptions {
   std::string health_file;       // --health-file: NotifyHealthy creates it
   int standby_controllers = -1;  // --standby-controllers: service.standby_controllers
   int ownership_strength = -1;   // --ownership-strength: controller.ownership_strength
+  std::string backend;           // --backend sim|udp: plant.backend
+  std::string drives_address;    // --drives-address HOST:PORT: drives.address
   std::string secure_dir;        // --secure DIR: security.enabled, security.dir
   std::string identity;          // --identity NAME: security.identity
 };
@@ -103,13 +105,15 @@ bool WriteSummaryFile(const std::string& path, const std::string& text);
 // which is then closed) that it has joined the DDS domain with all its readers and writers.
 // stewart-launch starts the services one after the other with it, so that their participant
 // indices, and with them the order in which Cyclone sends a sample to its readers, are the
-// same in every run. Does nothing without --ready-fd, or after the first call.
-void NotifyReady();
+// same in every run. Does nothing without --ready-fd, or after the first call. With
+// Health::kNow it also marks the service healthy (NotifyHealthy); with kLater the service does
+// that itself when it is (the plant: once it publishes states).
+enum class Health { kNow, kLater };
+void NotifyReady(Health health = Health::kNow);
 
 // Marks the service healthy for a container health check (--health-file PATH): creates PATH
-// (removed when the service starts, so a restarted container is unhealthy until it is back).
-// The services call it once on the domain with their readers and writers; the plant once it
-// publishes states. Does nothing without --health-file, or after the first call.
+// (removed when the service starts and when it exits, so a restarted container is unhealthy
+// until it is back). Does nothing without --health-file, or after the first call.
 void NotifyHealthy();
 
 // Runs `body` with the parsed config, turning exceptions into a log line and exit code 2 and

@@ -61,7 +61,6 @@ class ControllerNode {
 
   int Run() {
     NotifyReady();
-    NotifyHealthy();
     spdlog::info("controller ready (platform {}, domain {}, {} switching)",
                  config_.service.platform_id, config_.service.domain,
                  ToString(model_.gains.switching));

@@ -77,7 +77,6 @@ class CueingNode {
 
   int Run() {
     NotifyReady();
-    NotifyHealthy();
     spdlog::info("cueing ready (source {}, platform {}, domain {})",
                  config_.cueing.source == CueSource::kPaper ? "paper" : "demand",
                  config_.service.platform_id, config_.service.domain);

@@ -75,7 +75,6 @@ int Request(const stewart::StewartConfig& c, const std::string& what, stewart::S
       participant, topics.platform_mode,
       stewart::dds::TopicQos(stewart::dds::kPlatformModeTopic, Role::kControl));
   stewart::NotifyReady();
-  stewart::NotifyHealthy();
   stewart_msg_ModeRequest r{};
   r.platform_id = c.service.platform_id;
   r.request = what == "engage"  ? stewart_msg_REQUEST_ENGAGE
@@ -123,7 +122,6 @@ int PublishManoeuvre(const stewart::StewartConfig& c, const stewart::dds::Partic
       participant, topics.vehicle_motion,
       stewart::dds::TopicQos(stewart::dds::kVehicleMotionTopic, stewart::dds::Role::kWriter));
   stewart::NotifyReady();
-  stewart::NotifyHealthy();
   for (int i = 0; i < 500 && writer.MatchedReaders() == 0 && !stop->stop_requested(); ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
@@ -195,7 +193,6 @@ int main(int argc, char** argv) {
         participant, topics.pose_demand,
         stewart::dds::TopicQos(stewart::dds::kPoseDemandTopic, stewart::dds::Role::kWriter));
     stewart::NotifyReady();
-    stewart::NotifyHealthy();
     for (int i = 0; i < 500 && writer.MatchedReaders() == 0 && !stop.stop_requested(); ++i) {
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }

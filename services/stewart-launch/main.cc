@@ -9,6 +9,8 @@
 // run.mcap (the recording) and summary.json (all of it in one object).
 // --netns SERVICE=NETNS runs a service in a network namespace (several hosts on one machine:
 // tests/integration/netns_test.sh, docs/deploy.md).
+// --backend udp: the plant drives stewart-drive-sim over the cyclic UDP protocol on
+// --drives-address (docs/drives.md); drive-sim.log, drive-sim.json.
 
 #include <fcntl.h>
 #include <poll.h>
@@ -183,11 +185,13 @@ int main(int argc, char** argv) {
     const bool lockstep = c.service.loop == stewart::LoopMode::kLockstep;
     std::vector<std::string> common_args;
     if (!options.config_path.empty()) common_args = {"--config", options.config_path};
-    common_args.insert(common_args.end(),
-                       {"--domain", std::to_string(c.service.domain), "--platform-id",
-                        std::to_string(c.service.platform_id), "--loop",
-                        lockstep ? "lockstep" : "realtime", "--log-level", options.log_level,
-                        "--standby-controllers", std::to_string(c.service.standby_controllers)});
+    common_args.insert(
+        common_args.end(),
+        {"--backend", c.plant_backend == stewart::PlantBackend::kUdp ? "udp" : "sim",
+         "--drives-address", c.drives.address, "--domain", std::to_string(c.service.domain),
+         "--platform-id", std::to_string(c.service.platform_id), "--loop",
+         lockstep ? "lockstep" : "realtime", "--log-level", options.log_level,
+         "--standby-controllers", std::to_string(c.service.standby_controllers)});
     if (c.security.enabled) {
       common_args.insert(common_args.end(), {"--secure", c.security.dir});
     }
@@ -230,6 +234,10 @@ int main(int argc, char** argv) {
 
     std::vector<Child> kids = {
         {"stewart-recorder"}, {"stewart-controller"}, {"stewart-cueing"}, {"stewart-plant"}};
+    // [plant] backend = "udp" (--backend udp): the drive simulator is the hardware behind the
+    // plant, started first and stopped last.
+    const bool drives = c.plant_backend == stewart::PlantBackend::kUdp;
+    Child drive{"stewart-drive-sim"};
     // Hot standbys (--standby-controllers N): controllers 2 .. N + 1, each one ownership
     // strength below the one before, after the primary in kids.
     const int standbys = c.service.standby_controllers;
@@ -244,11 +252,12 @@ int main(int argc, char** argv) {
       for (auto& k : kids) {
         if (k.name == "stewart-" + service) kid = &k;
       }
+      if (drives && service == "drive-sim") kid = &drive;
       if (kid == nullptr || ns.empty()) {
         spdlog::error(
             "--netns {}: expected SERVICE=NETNS with SERVICE one of plant, controller, "
-            "cueing, recorder, controller-standby-1..{}",
-            o, standbys);
+            "cueing, recorder, controller-standby-1..{}{}",
+            o, standbys, drives ? ", drive-sim" : "");
         return 2;
       }
       const bool name_ok = ns.find_first_not_of(
@@ -266,6 +275,18 @@ int main(int argc, char** argv) {
     // Controllers first, then cueing, recorder, plant (which waits for its peers).
     const double ready_timeout = c.service.startup_timeout;
     const int strength = c.controller.ownership_strength;
+    if (drives) {
+      std::vector<std::string> drive_args = {"--summary", d + "drive-sim.json"};
+      if (!lockstep && duration > 0.0) {
+        // Beyond the plant's run and its park: the drives outlive the bridge, as hardware does.
+        drive_args.insert(drive_args.end(),
+                          {"--duration", std::to_string(duration + c.service.startup_timeout +
+                                                        c.modes.park_duration +
+                                                        c.modes.fallback_duration + 30.0)});
+      }
+      StartInOrder(&drive, exe("stewart-drive-sim"), args(drive_args, identity("plant")),
+                   d + "drive-sim.log", ready_timeout, stop);
+    }
     StartInOrder(
         &kids[1], exe("stewart-controller"),
         args({"--summary", d + "controller.json", "--ownership-strength", std::to_string(strength)},
@@ -295,10 +316,10 @@ int main(int argc, char** argv) {
     StartInOrder(&kids[3], exe("stewart-plant"), args(plant_extra, identity("plant")),
                  d + "plant.log", ready_timeout, stop);
     stewart::NotifyReady();  // the deployment is up (--ready-fd of the launcher itself)
-    stewart::NotifyHealthy();
     {
       std::ofstream pids(d + "pids.txt");
       for (const auto& k : kids) pids << k.name << ' ' << k.pid << '\n';
+      if (drives) pids << drive.name << ' ' << drive.pid << '\n';
     }
     spdlog::info("started recorder {}, controller {}, cueing {}, plant {} on domain {} ({})",
                  kids[0].pid, kids[1].pid, kids[2].pid, kids[3].pid, c.service.domain,
@@ -324,6 +345,10 @@ int main(int argc, char** argv) {
           if (!(controller && controller_alive)) early_death = true;
         }
       }
+      if (drives && !drive.exited && Reap(&drive)) {
+        spdlog::error("{} ended early ({}); see {}drive-sim.log", drive.name, ExitText(drive), d);
+        early_death = true;
+      }
       if (early_death && !keep_going) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
@@ -334,6 +359,7 @@ int main(int argc, char** argv) {
     Stop(&kids[1], 5.0);
     std::this_thread::sleep_for(std::chrono::milliseconds(200));  // let the last samples land
     Stop(&kids[0], 10.0);
+    if (drives) Stop(&drive, 5.0);
 
     bool all_ok = !early_death || keep_going;
     for (const auto& k : kids) {
@@ -341,12 +367,17 @@ int main(int argc, char** argv) {
       if (!ok && !keep_going) all_ok = false;
       spdlog::info("{}: {}", k.name, ExitText(k));
     }
+    if (drives) {
+      const bool ok = WIFEXITED(drive.status) && WEXITSTATUS(drive.status) == 0;
+      if (!ok && !keep_going) all_ok = false;
+      spdlog::info("{}: {}", drive.name, ExitText(drive));
+    }
 
     // Summary.
     std::ofstream summary(d + "summary.json");
     summary << "{";
     bool first = true;
-    for (const char* n : {"controller", "plant", "cueing", "recorder"}) {
+    for (const char* n : {"controller", "plant", "cueing", "recorder", "drive-sim"}) {
       const std::string text = ReadFile(d + n + ".json");
       if (text.empty()) continue;
       summary << (first ? "" : ",") << "\"" << n << "\":" << text;

@@ -1,9 +1,13 @@
 #pragma once
 
-// What stands behind the plant service: the simulated platform here, a drive backend later.
-// A backend reports what its encoders measure and holds a force command over one period.
+// What stands behind the plant service ([plant] backend): the simulated platform in-process
+// ("sim"), or drives over the cyclic UDP protocol ("udp": udp_drive_backend.h). A backend
+// reports what its encoders measure and holds a force command over one period.
+
+#include <string>
 
 #include "common/plant/platform_plant.h"
+#include "common/util/json_writer.h"
 
 namespace stewart {
 
@@ -17,6 +21,18 @@ class ActuatorBackend {
   virtual void Apply(const Vector6d& leg_forces, bool brakes, double dt) = 0;
   // The backend's own force limit (N).
   virtual double LegForceLimit() const = 0;
+  // The drives answer and report no fault or STO (the supervisor faults otherwise); *problem:
+  // why not.
+  virtual bool Healthy(std::string* problem) const {
+    (void)problem;
+    return true;
+  }
+  // Asks the drives to clear a latched fault (a RESET of the drive fault).
+  virtual void AcknowledgeFaults() {}
+  // Leaves the drives torque-off and braked with their watchdog disarmed (a clean exit).
+  virtual void Shutdown() {}
+  // The backend's statistics, as members of the plant's JSON object.
+  virtual void WriteStats(JsonWriter* w) const { w->Key("backend").Value("sim"); }
 };
 
 // The rigid-body simulation of common/plant: RK4, actuator limits, end stops.

@@ -1,4 +1,5 @@
-// stewart-plant: the simulated platform (later: the drive bridge) on DDS.
+// stewart-plant: the platform on DDS: the simulated platform in-process, or the bridge to
+// drives over the cyclic UDP protocol ([plant] backend, docs/drives.md).
 
 #include <fstream>
 

@@ -18,6 +18,7 @@
 #include "common/util/json_writer.h"
 #include "services/stewart-plant/actuator_backend.h"
 #include "services/stewart-plant/controller_ids.h"
+#include "services/stewart-plant/udp_drive_backend.h"
 
 namespace stewart {
 namespace {
@@ -86,17 +87,22 @@ class PlantNode {
     telemetry_.Start(LoopPriority(config));
 
     const ScenarioConfig scenario = MakeScenarioConfig(config);
-    backend_ = std::make_unique<SimulatedPlatform>(
-        scenario.plant,
-        config.modes.start_engaged ? config.geometry.neutral_pose : config.modes.park_pose,
-        scenario.disturbance);
+    if (config.plant_backend == PlantBackend::kUdp) {
+      backend_ =
+          std::make_unique<UdpDriveBackend>(config, config.service.loop == LoopMode::kLockstep);
+    } else {
+      backend_ = std::make_unique<SimulatedPlatform>(
+          scenario.plant,
+          config.modes.start_engaged ? config.geometry.neutral_pose : config.modes.park_pose,
+          scenario.disturbance);
+    }
     sensed_.pose =
         config.modes.start_engaged ? config.geometry.neutral_pose : config.modes.park_pose;
     sensed_.valid = true;
   }
 
   int Run(double wall_duration) {
-    NotifyReady();
+    NotifyReady(Health::kLater);  // healthy once it publishes states
     if (!WaitForPeers()) return 3;
     const bool lockstep = config_.service.loop == LoopMode::kLockstep;
     spdlog::info("plant {} running {} at {} Hz (platform {}, domain {})",
@@ -128,6 +134,12 @@ class PlantNode {
     stats_->final_pose = sensed_.pose;
     stats_->final_pose_dot = sensed_.pose_dot;
     stats_->braked_at_exit = supervisor_.Stopped() || stats_->stop_immediate;
+    backend_->Shutdown();
+    JsonWriter backend_stats;
+    backend_stats.BeginObject();
+    backend_->WriteStats(&backend_stats);
+    backend_stats.EndObject();
+    stats_->backend_json = backend_stats.str();
     return 0;
   }
 
@@ -334,8 +346,19 @@ class PlantNode {
     tick.pose = sensed_.pose;
     tick.pose_dot = sensed_.pose_dot;
     tick.command_timed_out = command_timed_out_;
+    std::string problem;
+    tick.drives_ok = backend_->Healthy(&problem);
+    if (tick.drives_ok != drives_ok_) {  // logged on change, not every tick
+      if (tick.drives_ok) {
+        spdlog::info("drives ok again at step {}", k);
+      } else {
+        spdlog::error("drives at step {}: {}; brakes until a reset", k, problem);
+      }
+      drives_ok_ = tick.drives_ok;
+    }
     const PlatformMode before = supervisor_.mode().mode;
     const SupervisorOutput out = supervisor_.Tick(tick);
+    if (out.acknowledge_drive_faults) backend_->AcknowledgeFaults();
     DrainEvents();
     if (out.mode_changed) OnModeChange(before, tick.t, k, out.command_age);
     previous_tick_command_age_ = out.command_age;
@@ -345,6 +368,9 @@ class PlantNode {
     applied_controller_ = out.controller;
     stats_->peak_applied_force =
         std::max(stats_->peak_applied_force, applied_.cwiseAbs().maxCoeff());
+    if (config_.service.loop == LoopMode::kRealTime && source_ == AppliedSource::kController) {
+      stats_->state_to_apply_us.Add(static_cast<double>(MonotonicNs() - published_ns_) * 1e-3);
+    }
     backend_->Apply(applied_, out.brakes, dt);
     k_ = k + 1;
     Sense(k_);
@@ -453,6 +479,7 @@ class PlantNode {
       msg.controller_guid[1] = c->participant_halves[1];
     }
     const dds_return_t rc = state_writer_.Write(msg);
+    published_ns_ = MonotonicNs();
     if (rc != DDS_RETCODE_OK) spdlog::warn("state {} not written: {}", k, dds_strretcode(rc));
     state_telemetry_.Push(msg);
   }
@@ -610,6 +637,8 @@ class PlantNode {
   WriterId applied_controller_ = 0;  // whose command source_ == kController applied
   bool publish_ = true;
   bool command_timed_out_ = false;
+  bool drives_ok_ = true;
+  int64_t published_ns_ = 0;  // when the newest state was written
   StopState stop_state_ = StopState::kRunning;
   int64_t stop_started_ = 0;
   std::int64_t command_rx_step_ = 0;
@@ -652,6 +681,12 @@ std::string FormatPlantStatsJson(const PlantRunStats& s) {
   w.Key("p99").Value(s.jitter_us.Quantile(0.99));
   w.Key("max").Value(s.jitter_us.max());
   w.Key("ticks").Value(static_cast<long long>(s.jitter_us.count()));
+  w.EndObject();
+  w.Key("state_to_apply_us").BeginObject();
+  w.Key("p50").Value(s.state_to_apply_us.Quantile(0.50));
+  w.Key("p99").Value(s.state_to_apply_us.Quantile(0.99));
+  w.Key("max").Value(s.state_to_apply_us.max());
+  w.Key("count").Value(static_cast<long long>(s.state_to_apply_us.count()));
   w.EndObject();
   w.Key("dds_missed_deadlines").Value(static_cast<long long>(s.dds_missed_deadlines));
   w.Key("telemetry_dropped").Value(static_cast<long long>(s.telemetry_dropped));
@@ -702,6 +737,7 @@ std::string FormatPlantStatsJson(const PlantRunStats& s) {
     w.BeginObject().Key("t").Value(t).Key("mode").Value(m).EndObject();
   }
   w.EndArray();
+  w.Key("actuators").Raw(s.backend_json.empty() ? "{}" : s.backend_json);
   w.EndObject();
   return w.str();
 }

@@ -37,6 +37,9 @@ struct PlantRunStats {
   double loop_wall_time = 0.0;  // s of wall clock in the loop (after discovery)
   std::int64_t overruns = 0;    // real time: ticks whose work ended after the next tick
   LatencyHistogram jitter_us;   // real time: wake-up minus deadline, per tick (µs)
+  // Real time: state k published -> the controller's command for it handed to the backend
+  // (µs); the UDP backend adds its own setpoint -> applied by the drives (docs/drives.md).
+  LatencyHistogram state_to_apply_us;
   std::uint32_t dds_missed_deadlines = 0;
   std::uint64_t telemetry_dropped = 0;  // telemetry copies dropped (common/dds/telemetry.h)
   std::int64_t lockstep_retries = 0;
@@ -59,6 +62,7 @@ struct PlantRunStats {
   int fk_max_iterations = 0;
   double fk_max_residual = 0.0;
   std::vector<std::pair<double, std::string>> mode_changes;  // (platform time, mode)
+  std::string backend_json;  // the actuator backend's statistics (a JSON object)
 };
 
 // Runs until the configured duration (lockstep) or a stop request; returns the exit code.

@@ -283,7 +283,6 @@ int RunRecorder(const StewartConfig& config, const std::string& path, StopSignal
   }
   spdlog::info("recording domain {} to {}", config.service.domain, path);
   NotifyReady();
-  NotifyHealthy();
 
   const auto poll =
       std::chrono::nanoseconds(static_cast<int64_t>(config.service.telemetry_interval * 1e9));

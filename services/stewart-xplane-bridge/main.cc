@@ -21,6 +21,7 @@
 #include "common/dds/translate.h"
 #include "common/security/identity.h"
 #include "common/service/service.h"
+#include "common/service/udp_socket.h"
 #include "common/util/json_writer.h"
 #include "common/xplane/xplane_data.h"
 
@@ -31,37 +32,9 @@ struct BridgeStats {
   std::map<std::string, long long> reasons;
 };
 
-// A bound UDP socket, closed on destruction.
-class UdpSocket {
- public:
-  UdpSocket(const std::string& address, int port) {
-    fd_ = socket(AF_INET, SOCK_DGRAM, 0);
-    if (fd_ < 0) throw std::runtime_error(std::string("socket: ") + std::strerror(errno));
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_port = htons(static_cast<uint16_t>(port));
-    if (inet_pton(AF_INET, address.c_str(), &a.sin_addr) != 1) {
-      close(fd_);
-      throw std::runtime_error("not an IPv4 address: " + address);
-    }
-    if (bind(fd_, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0) {
-      const std::string why = std::strerror(errno);
-      close(fd_);
-      throw std::runtime_error("cannot bind " + address + ":" + std::to_string(port) + ": " + why);
-    }
-  }
-  ~UdpSocket() { close(fd_); }
-  UdpSocket(const UdpSocket&) = delete;
-  UdpSocket& operator=(const UdpSocket&) = delete;
-  int fd() const { return fd_; }
-
- private:
-  int fd_ = -1;
-};
-
 int RunBridge(const stewart::StewartConfig& c, const std::string& address, int port,
               stewart::StopSignal* stop, BridgeStats* stats) {
-  UdpSocket sock(address, port);
+  stewart::UdpSocket sock(address, port);
   stewart::dds::Participant participant(c.service.domain,
                                         stewart::security::ServiceParticipantOptions(c, "host"));
   stewart::dds::Topics topics(participant);
@@ -73,7 +46,6 @@ int RunBridge(const stewart::StewartConfig& c, const std::string& address, int p
       "domain {})",
       address, port, c.service.platform_id, c.service.domain);
   stewart::NotifyReady();
-  stewart::NotifyHealthy();
   std::vector<std::uint8_t> buf(65536);
   std::vector<stewart::XPlaneGroup> groups;
   uint64_t seq = 0;

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The README's run commands, as written (each must appear verbatim in README.md): the quick
-# start's main job (lockstep), the real-time run, with a hot standby, the in-process run, the
+# start's main job (lockstep), the same over the UDP drive protocol, the real-time run, with a hot standby, the in-process run, the
 # soak example, and the secured main job with its PKI (made in /tmp/stewart-pki, as written). Each must exit 0 with a fault-free result. (The quick start's test command
 # is this suite itself.) Uses the build tree the suite runs in.
 set -u
@@ -15,6 +15,7 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 commands=(
   "bash deploy/run-main.sh"
+  "bash deploy/run-main.sh --backend udp"
   "bash deploy/run-main.sh --loop realtime --duration 20"
   "bash deploy/run-main.sh --loop realtime --duration 20 --standby-controllers 1"
   "bash deploy/run-sim.sh"

@@ -90,6 +90,28 @@ for _ in $(seq 100); do grep -q "^[0-9]" "$work/healthy" 2> /dev/null && break; 
 check "--health-file: the stale file replaced by the service's pid once on the domain" grep -qx "$hc" "$work/healthy"
 kill "$hc"; wait "$hc"
 check "--health-file: removed once the service has ended" test ! -e "$work/healthy"
+# The UDP drive backend: bad [drives] values name file:line; a plant without drives ends with
+# exit 2 naming the address (nothing commanded); the drive simulator refuses a port in use.
+printf '[drives]\nwatchdog_timeout = 0.0001\n' > "$work/drives.toml"
+"$bin/stewart-drive-sim/stewart-drive-sim" --config "$work/drives.toml" > "$work/out" 2>&1; rc=$?
+check "drive-sim watchdog below dt exits 2" test $rc -eq 2
+check "drive-sim watchdog below dt names file:line" grep -q "drives.toml:2: drives.watchdog_timeout" "$work/out"
+printf '[drives]\naddress = "localhost:7710"\n' > "$work/drives.toml"
+"$bin/stewart-plant/stewart-plant" --config "$work/drives.toml" > "$work/out" 2>&1; rc=$?
+check "drives.address not IPv4:PORT exits 2" test $rc -eq 2
+check "drives.address names file:line" grep -q "drives.toml:2: drives.address" "$work/out"
+printf '[service]\nstartup_timeout = 0.5\nloop = "realtime"\n' > "$work/nodrives.toml"
+CYCLONEDDS_URI='<General><Interfaces><NetworkInterface address="127.0.0.1"/></Interfaces><AllowMulticast>false</AllowMulticast></General>' \
+  "$bin/stewart-plant/stewart-plant" --config "$work/nodrives.toml" --domain 115 --backend udp \
+  --drives-address 127.0.0.1:47115 > "$work/out" 2>&1; rc=$?
+check "plant without drives exits 2" test $rc -eq 2
+check "plant without drives names the address" grep -q "no feedback from the drives at 127.0.0.1:47115" "$work/out"
+"$bin/stewart-drive-sim/stewart-drive-sim" --drives-address 127.0.0.1:47115 --loop lockstep > "$work/ds.log" 2>&1 & ds=$!
+for _ in $(seq 100); do grep -q "drives on udp" "$work/ds.log" 2> /dev/null && break; sleep 0.05; done
+"$bin/stewart-drive-sim/stewart-drive-sim" --drives-address 127.0.0.1:47115 > "$work/out" 2>&1; rc=$?
+check "a second drive-sim on the same port exits 2" test $rc -eq 2
+check "a second drive-sim names the port" grep -q "cannot bind udp 127.0.0.1:47115" "$work/out"
+kill "$ds"; wait "$ds"
 # stewart-launch --netns: an unknown service or namespace is refused before anything starts.
 "$bin/stewart-launch/stewart-launch" --domain 115 --out "$work/l1" --netns bogus=x > "$work/out" 2>&1; rc=$?
 check "--netns bogus=x exits 2" test $rc -eq 2

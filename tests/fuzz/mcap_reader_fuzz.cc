@@ -2,7 +2,7 @@
 // out of bounds (the fuzz script builds it with AddressSanitizer and UBSan), and what it
 // reports must be consistent: the messages delivered are the ones counted, every message is
 // on a channel the reader knows, and a file said to be complete is also said to be ok.
-// Built and run by deploy/fuzz-mcap.sh; mcap_corpus_test replays the kept corpus in ctest.
+// Built and run by deploy/fuzz.sh mcap; mcap_corpus_test replays the kept corpus in ctest.
 
 #include <cstddef>
 #include <cstdint>

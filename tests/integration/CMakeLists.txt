@@ -70,3 +70,10 @@ add_test(NAME netns_deployment
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/netns_test.sh ${PROJECT_BINARY_DIR}
                  ${PROJECT_SOURCE_DIR} 140)
 set_tests_properties(netns_deployment PROPERTIES TIMEOUT 420 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+
+# The actuator bridge over the UDP drive protocol with stewart-drive-sim as the hardware
+# (domains 145-147, UDP 127.0.0.1:47145-47147): lockstep == stewart-sim under hostile
+# datagrams, a killed plant -> STO and brakes -> restart, RESET, ENGAGE; a stalled drive sim.
+stewart_integration_test(drives_test LOCK TIMEOUT 300
+  LIBS stewart_dds stewart_security stewart_drive stewart_mcap stewart_proto stewart_util
+  SERVICES ${deployment_services} stewart-drive-sim)

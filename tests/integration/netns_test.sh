@@ -40,10 +40,7 @@ export STEWART_DDS_INTERFACE=lan0
 export CYCLONEDDS_URI="file://$root/deploy/cyclonedds-lan.xml"
 netns=(--netns "plant=$tag-plant" --netns "controller=$tag-ctrl" --netns "cueing=$tag-cue"
        --netns "recorder=$tag-cue")
-export_topic() {  # MCAP TOPIC DIR: the topic's CSV
-  "$svc/stewart-telemetry/stewart-telemetry" export -o "$3" --topic "$2" "$1" > /dev/null &&
-    echo "$3/${2}_p0.csv"
-}
+export_topic() { checks export "$svc/stewart-telemetry/stewart-telemetry" "$@"; }  # MCAP TOPIC DIR
 wait_running() {  # PLANT_LOG: the loop has started
   for ((j = 0; j < 600; j++)); do
     grep -q "running" "$1" 2> /dev/null && return 0

@@ -15,6 +15,7 @@
 #include "common/security/identity.h"
 #include "common/util/json_reader.h"
 #include "stewart.pb.h"
+#include "tests/integration/operator.h"
 #include "tests/integration/process.h"
 #include "tests/integration/recording_helpers.h"
 #include "tests/integration/rogue.h"
@@ -24,6 +25,7 @@ namespace {
 
 using testing::Exe;
 using testing::FreshDir;
+using testing::Operator;
 using testing::Process;
 using testing::ReadText;
 using testing::Rogue;
@@ -147,46 +149,6 @@ TEST(SafetyTest, ARogueDuringTheLockstepPaperRunLeavesItIdenticalToStewartSim) {
   EXPECT_GT(Refused(plant, "refused_commands", "foreign writer"), 0);
   EXPECT_EQ(plant["fault_bits"].number(), 0);
 }
-
-// An operator on the domain: mode requests out, the platform's mode in.
-class Operator {
- public:
-  explicit Operator(uint32_t domain)
-      : participant_(domain, security::PlatformsParticipantOptions({0})),  // platform 0's
-        topics_(participant_),
-        requests_(participant_, topics_.mode_request,
-                  dds::TopicQos(dds::kModeRequestTopic, dds::Role::kWriter)),
-        modes_(participant_, topics_.platform_mode,
-               dds::TopicQos(dds::kPlatformModeTopic, dds::Role::kRecorder)) {}
-
-  // Sends `request` every 100 ms until the mode is `until` (true) or `seconds` pass (false).
-  bool RequestUntil(int request, stewart_msg_PlatformModeKind until, double seconds) {
-    for (int i = 0; i < seconds * 10; ++i) {
-      if (request >= 0) {
-        stewart_msg_ModeRequest r{};
-        r.seq = seq_++;
-        r.request = static_cast<stewart_msg_ModeRequestKind>(request);
-        requests_.Write(r);
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-      if (Mode() == until) return true;
-    }
-    return false;
-  }
-  stewart_msg_PlatformModeKind Mode() {
-    modes_.TakeEach(
-        [&](const stewart_msg_PlatformMode& m, const dds_sample_info_t&) { mode_ = m.mode; });
-    return mode_;
-  }
-
- private:
-  dds::Participant participant_;
-  dds::Topics topics_;
-  dds::Writer<stewart_msg_ModeRequest> requests_;
-  dds::Reader<stewart_msg_PlatformMode> modes_;
-  stewart_msg_PlatformModeKind mode_ = stewart_msg_MODE_POWER_UP;
-  uint64_t seq_ = 0;
-};
 
 // Must show: kill -9 of the controller, then RESET + ENGAGE: refused until a new controller
 // answers; the dead controller's last command is never applied.

@@ -176,6 +176,61 @@ TEST(ConfigTest, SecuritySection) {
   EXPECT_FALSE(IsIdentityName(std::string(65, 'a')));
 }
 
+// Must show: [plant] backend and [drives] (docs/drives.md) are read with their ranges, and
+// bad values name file:line and the key.
+TEST(ConfigTest, DrivesSection) {
+  const StewartConfig d = ParseConfig("", "d.toml");
+  EXPECT_EQ(d.plant_backend, PlantBackend::kSim);
+  EXPECT_EQ(d.drives.address, "127.0.0.1:7710");
+  EXPECT_EQ(d.drives.watchdog_timeout, 0.005);
+  const StewartConfig c = ParseConfig(R"(
+[plant]
+backend = "udp"
+[drives]
+address = "10.77.0.9:9000"
+bridge_address = "10.77.0.2:0"
+watchdog_timeout = 0.004
+feedback_timeout = 0.03
+reset_timeout = 0.5
+force_bandwidth = 50
+brake_deceleration = 3
+encoder_resolution = 1e-6
+continuous_force = 3000
+thermal_time_constant = 10
+)",
+                                      "d.toml");
+  EXPECT_EQ(c.plant_backend, PlantBackend::kUdp);
+  EXPECT_EQ(c.drives.address, "10.77.0.9:9000");
+  EXPECT_EQ(c.drives.bridge_address, "10.77.0.2:0");
+  EXPECT_EQ(c.drives.watchdog_timeout, 0.004);
+  EXPECT_EQ(c.drives.feedback_timeout, 0.03);
+  EXPECT_EQ(c.drives.reset_timeout, 0.5);
+  EXPECT_EQ(c.drives.force_bandwidth, 50.0);
+  EXPECT_EQ(c.drives.brake_deceleration, 3.0);
+  EXPECT_EQ(c.drives.encoder_resolution, 1e-6);
+  EXPECT_EQ(c.drives.continuous_force, 3000.0);
+  EXPECT_EQ(c.drives.thermal_time_constant, 10.0);
+  EXPECT_EQ(MakeSupervisorParams(c).drive_reset_ticks, 500);
+  EXPECT_EQ(ErrorOf("[plant]\nbackend = \"can\"\n"),
+            "test.toml:2: plant.backend: \"can\" is not one of \"sim\", \"udp\"");
+  EXPECT_EQ(ErrorOf("[drives]\naddress = \"localhost:1\"\n"),
+            "test.toml:2: drives.address: expected IPv4-ADDRESS:PORT, e.g. \"127.0.0.1:7710\"");
+  EXPECT_EQ(ErrorOf("[drives]\naddress = \"1.2.3.4:65536\"\n").substr(0, 27),
+            "test.toml:2: drives.address");
+  EXPECT_EQ(ErrorOf("[drives]\nwatchdog_timeout = 0.0005\n"),
+            "test.toml:2: drives.watchdog_timeout: must be at least one period (dt)");
+  EXPECT_EQ(ErrorOf("[drives]\nbrake_deceleration = 0\n").substr(0, 38),
+            "test.toml:2: drives.brake_deceleration");
+  EXPECT_EQ(ErrorOf("[drives]\nfeedback_timeout = nan\n").substr(0, 36),
+            "test.toml:2: drives.feedback_timeout");
+  EXPECT_EQ(ErrorOf("[drives]\nport = 1\n"), "test.toml:2: drives.port: unknown key");
+  EXPECT_TRUE(IsHostPort("127.0.0.1:0"));
+  EXPECT_FALSE(IsHostPort("127.0.0.1:"));
+  EXPECT_FALSE(IsHostPort(":80"));
+  EXPECT_FALSE(IsHostPort("127.0.0.1:80x"));
+  EXPECT_FALSE(IsHostPort("::1:80"));
+}
+
 TEST(ConfigTest, MissingFileIsAnError) {
   EXPECT_THROW(LoadConfigFile("/nonexistent/stewart.toml"), ConfigError);
 }

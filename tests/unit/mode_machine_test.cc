@@ -195,5 +195,90 @@ TEST(ModeMachineTest, StopParksOnTheLocalLawAndRefusesEngage) {
   EXPECT_EQ(s.faults, 0u);
 }
 
+// The drives reporting STO or a fault (or silent): the brakes hold at once, in any mode, and
+// stay on while the drives are not ok (a RESET then is not taken) and after they recover,
+// until a RESET: that parks on the local law from where the brakes stopped it, then IDLE.
+TEST(ModeMachineTest, DriveFaultHoldsTheBrakesUntilResetWithTheDrivesOkThenParksLocally) {
+  ModeParams p = Params();
+  p.start_engaged = true;
+  ModeMachineState s = InitialModeState(p);
+  Vector6d pose = p.park_pose;
+  pose[kZ] = 0.55;
+  StepModeMachine(p, At(0.0, pose), &s);
+  ASSERT_EQ(s.mode, PlatformMode::kEngaged);
+  ModeInputs in = At(0.001, pose);
+  in.drives_ok = false;
+  ModeOutputs o = StepModeMachine(p, in, &s);
+  EXPECT_EQ(s.mode, PlatformMode::kFault);
+  EXPECT_EQ(s.faults, kFaultDrive);
+  EXPECT_EQ(o.source, ForceSource::kBrakes);
+  EXPECT_TRUE(o.changed);
+  // Still not ok, commands fresh or not, parked or not, RESET or not: brakes, nothing changes.
+  int i = 0;
+  for (double t = 0.002; t < 5.0; t += 0.1, ++i) {
+    in = At(t, i % 2 == 0 ? pose : p.park_pose,
+            i % 3 == 0 ? ModeRequest::kReset : ModeRequest::kNone, i % 2 == 0);
+    in.drives_ok = false;
+    o = StepModeMachine(p, in, &s);
+    ASSERT_EQ(o.source, ForceSource::kBrakes) << "t = " << t;
+    ASSERT_EQ(s.mode, PlatformMode::kFault);
+    ASSERT_EQ(s.faults, kFaultDrive);
+    ASSERT_FALSE(o.changed) << "t = " << t;
+  }
+  // Drives back, no RESET: still the brakes (latched), never the local law.
+  for (double t = 5.0; t < 9.0; t += 0.1) {
+    o = StepModeMachine(p, At(t, pose, ModeRequest::kNone, false), &s);
+    ASSERT_EQ(o.source, ForceSource::kBrakes) << "t = " << t;
+    ASSERT_EQ(s.faults, kFaultDrive);
+  }
+  o = StepModeMachine(p, At(9.0, pose, ModeRequest::kReset, false), &s);
+  EXPECT_EQ(s.mode, PlatformMode::kParking);
+  EXPECT_TRUE(s.local_parking);
+  EXPECT_EQ(o.source, ForceSource::kLocal);
+  EXPECT_EQ(s.faults, 0u);
+  EXPECT_EQ(o.local_reference.pose, pose);  // from where the brakes held it
+  EXPECT_EQ(o.local_reference.pose_dot, Vector6d::Zero());
+  // No command needed while the local law parks; settled after park_duration: IDLE.
+  o = StepModeMachine(p, At(9.5, pose, ModeRequest::kNone, false), &s);
+  EXPECT_EQ(s.mode, PlatformMode::kParking);
+  EXPECT_EQ(s.faults, 0u);
+  o = StepModeMachine(p, At(10.1, p.park_pose, ModeRequest::kNone, false), &s);
+  EXPECT_EQ(s.mode, PlatformMode::kIdle);
+  EXPECT_EQ(o.source, ForceSource::kBrakes);
+  EXPECT_EQ(s.faults, 0u);
+}
+
+// A drive fault overrides the local law of another fault, in IDLE too, and adds to FK faults.
+TEST(ModeMachineTest, DriveFaultBrakesFromAnyModeAndAddsToOtherFaults) {
+  ModeParams p = Params();
+  p.start_engaged = true;
+  ModeMachineState s = InitialModeState(p);
+  Vector6d pose = p.park_pose;
+  pose[kZ] = 0.55;
+  StepModeMachine(p, At(0.0, pose), &s);
+  ModeOutputs o = StepModeMachine(p, At(0.5, pose, ModeRequest::kNone, false), &s);
+  ASSERT_EQ(o.source, ForceSource::kLocal);  // command timeout: parking on the local law
+  ModeInputs in = At(0.6, pose, ModeRequest::kNone, false);
+  in.drives_ok = false;
+  o = StepModeMachine(p, in, &s);
+  EXPECT_EQ(o.source, ForceSource::kBrakes);
+  EXPECT_EQ(s.faults, kFaultCommandTimeout | kFaultDrive);
+  EXPECT_TRUE(o.changed);
+  EXPECT_EQ(StepModeMachine(p, At(0.7, pose, ModeRequest::kNone, false), &s).source,
+            ForceSource::kBrakes)
+      << "the drive fault stays latched";
+
+  ModeMachineState idle = InitialModeState(Params());
+  StepModeMachine(p, At(0.0, p.park_pose, ModeRequest::kNone, false), &idle);
+  ASSERT_EQ(idle.mode, PlatformMode::kIdle);
+  in = At(0.1, p.park_pose, ModeRequest::kEngage, false);
+  in.drives_ok = false;
+  in.sensing_ok = false;
+  o = StepModeMachine(p, in, &idle);
+  EXPECT_EQ(idle.mode, PlatformMode::kFault) << "no engage on faulted drives";
+  EXPECT_EQ(idle.faults, kFaultDrive | kFaultForwardKinematics);
+  EXPECT_EQ(o.source, ForceSource::kBrakes);
+}
+
 }  // namespace
 }  // namespace stewart

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -65,6 +66,7 @@ class Harness {
     in.now = now();
     in.request = request;
     in.sensing_ok = sensing_ok;
+    in.drives_ok = drives_ok_;
     in.pose = pose_;
     const SupervisorOutput out = sup_.Tick(in);
     EXPECT_TRUE(out.leg_forces.allFinite());
@@ -72,6 +74,8 @@ class Harness {
     if (out.brakes) {
       EXPECT_EQ(out.leg_forces, Vector6d::Zero());
     }
+    events_.clear();
+    for (int i = 0; i < sup_.events(); ++i) events_.push_back(sup_.event(i));
     sup_.ClearEvents();
     ++k_;
     return out;
@@ -94,6 +98,9 @@ class Harness {
   std::int64_t k() const { return k_; }
   Vector6d& pose() { return pose_; }
   bool accepted() const { return accepted_; }
+  bool& drives_ok() { return drives_ok_; }
+  // The events of the last tick.
+  const std::vector<SupervisorEvent>& events() const { return events_; }
 
  private:
   SupervisorParams params_;
@@ -101,6 +108,8 @@ class Harness {
   std::int64_t k_ = 0;
   Vector6d pose_;
   bool accepted_ = false;
+  bool drives_ok_ = true;
+  std::vector<SupervisorEvent> events_;
 };
 
 std::uint64_t Refused(const SafetySupervisor& s, Refusal r) {
@@ -513,6 +522,110 @@ TEST(SafetySupervisorTest, RandomHostileStreamsNeverApplyAForceTheyShouldNot) {
     EXPECT_GT(Refused(h.sup(), Refusal::kForeignWriter) + Refused(h.sup(), Refusal::kFutureState),
               0u);
   }
+}
+
+// The drives reporting a fault (STO, or silent): the brakes hold at once and stay on while the
+// drives are not ok, whatever the controller sends. A RESET then asks the drives to clear
+// (acknowledge_drive_faults) without leaving FAULT; once they report ok the RESET is taken:
+// PARKING on the local law, faults cleared, IDLE when parked.
+TEST(SafetySupervisorTest, DriveFaultBrakesAndAResetIsTakenOnceTheDrivesClear) {
+  Harness h(Params());
+  h.Engage();
+  for (int i = 0; i < 600; ++i) h.Step();
+  ASSERT_EQ(h.sup().mode().mode, PlatformMode::kEngaged);
+  h.drives_ok() = false;
+  SupervisorOutput out = h.Step();
+  EXPECT_EQ(h.sup().mode().mode, PlatformMode::kFault);
+  EXPECT_EQ(h.sup().mode().faults, kFaultDrive);
+  EXPECT_EQ(out.source, AppliedSource::kBrakes);
+  EXPECT_TRUE(out.brakes);
+  EXPECT_TRUE(out.mode_changed);
+  EXPECT_FALSE(out.acknowledge_drive_faults);
+  for (int i = 0; i < 1000; ++i) {
+    out = h.Step();  // the controller still answers every state
+    ASSERT_EQ(out.source, AppliedSource::kBrakes) << i;
+    ASSERT_EQ(out.leg_forces, Vector6d::Zero());
+    ASSERT_FALSE(out.acknowledge_drive_faults);
+    ASSERT_EQ(h.sup().mode().mode, PlatformMode::kFault);
+  }
+  out = h.Step(ModeRequest::kReset);
+  EXPECT_TRUE(out.acknowledge_drive_faults);
+  EXPECT_EQ(h.sup().mode().mode, PlatformMode::kFault);
+  EXPECT_EQ(h.sup().mode().faults, kFaultDrive);
+  EXPECT_EQ(out.source, AppliedSource::kBrakes);
+  for (int i = 0; i < 20; ++i) {
+    out = h.Step();
+    ASSERT_TRUE(out.acknowledge_drive_faults) << i;
+    ASSERT_EQ(h.sup().mode().mode, PlatformMode::kFault);
+    ASSERT_EQ(out.source, AppliedSource::kBrakes);
+  }
+  EXPECT_EQ(h.sup().counters().reset_refused, 0u);
+  // The drives clear: the RESET is taken on that tick.
+  h.drives_ok() = true;
+  out = h.Step();
+  EXPECT_EQ(h.sup().mode().mode, PlatformMode::kParking);
+  EXPECT_TRUE(h.sup().mode().local_parking);
+  EXPECT_EQ(h.sup().mode().faults, 0u);
+  EXPECT_EQ(out.source, AppliedSource::kLocalLaw);
+  EXPECT_FALSE(out.brakes);
+  EXPECT_TRUE(out.mode_changed);
+  out = h.Step();
+  EXPECT_FALSE(out.acknowledge_drive_faults) << "done: the drives are no longer asked to clear";
+  EXPECT_EQ(out.source, AppliedSource::kLocalLaw);
+  h.pose() = Params().modes.park_pose;
+  for (int i = 0; i < 600; ++i) h.Step();
+  EXPECT_EQ(h.sup().mode().mode, PlatformMode::kIdle);
+  EXPECT_EQ(h.sup().mode().faults, 0u);
+  EXPECT_EQ(h.sup().counters().reset_refused, 0u);
+}
+
+// The drives do not clear within drive_reset_ticks: the RESET is refused (kDrivesNotReady,
+// counted), the drives are no longer asked, and drives recovering later do not take the old
+// RESET; a new one does.
+TEST(SafetySupervisorTest, AResetTheDrivesDoNotClearWithinResetTicksIsRefused) {
+  SupervisorParams p = Params();
+  p.drive_reset_ticks = 50;
+  Harness h(p);
+  h.Engage();
+  for (int i = 0; i < 10; ++i) h.Step();
+  h.drives_ok() = false;
+  h.Step();
+  ASSERT_EQ(h.sup().mode().faults, kFaultDrive);
+  SupervisorOutput out = h.Step(ModeRequest::kReset);  // tick 1 of 50
+  EXPECT_TRUE(out.acknowledge_drive_faults);
+  for (int tick = 2; tick < p.drive_reset_ticks; ++tick) {
+    out = h.Step();
+    ASSERT_TRUE(out.acknowledge_drive_faults) << tick;
+    ASSERT_TRUE(h.events().empty()) << tick;
+    ASSERT_EQ(h.sup().counters().reset_refused, 0u);
+  }
+  out = h.Step();  // tick 50: refused
+  EXPECT_EQ(h.sup().counters().reset_refused, 1u);
+  ASSERT_EQ(h.events().size(), 1u);
+  const SupervisorEvent& e = h.events()[0];
+  EXPECT_EQ(e.kind, SupervisorEvent::Kind::kResetRefused);
+  EXPECT_EQ(e.reason, static_cast<std::uint8_t>(RequestRefusal::kDrivesNotReady));
+  EXPECT_EQ(e.count, 1u);
+  EXPECT_EQ(e.state_seq, static_cast<std::uint64_t>(h.k() - 1));
+  EXPECT_EQ(h.sup().mode().mode, PlatformMode::kFault);
+  EXPECT_EQ(out.source, AppliedSource::kBrakes);
+  out = h.Step();
+  EXPECT_FALSE(out.acknowledge_drive_faults);
+  EXPECT_TRUE(h.events().empty());
+  // Recovering now is too late for that RESET.
+  h.drives_ok() = true;
+  for (int i = 0; i < 100; ++i) {
+    out = h.Step();
+    ASSERT_EQ(h.sup().mode().mode, PlatformMode::kFault);
+    ASSERT_EQ(out.source, AppliedSource::kBrakes);
+    ASSERT_FALSE(out.acknowledge_drive_faults);
+  }
+  EXPECT_EQ(h.sup().mode().faults, kFaultDrive);
+  out = h.Step(ModeRequest::kReset);
+  EXPECT_TRUE(out.acknowledge_drive_faults);
+  EXPECT_EQ(h.sup().mode().mode, PlatformMode::kParking);
+  EXPECT_EQ(out.source, AppliedSource::kLocalLaw);
+  EXPECT_EQ(h.sup().counters().reset_refused, 1u);
 }
 
 }  // namespace

@@ -1,0 +1,269 @@
+#include "services/stewart-plant/udp_drive_backend.h"
+
+#include <time.h>
+
+#include <array>
+#include <cmath>
+#include <stdexcept>
+
+#include <spdlog/spdlog.h>
+
+namespace stewart {
+namespace {
+
+using drive::DatagramFault;
+using drive::DriveState;
+
+constexpr int kResendMs = 50;  // lockstep: a setpoint unanswered this long is sent again
+constexpr std::int64_t kEnablePeriods = 20;  // torque asked for this long without enabled: fault
+
+std::uint16_t StatusUnion(const drive::Feedback& fb) {
+  std::uint16_t s = 0;
+  for (const auto w : fb.status) s |= w;
+  return s;
+}
+
+}  // namespace
+
+UdpDriveBackend::UdpDriveBackend(const StewartConfig& config, bool lockstep)
+    : socket_(config.drives.bridge_address),
+      drives_(ParseHostPort(config.drives.address)),
+      lockstep_(lockstep),
+      platform_id_(config.service.platform_id),
+      period_ns_(static_cast<std::uint32_t>(std::llround(config.dt * 1e9))),
+      dt_(config.dt),
+      force_limit_(config.gains.leg_force_limit),
+      feedback_timeout_(config.drives.feedback_timeout),
+      lockstep_timeout_(config.service.lockstep_timeout),
+      late_window_(
+          static_cast<std::uint64_t>(std::ceil(config.drives.watchdog_timeout / config.dt)) + 1) {
+  // A restarted bridge continues above its predecessor's sequence numbers: they start at the
+  // wall clock in µs (the drives take only newer ones).
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  sequence_ = static_cast<std::uint64_t>(ts.tv_sec) * 1000000u +
+              static_cast<std::uint64_t>(ts.tv_nsec / 1000);
+  // First contact: a disable (torque off, brakes on; a latched fault stays latched) until the
+  // drives answer it.
+  drive::Setpoint hello;
+  hello.control = 0;
+  hello.sequence = ++sequence_;
+  hello.platform_id = platform_id_;
+  hello.period_ns = period_ns_;
+  const double until = Now() + config.service.startup_timeout;
+  const auto bytes = drive::EncodeSetpoint(hello);
+  while (Now() < until) {
+    socket_.SendTo(bytes, drives_);
+    ++setpoints_sent_;
+    if (Drain(100, hello.sequence)) break;
+  }
+  if (!have_feedback_) {
+    throw std::runtime_error("no feedback from the drives at " + config.drives.address +
+                             " within " + std::to_string(config.service.startup_timeout) +
+                             " s (is stewart-drive-sim running there, and no other bridge driving "
+                             "it? [drives] address)");
+  }
+  spdlog::info("drives at {}: {} (bridge on udp port {})", config.drives.address,
+               drive::ToString(feedback_.state), socket_.local_port());
+}
+
+UdpDriveBackend::~UdpDriveBackend() = default;
+
+double UdpDriveBackend::Now() const {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
+}
+
+void UdpDriveBackend::OnFeedback(const drive::Feedback& fb) {
+  feedback_ = fb;
+  have_feedback_ = true;
+  feedback_time_ = Now();
+  const std::uint16_t status = StatusUnion(fb);
+  if (fb.state != logged_state_ || status != logged_status_) {
+    const spdlog::level::level_enum level =
+        fb.state == DriveState::kFault ? spdlog::level::warn : spdlog::level::info;
+    spdlog::log(level, "drives: {} -> {} (status 0x{:02x}{})", drive::ToString(logged_state_),
+                drive::ToString(fb.state), status,
+                (status & drive::kStatusStoActive) ? ", STO" : "");
+    logged_state_ = fb.state;
+    logged_status_ = status;
+  }
+}
+
+bool UdpDriveBackend::Drain(int wait_ms, std::uint64_t answer_to) {
+  std::array<std::uint8_t, drive::kFeedbackSize + 64> buf{};
+  const double until = Now() + wait_ms * 1e-3;
+  bool answered = false;
+  for (;;) {
+    int timeout = 0;
+    if (wait_ms > 0 && !answered) {
+      timeout = static_cast<int>(std::ceil((until - Now()) * 1e3));
+      if (timeout <= 0) break;
+    }
+    sockaddr_in from{};
+    const long n = socket_.Receive(buf, timeout, &from);
+    if (n < 0) {
+      if (wait_ms > 0 && !answered && Now() < until) continue;
+      break;
+    }
+    if (!SameEndpoint(from, drives_)) continue;  // not the drives: not even counted
+    drive::Feedback fb;
+    const auto size = static_cast<std::size_t>(std::min<long>(n, static_cast<long>(buf.size())));
+    DatagramFault f = n > static_cast<long>(buf.size())
+                          ? DatagramFault::kSize
+                          : drive::DecodeFeedback(std::span(buf.data(), size), &fb);
+    if (f == DatagramFault::kNone) {
+      if (fb.platform_id != platform_id_) {
+        f = DatagramFault::kPlatform;
+      } else if (fb.period_ns != period_ns_) {
+        f = DatagramFault::kPeriod;
+      } else if (lockstep_ ? (answer_to != 0 && fb.answered_sequence != answer_to)
+                           : fb.answered_sequence + late_window_ < sequence_) {
+        f = DatagramFault::kLate;  // answers an older setpoint (or another session's)
+      } else {
+        f = feedback_order_.Accept(fb.sequence);
+      }
+    }
+    counters_.Count(f);
+    if (f != DatagramFault::kNone) continue;
+    OnFeedback(fb);
+    const std::uint64_t a = fb.answered_sequence;
+    if (!lockstep_ && a > confirmed_ && a <= sequence_ && sequence_ - a < kRing) {
+      setpoint_to_applied_us_.Add((Now() - sent_at_[a % kRing]) * 1e6);
+      confirmed_ = a;
+    }
+    if (answer_to == 0 || fb.answered_sequence >= answer_to) answered = true;
+  }
+  return answered;
+}
+
+void UdpDriveBackend::Exchange(drive::Setpoint sp) {
+  sp.sequence = ++sequence_;
+  sp.platform_id = platform_id_;
+  sp.period_ns = period_ns_;
+  sp.feedback_sequence = have_feedback_ ? feedback_.sequence : 0;
+  const auto bytes = drive::EncodeSetpoint(sp);
+  sent_at_[sp.sequence % kRing] = Now();
+  if (!socket_.SendTo(bytes, drives_)) ++send_failures_;
+  ++setpoints_sent_;
+  if (!lockstep_) return;
+  // Once silent, no more waiting: a dead drive does not hold the plant up (it faulted).
+  if (silent_) {
+    silent_ = !Drain(0, sp.sequence);
+    return;
+  }
+  const double until = Now() + lockstep_timeout_;
+  while (!Drain(kResendMs, sp.sequence)) {
+    if (Now() >= until) {
+      if (!silent_) {
+        spdlog::error("drives: no answer to setpoint {} within {} s", sp.sequence,
+                      lockstep_timeout_);
+      }
+      silent_ = true;
+      ++exchanges_lost_;
+      return;
+    }
+    ++resends_;  // the drives answer a repeated sequence without stepping again
+    if (!socket_.SendTo(bytes, drives_)) ++send_failures_;
+  }
+  silent_ = false;
+}
+
+LegMeasurement UdpDriveBackend::ReadLegs() {
+  if (!lockstep_) Drain(0, 0);
+  return {feedback_.position, feedback_.velocity};
+}
+
+void UdpDriveBackend::Apply(const Vector6d& leg_forces, bool brakes, double /*dt*/) {
+  drive::Setpoint sp;
+  sp.kind = drive::SetpointKind::kForce;
+  if (acknowledge_ && feedback_.state == DriveState::kFault) {
+    // Fault reset is an edge: set and clear on alternate periods until the drives clear.
+    sp.control = reset_edge_ ? 0 : drive::kControlFaultReset;
+    if (!reset_edge_) ++fault_resets_sent_;
+    reset_edge_ = !reset_edge_;
+    brakes = true;
+  } else {
+    acknowledge_ = false;
+    reset_edge_ = false;
+    sp.control = brakes ? drive::kControlSwitchOn
+                        : drive::kControlSwitchOn | drive::kControlEnableOperation |
+                              drive::kControlReleaseBrake;
+  }
+  if (!brakes) {
+    sp.value = ClampLegForces(leg_forces, force_limit_, nullptr);
+    // Lockstep: from disabled, the switch-on first (a braked period, the platform at rest), so
+    // that this period's force is applied, as the in-process backend does.
+    if (lockstep_ && feedback_.state == DriveState::kDisabled) {
+      drive::Setpoint on;
+      on.control = drive::kControlSwitchOn;
+      Exchange(on);
+    }
+  }
+  Exchange(sp);
+  const bool enabled = feedback_.state == DriveState::kEnabled;
+  torque_wait_ = !brakes && !enabled ? torque_wait_ + 1 : 0;
+}
+
+bool UdpDriveBackend::Healthy(std::string* problem) const {
+  auto fail = [&](std::string why) {
+    if (problem != nullptr) *problem = std::move(why);
+    return false;
+  };
+  if (silent_) return fail("the drives did not answer a setpoint");
+  if (!lockstep_ && Now() - feedback_time_ > feedback_timeout_) {
+    return fail("no drive feedback for " + std::to_string((Now() - feedback_time_) * 1e3) + " ms");
+  }
+  for (int i = 0; i < 6; ++i) {
+    const std::uint16_t s = feedback_.status[static_cast<std::size_t>(i)];
+    if ((s & (drive::kStatusFault | drive::kStatusStoActive)) != 0 ||
+        feedback_.state == DriveState::kFault) {
+      return fail("drive " + std::to_string(i + 1) + ": " +
+                  ((s & drive::kStatusStoActive) ? "STO" : "fault") + " (status 0x" +
+                  fmt::format("{:02x}", s) + ")");
+    }
+  }
+  if (torque_wait_ > kEnablePeriods) return fail("the drives did not enable");
+  return true;
+}
+
+void UdpDriveBackend::Shutdown() {
+  drive::Setpoint off;  // disabled: torque off, brakes on, the watchdog disarmed
+  off.sequence = ++sequence_;
+  off.platform_id = platform_id_;
+  off.period_ns = period_ns_;
+  off.feedback_sequence = have_feedback_ ? feedback_.sequence : 0;
+  socket_.SendTo(drive::EncodeSetpoint(off), drives_);  // not waited for: the plant is leaving
+  ++setpoints_sent_;
+}
+
+void UdpDriveBackend::WriteStats(JsonWriter* w) const {
+  w->Key("backend").Value("udp");
+  w->Key("drives").BeginObject();
+  w->Key("address").Value(ToString(drives_));
+  w->Key("setpoints_sent").Value(static_cast<long long>(setpoints_sent_));
+  w->Key("send_failures").Value(static_cast<long long>(send_failures_));
+  w->Key("resends").Value(static_cast<long long>(resends_));
+  w->Key("exchanges_lost").Value(static_cast<long long>(exchanges_lost_));
+  w->Key("fault_resets_sent").Value(static_cast<long long>(fault_resets_sent_));
+  w->Key("feedback").BeginObject();
+  for (int i = 0; i < static_cast<int>(DatagramFault::kCount); ++i) {
+    w->Key(drive::ToString(static_cast<DatagramFault>(i)))
+        .Value(static_cast<long long>(counters_.by_reason[static_cast<std::size_t>(i)]));
+  }
+  w->EndObject();
+  w->Key("setpoint_to_applied_us").BeginObject();
+  w->Key("p50").Value(setpoint_to_applied_us_.Quantile(0.50));
+  w->Key("p99").Value(setpoint_to_applied_us_.Quantile(0.99));
+  w->Key("max").Value(setpoint_to_applied_us_.max());
+  w->Key("count").Value(static_cast<long long>(setpoint_to_applied_us_.count()));
+  w->EndObject();
+  w->Key("state").Value(drive::ToString(feedback_.state));
+  w->Key("status").BeginArray();
+  for (const auto s : feedback_.status) w->Value(static_cast<long long>(s));
+  w->EndArray();
+  w->EndObject();
+}
+
+}  // namespace stewart
