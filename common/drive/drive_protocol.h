@@ -105,15 +105,15 @@ enum class DatagramFault : std::uint8_t {
   kSize = 1,         // not exactly kSetpointSize / kFeedbackSize bytes
   kMagic = 2,        // not this protocol (or the other direction's datagram)
   kVersion = 3,      // another protocol version
-  kKind = 4,         // an unknown setpoint kind
+  kKind = 4,         // an unknown setpoint kind, or a feedback whose kind is not 3
   kCrc = 5,          // the CRC does not match
-  kMalformed = 6,    // a non-finite value, unknown control bits, sequence 0, reserved bytes set,
-                     // unknown drive state
+  kMalformed = 6,    // a non-finite value, unknown control or status bits, sequence 0, reserved
+                     // bytes set, unknown drive state; bridge: answers a setpoint never sent
   kPlatform = 7,     // another platform's datagram
   kPeriod = 8,       // period_ns differs from the receiver's period
   kDuplicate = 9,    // the sequence already taken
   kOutOfOrder = 10,  // a sequence older than one already taken
-  kLate = 11,        // computed from (or answering) data too old to act on
+  kLate = 11,        // torque computed from data too old (or unknown), or answering an old setpoint
   kSource = 12,      // not from the bridge the drives serve (another sender while it is live)
   kCount = 13,
 };

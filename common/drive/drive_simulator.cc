@@ -45,29 +45,49 @@ DriveSimulator::DriveSimulator(const DriveSimParams& params) : p_(params) {
   measured_ = MeasureLegs(legs_, plant_);
 }
 
+bool DriveSimulator::WatchdogExpired(double now) const {
+  return !have_setpoint_ || now - last_setpoint_time_ > p_.watchdog_timeout;
+}
+
+void DriveSimulator::CheckWatchdog(double now) {
+  const bool switched_on = state_ == DriveState::kReady || state_ == DriveState::kEnabled;
+  if (switched_on && WatchdogExpired(now)) {
+    ++counters_.watchdog_trips;
+    Trip(kStatusStoActive, now);
+  }
+}
+
 DatagramFault DriveSimulator::OnSetpoint(const Setpoint& sp, std::uint64_t source, double now) {
+  // The watchdog first: a setpoint arriving after the timeout comes too late to keep the
+  // torque on (it cannot cancel the trip that is due), and a session after a silence starts
+  // from STO or disabled, with the brakes on.
+  CheckWatchdog(now);
   DatagramFault f = DatagramFault::kNone;
   const auto period_ns = static_cast<std::int64_t>(std::llround(p_.dt * 1e9));
-  const bool new_source = !have_setpoint_ || source != source_;
-  if (new_source && have_setpoint_ && now - last_setpoint_time_ <= p_.watchdog_timeout) {
+  // A session ends with the bridge's silence: then any sender may open the next one.
+  const bool new_session = !have_setpoint_ || WatchdogExpired(now);
+  const bool torque = (sp.control & kControlReleaseBrake) != 0;
+  if (source != source_ && !new_session) {
     f = DatagramFault::kSource;  // the bridge served is live
   } else if (sp.platform_id != p_.platform_id) {
     f = DatagramFault::kPlatform;
   } else if (static_cast<std::int64_t>(sp.period_ns) != period_ns) {
     f = DatagramFault::kPeriod;
-  } else if (sp.feedback_sequence > feedback_seq_) {
-    f = DatagramFault::kMalformed;  // answers feedback never sent
-  } else if (sp.feedback_sequence != 0 &&
-             static_cast<double>(feedback_seq_ - sp.feedback_sequence) * p_.dt >
-                 p_.watchdog_timeout) {
-    f = DatagramFault::kLate;  // computed from a state older than the watchdog allows
+  } else if (torque && (sp.feedback_sequence == 0 || sp.feedback_sequence > feedback_seq_ ||
+                        static_cast<double>(feedback_seq_ - sp.feedback_sequence) * p_.dt >
+                            p_.watchdog_timeout)) {
+    // Torque from a state older than the watchdog allows, from none, or from feedback these
+    // drives never sent (their predecessor's, before a restart): refused. A setpoint with the
+    // brakes on is taken whatever its feedback: it commands nothing, and it is how a bridge that
+    // lost the feedback for a while (or the drives, by a restart) gets back in step.
+    f = DatagramFault::kLate;
   } else {
-    if (new_source) sequence_.Reset();  // a new session: its own sequence numbers
+    if (new_session) sequence_.Reset();  // a new session: its own sequence numbers
     f = sequence_.Accept(sp.sequence);
   }
   counters_.setpoints.Count(f);
   if (f != DatagramFault::kNone) return f;
-  if (new_source) ++counters_.sessions;
+  if (new_session) ++counters_.sessions;
   source_ = source;
   setpoint_ = sp;
   have_setpoint_ = true;
@@ -93,7 +113,9 @@ void DriveSimulator::ApplyControlWord(std::uint16_t c) {
       }
       break;
     case DriveState::kDisabled:
-      if (switch_on) state_ = DriveState::kReady;
+      // Switch on alone (CiA 402's "shutdown" step): a word that asks for everything at once
+      // does not enable a disabled drive.
+      if (switch_on && !enable) state_ = DriveState::kReady;
       break;
     case DriveState::kReady:
       if (!switch_on) {
@@ -137,11 +159,7 @@ void DriveSimulator::Trip(std::uint16_t cause, double now) {
 
 void DriveSimulator::Step(double now) {
   ++counters_.steps;
-  const bool switched_on = state_ == DriveState::kReady || state_ == DriveState::kEnabled;
-  if (switched_on && (!have_setpoint_ || now - last_setpoint_time_ > p_.watchdog_timeout)) {
-    ++counters_.watchdog_trips;
-    Trip(kStatusStoActive, now);
-  }
+  CheckWatchdog(now);
 
   // The drives' force over this period.
   Vector6d target = Vector6d::Zero();

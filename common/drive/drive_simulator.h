@@ -71,14 +71,17 @@ class DriveSimulator {
   explicit DriveSimulator(const DriveSimParams& params);
 
   // A decoded setpoint that arrived at `now` from `source` (the sender's address and port as
-  // one number). Checked against the bridge the drives serve (kSource: the drives take one
-  // bridge; another sender is refused while that bridge is live, i.e. its last setpoint was
-  // taken within watchdog_timeout; after that the first valid setpoint from a new source opens
-  // a new session, its sequence numbers counted afresh: a restarted bridge), the platform id,
-  // the period, the sequence (duplicate, out of order) and its age (kLate: computed from
-  // feedback older than watchdog_timeout); taken, it feeds the watchdog and its control word
-  // moves the state machine one transition. Returns why it was refused, or kNone. Counted
-  // either way.
+  // one number). The watchdog is checked first (a setpoint after the timeout does not cancel
+  // the STO that is due). Then against the bridge the drives serve (kSource: the drives take
+  // one bridge; another sender is refused while that bridge is live, i.e. its last setpoint was
+  // taken within watchdog_timeout; after a silence the first valid setpoint, from any source,
+  // opens a new session with its sequence numbers counted afresh: a restarted bridge), the
+  // platform id, the period, the sequence (duplicate, out of order) and, when it asks for
+  // torque (release brake), its age (kLate: computed from feedback older than
+  // watchdog_timeout, from none, or from a feedback sequence these drives never sent); taken, it
+  // feeds the watchdog and its control word moves the state machine one transition (disabled ->
+  // ready only on switch on without enable operation). Returns why it was refused, or kNone.
+  // Counted either way.
   DatagramFault OnSetpoint(const Setpoint& setpoint, std::uint64_t source, double now);
   // A datagram that did not decode (counted by `fault`).
   void OnRefused(DatagramFault fault) { counters_.setpoints.Count(fault); }
@@ -101,6 +104,8 @@ class DriveSimulator {
 
  private:
   void Trip(std::uint16_t cause, double now);
+  bool WatchdogExpired(double now) const;
+  void CheckWatchdog(double now);  // switched on and expired: STO
   void ApplyControlWord(std::uint16_t control);
   void StepBrake();
 

@@ -83,8 +83,10 @@ ModeOutputs StepModeMachine(const ModeParams& p, const ModeInputs& in, ModeMachi
   constexpr std::uint32_t kBrakeFaults = kFaultForwardKinematics | kFaultDrive;
   const bool brake_latched = (s->faults & kBrakeFaults) != 0;
   if (!in.sensing_ok || !in.drives_ok) {
-    const std::uint32_t bits =
-        (in.sensing_ok ? 0u : kFaultForwardKinematics) | (in.drives_ok ? 0u : kFaultDrive);
+    // An E-STOP meanwhile is latched with them (the brakes already hold).
+    const std::uint32_t bits = (in.sensing_ok ? 0u : kFaultForwardKinematics) |
+                               (in.drives_ok ? 0u : kFaultDrive) |
+                               (in.request == ModeRequest::kEStop ? kFaultEStop : 0u);
     if ((s->faults & bits) != bits || s->mode != PlatformMode::kFault) Fault(s, bits, in, &out);
     out.source = ForceSource::kBrakes;
     return out;

@@ -350,15 +350,19 @@ SupervisorOutput SafetySupervisor::Tick(const SupervisorTick& in) {
   ModeInputs mi;
   mi.t = in.t;
   mi.request = FilterRequest(in);
-  // A RESET of a drive fault: the drives first clear theirs; the mode machine gets the RESET
-  // once they report clear, or it is refused after drive_reset_ticks.
+  // A RESET of a drive fault: the drives first clear theirs, and the legs are at rest under the
+  // brakes (the drives' brakes stop them over tens of ms); the mode machine gets the RESET
+  // then, or it is refused after drive_reset_ticks. A more urgent request (E-STOP) cancels it.
   if (mi.request == ModeRequest::kReset && (mode_.faults & kFaultDrive) != 0) {
     drive_reset_pending_ = params_.drive_reset_ticks;
+  } else if (mi.request == ModeRequest::kEStop) {
+    drive_reset_pending_ = 0;
   }
   if (drive_reset_pending_ > 0) {
     mi.request = ModeRequest::kNone;
     out.acknowledge_drive_faults = true;
-    if (in.drives_ok) {
+    const bool at_rest = in.pose_dot.cwiseAbs().maxCoeff() <= params_.modes.settle_velocity;
+    if (in.drives_ok && at_rest) {
       mi.request = ModeRequest::kReset;
       drive_reset_pending_ = 0;
     } else if (--drive_reset_pending_ == 0) {

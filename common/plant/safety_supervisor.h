@@ -29,7 +29,8 @@
 //  4. Interlocks. ENGAGE only from IDLE with both bound and no stop under way; RESET only while
 //     the brakes hold; forward-kinematics failure or drive fault: brakes until RESET
 //     (mode_machine.h). A RESET of a drive fault first asks the drives to clear
-//     (acknowledge_drive_faults) and is taken once they do, refused after drive_reset_ticks.
+//     (acknowledge_drive_faults) and is taken once they have and the legs are at rest
+//     (settle_velocity), refused after drive_reset_ticks; an E-STOP cancels it.
 //  5. Controlled stop. RequestStop: a controller-driven mode parks on the local law, then the
 //     brakes hold; Stopped() says when the plant may exit.
 //  Always: a non-finite force never leaves (brakes instead), every force is clamped to the limit.
@@ -73,7 +74,8 @@ enum class RequestRefusal : std::uint8_t {
   kSeveralCueings = 4,
   kStopping = 5,        // a controlled stop is under way
   kNotBraked = 6,       // RESET while the brakes do not hold
-  kDrivesNotReady = 7,  // RESET of a drive fault: the drives did not clear within reset_ticks
+  kDrivesNotReady = 7,  // RESET of a drive fault: the drives did not clear (or the legs did not
+                        // come to rest) within drive_reset_ticks
 };
 const char* ToString(RequestRefusal refusal);
 

@@ -49,6 +49,8 @@ double MonotonicSeconds() {
   return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
 }
 
+constexpr int kMaxPerPeriod = 64;
+
 class DriveSimNode {
  public:
   DriveSimNode(const stewart::StewartConfig& c, stewart::StopSignal* stop)
@@ -226,7 +228,9 @@ class DriveSimNode {
         ++overruns_;
         clock_gettime(CLOCK_MONOTONIC, &next);
       }
-      for (;;) {
+      // What arrived, up to kMaxPerPeriod datagrams: a flood cannot hold the period (and the
+      // watchdog) up.
+      for (int i = 0; i < kMaxPerPeriod; ++i) {
         sockaddr_in from{};
         const long n = socket_.Receive(buf, 0, &from);
         if (n < 0) break;

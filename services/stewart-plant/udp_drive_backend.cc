@@ -14,7 +14,9 @@ namespace {
 using drive::DatagramFault;
 using drive::DriveState;
 
-constexpr int kResendMs = 50;  // lockstep: a setpoint unanswered this long is sent again
+constexpr int kResendMs = 50;     // lockstep: a setpoint unanswered this long is sent again
+constexpr int kSilentWaitMs = 5;  // lockstep, the drives silent: the wait for each answer
+constexpr int kMaxDrain = 256;    // datagrams taken per call at most (a flood cannot stall a tick)
 constexpr std::int64_t kEnablePeriods = 20;  // torque asked for this long without enabled: fault
 
 std::uint16_t StatusUnion(const drive::Feedback& fb) {
@@ -52,9 +54,9 @@ UdpDriveBackend::UdpDriveBackend(const StewartConfig& config, bool lockstep)
   hello.period_ns = period_ns_;
   const double until = Now() + config.service.startup_timeout;
   const auto bytes = drive::EncodeSetpoint(hello);
-  while (Now() < until) {
+  for (int attempt = 0; Now() < until; ++attempt) {
     socket_.SendTo(bytes, drives_);
-    ++setpoints_sent_;
+    ++(attempt == 0 ? setpoints_sent_ : resends_);  // the drives take it once
     if (Drain(100, hello.sequence)) break;
   }
   if (!have_feedback_) {
@@ -79,7 +81,8 @@ void UdpDriveBackend::OnFeedback(const drive::Feedback& fb) {
   feedback_ = fb;
   have_feedback_ = true;
   feedback_time_ = Now();
-  const std::uint16_t status = StatusUnion(fb);
+  // (Logged on a change of state or status, the end-stop bit aside: it can chatter.)
+  const std::uint16_t status = StatusUnion(fb) & ~drive::kStatusEndStop;
   if (fb.state != logged_state_ || status != logged_status_) {
     const spdlog::level::level_enum level =
         fb.state == DriveState::kFault ? spdlog::level::warn : spdlog::level::info;
@@ -95,7 +98,7 @@ bool UdpDriveBackend::Drain(int wait_ms, std::uint64_t answer_to) {
   std::array<std::uint8_t, drive::kFeedbackSize + 64> buf{};
   const double until = Now() + wait_ms * 1e-3;
   bool answered = false;
-  for (;;) {
+  for (int taken = 0; taken < kMaxDrain; ++taken) {
     int timeout = 0;
     if (wait_ms > 0 && !answered) {
       timeout = static_cast<int>(std::ceil((until - Now()) * 1e3));
@@ -118,10 +121,21 @@ bool UdpDriveBackend::Drain(int wait_ms, std::uint64_t answer_to) {
         f = DatagramFault::kPlatform;
       } else if (fb.period_ns != period_ns_) {
         f = DatagramFault::kPeriod;
+      } else if (fb.answered_sequence > sequence_) {
+        f = DatagramFault::kMalformed;  // answers a setpoint never sent
       } else if (lockstep_ ? (answer_to != 0 && fb.answered_sequence != answer_to)
                            : fb.answered_sequence + late_window_ < sequence_) {
         f = DatagramFault::kLate;  // answers an older setpoint (or another session's)
       } else {
+        if (have_feedback_ && fb.sequence < feedback_order_.newest() &&
+            fb.answered_sequence > feedback_.answered_sequence) {
+          // Lower sequence numbers answering newer setpoints: the drives restarted (a power
+          // cycle). Their new count is taken from here on.
+          spdlog::warn("drives: restarted (feedback sequence {} after {})", fb.sequence,
+                       feedback_order_.newest());
+          ++drive_restarts_;
+          feedback_order_.Reset();
+        }
         f = feedback_order_.Accept(fb.sequence);
       }
     }
@@ -145,12 +159,15 @@ void UdpDriveBackend::Exchange(drive::Setpoint sp) {
   sp.feedback_sequence = have_feedback_ ? feedback_.sequence : 0;
   const auto bytes = drive::EncodeSetpoint(sp);
   sent_at_[sp.sequence % kRing] = Now();
+  ((sp.control & drive::kControlReleaseBrake) != 0 ? last_torque_seq_ : last_brake_seq_) =
+      sp.sequence;
   if (!socket_.SendTo(bytes, drives_)) ++send_failures_;
   ++setpoints_sent_;
   if (!lockstep_) return;
-  // Once silent, no more waiting: a dead drive does not hold the plant up (it faulted).
+  // Once silent, a short wait for each answer: a dead drive does not hold the plant up (it
+  // faulted), and drives that answer again are heard.
   if (silent_) {
-    silent_ = !Drain(0, sp.sequence);
+    silent_ = !Drain(kSilentWaitMs, sp.sequence);
     return;
   }
   const double until = Now() + lockstep_timeout_;
@@ -178,32 +195,38 @@ LegMeasurement UdpDriveBackend::ReadLegs() {
 void UdpDriveBackend::Apply(const Vector6d& leg_forces, bool brakes, double /*dt*/) {
   drive::Setpoint sp;
   sp.kind = drive::SetpointKind::kForce;
-  if (acknowledge_ && feedback_.state == DriveState::kFault) {
+  const bool torque_wanted = !brakes;
+  const bool acknowledge = acknowledge_;  // asserted again every period while it is wanted
+  acknowledge_ = false;
+  if (acknowledge && feedback_.state == DriveState::kFault) {
     // Fault reset is an edge: set and clear on alternate periods until the drives clear.
     sp.control = reset_edge_ ? 0 : drive::kControlFaultReset;
     if (!reset_edge_) ++fault_resets_sent_;
     reset_edge_ = !reset_edge_;
     brakes = true;
   } else {
-    acknowledge_ = false;
     reset_edge_ = false;
-    sp.control = brakes ? drive::kControlSwitchOn
-                        : drive::kControlSwitchOn | drive::kControlEnableOperation |
-                              drive::kControlReleaseBrake;
-  }
-  if (!brakes) {
-    sp.value = ClampLegForces(leg_forces, force_limit_, nullptr);
-    // Lockstep: from disabled, the switch-on first (a braked period, the platform at rest), so
-    // that this period's force is applied, as the in-process backend does.
-    if (lockstep_ && feedback_.state == DriveState::kDisabled) {
-      drive::Setpoint on;
-      on.control = drive::kControlSwitchOn;
-      Exchange(on);
+    sp.control = drive::kControlSwitchOn;  // the brakes: ready, torque off
+    if (!brakes && feedback_.state == DriveState::kDisabled) {
+      // Disabled drives switch on first (a braked period). Lockstep: as an exchange of its own
+      // before this period's (the platform at rest under the brakes), so that this period's
+      // force is applied as the in-process backend applies it; real time: this period.
+      if (lockstep_) {
+        drive::Setpoint on;
+        on.control = drive::kControlSwitchOn;
+        Exchange(on);
+      } else {
+        brakes = true;
+      }
+    }
+    if (!brakes) {
+      sp.control |= drive::kControlEnableOperation | drive::kControlReleaseBrake;
+      sp.value = ClampLegForces(leg_forces, force_limit_, nullptr);
     }
   }
   Exchange(sp);
   const bool enabled = feedback_.state == DriveState::kEnabled;
-  torque_wait_ = !brakes && !enabled ? torque_wait_ + 1 : 0;
+  torque_wait_ = torque_wanted && !enabled ? torque_wait_ + 1 : 0;
 }
 
 bool UdpDriveBackend::Healthy(std::string* problem) const {
@@ -225,6 +248,14 @@ bool UdpDriveBackend::Healthy(std::string* problem) const {
     }
   }
   if (torque_wait_ > kEnablePeriods) return fail("the drives did not enable");
+  // Brakes commanded (and answered): every drive must say they are engaged.
+  if (last_brake_seq_ > last_torque_seq_ && feedback_.answered_sequence >= last_brake_seq_) {
+    for (int i = 0; i < 6; ++i) {
+      if ((feedback_.status[static_cast<std::size_t>(i)] & drive::kStatusBrakeEngaged) == 0) {
+        return fail("drive " + std::to_string(i + 1) + ": brakes commanded, reported released");
+      }
+    }
+  }
   return true;
 }
 
@@ -247,6 +278,7 @@ void UdpDriveBackend::WriteStats(JsonWriter* w) const {
   w->Key("resends").Value(static_cast<long long>(resends_));
   w->Key("exchanges_lost").Value(static_cast<long long>(exchanges_lost_));
   w->Key("fault_resets_sent").Value(static_cast<long long>(fault_resets_sent_));
+  w->Key("drive_restarts").Value(static_cast<long long>(drive_restarts_));
   w->Key("feedback").BeginObject();
   for (int i = 0; i < static_cast<int>(DatagramFault::kCount); ++i) {
     w->Key(drive::ToString(static_cast<DatagramFault>(i)))

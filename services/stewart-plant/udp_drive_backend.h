@@ -5,16 +5,19 @@
 // status words) back.
 //
 // Control word: the brakes -> switch on only (drives ready, torque off, brakes on); a force ->
-// switch on + enable operation + release brake (a drive takes one step of that sequence per
-// datagram: from disabled two periods pass before torque). A RESET of a drive fault sends fault
-// reset edges until the drives leave their fault state. Shutdown sends a disable (the watchdog
-// disarmed: a clean exit leaves no STO behind).
+// switch on + enable operation + release brake, from disabled drives after a switch-on alone (a
+// drive takes one step of the sequence per datagram). While the supervisor asks for it (a RESET
+// of a drive fault) fault-reset edges until the drives leave their fault state. Shutdown sends
+// a disable (the watchdog disarmed: a clean exit leaves no STO behind). Feedback answering a
+// setpoint never sent is malformed; lower feedback sequences answering newer setpoints are a
+// restart of the drives (their count taken afresh).
 //
 // Lockstep: Apply waits for the feedback that answers the setpoint (resending it every 50 ms;
 // the drives answer a resend without stepping again) up to lockstep_timeout. Real time: Apply
 // only sends; ReadLegs takes the newest feedback that arrived. Healthy() is false when the
 // feedback is older than feedback_timeout, when a drive reports a fault or STO, or when the
-// drives do not enable within 20 periods of a torque request.
+// drives do not enable within 20 periods of a torque request, or when the brakes were commanded
+// and a drive reports them released.
 
 #include <array>
 #include <cstdint>
@@ -39,6 +42,7 @@ class UdpDriveBackend final : public ActuatorBackend {
   void Apply(const Vector6d& leg_forces, bool brakes, double dt) override;
   double LegForceLimit() const override { return force_limit_; }
   bool Healthy(std::string* problem) const override;
+  // For the next Apply only: the supervisor asks again every period it wants it.
   void AcknowledgeFaults() override { acknowledge_ = true; }
   void Shutdown() override;
   void WriteStats(JsonWriter* w) const override;
@@ -74,7 +78,8 @@ class UdpDriveBackend final : public ActuatorBackend {
   bool reset_edge_ = false;
   bool silent_ = false;  // lockstep: an exchange got no answer
   std::uint64_t setpoints_sent_ = 0, send_failures_ = 0, resends_ = 0, exchanges_lost_ = 0;
-  std::uint64_t fault_resets_sent_ = 0;
+  std::uint64_t fault_resets_sent_ = 0, drive_restarts_ = 0;
+  std::uint64_t last_torque_seq_ = 0, last_brake_seq_ = 0;  // the newest sent of each kind
   // Real time: setpoint sent -> the first feedback saying the drives took it (their next
   // period applies it, then they answer): send times by sequence % kRing.
   static constexpr std::size_t kRing = 64;

@@ -127,12 +127,14 @@ TEST(DrivesTest, LockstepPaperRunOverUdpIsStewartSimDespiteHostileDatagrams) {
   for (const char* reason : {"size", "magic", "version", "crc", "source"}) {
     EXPECT_GT(Count(sp, reason), 0) << reason;
   }
-  // Every step of the run and its park took exactly one setpoint; none of the hostile ones.
+  // The drives took exactly the setpoints the plant sent (resends aside), one per step: none
+  // of the hostile ones.
+  const JsonValue plant = JsonValue::Parse(ReadText(d + "/run/plant.json"));
+  EXPECT_EQ(Count(sp, "taken"), plant["actuators"]["drives"]["setpoints_sent"].number());
   EXPECT_EQ(Count(sp, "taken"), drive["steps"].number());
   EXPECT_GE(drive["steps"].number(), 20000);
   EXPECT_EQ(drive["watchdog_trips"].number(), 0);
   EXPECT_EQ(drive["final_state"].string(), "disabled");  // the plant's clean exit
-  const JsonValue plant = JsonValue::Parse(ReadText(d + "/run/plant.json"));
   EXPECT_EQ(plant["actuators"]["backend"].string(), "udp");
   EXPECT_EQ(plant["actuators"]["drives"]["exchanges_lost"].number(), 0);
   EXPECT_EQ(plant["fault_bits"].number(), 0);

@@ -136,11 +136,23 @@ TEST(DriveSimulatorTest, PowersUpDisabledWithTheBrakesLocked) {
 TEST(DriveSimulatorTest, OneTransitionPerSetpointAndTheBrakeOnlyReleasesWhenEnabled) {
   Bench b(Params());
   DriveSimulator& s = b.sim();
-  // Release alone, or with switch-on from disabled: never released before enabled.
+  // Release alone, or with switch-on and enable from disabled: never released before enabled,
+  // and a word asking for everything at once does not move a disabled drive at all.
   EXPECT_EQ(b.Send(kControlReleaseBrake), DatagramFault::kNone);
   EXPECT_EQ(s.state(), DriveState::kDisabled);
   EXPECT_TRUE(s.brakes_engaged());
-  EXPECT_EQ(b.Send(kOn), DatagramFault::kNone);  // all three bits from disabled: one step
+  EXPECT_EQ(b.Send(kOn), DatagramFault::kNone);
+  EXPECT_EQ(s.state(), DriveState::kDisabled) << "all three bits from disabled: no step";
+  EXPECT_TRUE(s.brakes_engaged());
+  EXPECT_EQ(b.Send(kSwitchEnable), DatagramFault::kNone);
+  EXPECT_EQ(s.state(), DriveState::kDisabled) << "switch on with enable from disabled: no step";
+  EXPECT_EQ(b.Send(kControlEnableOperation), DatagramFault::kNone);
+  EXPECT_EQ(s.state(), DriveState::kDisabled);
+  ExpectAllStatus(s.MakeFeedback(), kStatusBrakeEngaged,
+                  kStatusReady | kStatusEnabled | kStatusFault);
+  // Switch on without enable operation (CiA 402 shutdown): ready; the release bit changes
+  // nothing there.
+  EXPECT_EQ(b.Send(kControlSwitchOn | kControlReleaseBrake), DatagramFault::kNone);
   EXPECT_EQ(s.state(), DriveState::kReady);
   EXPECT_TRUE(s.brakes_engaged());
   ExpectAllStatus(s.MakeFeedback(), kStatusReady | kStatusBrakeEngaged,
@@ -165,7 +177,10 @@ TEST(DriveSimulatorTest, OneTransitionPerSetpointAndTheBrakeOnlyReleasesWhenEnab
   EXPECT_EQ(b.Send(0), DatagramFault::kNone);
   EXPECT_EQ(s.state(), DriveState::kDisabled);
   // Enabled -> disabled at once when switch_on drops.
+  EXPECT_EQ(b.Send(kOn), DatagramFault::kNone);
+  EXPECT_EQ(s.state(), DriveState::kDisabled);
   EXPECT_EQ(b.Send(kControlSwitchOn), DatagramFault::kNone);
+  EXPECT_EQ(s.state(), DriveState::kReady);
   EXPECT_EQ(b.Send(kOn), DatagramFault::kNone);
   EXPECT_EQ(s.state(), DriveState::kEnabled);
   EXPECT_FALSE(s.brakes_engaged());
@@ -174,6 +189,49 @@ TEST(DriveSimulatorTest, OneTransitionPerSetpointAndTheBrakeOnlyReleasesWhenEnab
   EXPECT_TRUE(s.brakes_engaged());
   EXPECT_EQ(s.counters().enables, 2u);
   EXPECT_EQ(s.counters().fault_resets, 0u);
+  EXPECT_EQ(s.counters().setpoints.refused(), 0u);
+}
+
+// The old rule (disabled -> ready on any word with switch_on) let a bridge that sends
+// switch_on|enable|release every period enable in two: now it never does, from power-up or
+// from a fault reset, however long it repeats it.
+TEST(DriveSimulatorTest, SwitchOnEnableReleaseRepeatedFromDisabledNeverEnables) {
+  DriveSimParams p = Params();
+  Bench b(p);
+  DriveSimulator& s = b.sim();
+  const Vector6d hold = HoldingForces(p.plant, p.initial_pose);
+  const auto never_enables = [&](std::uint16_t control) {
+    for (int i = 0; i < 500; ++i) {
+      b.Period(control, hold);
+      ASSERT_EQ(s.state(), DriveState::kDisabled) << "control " << control << " period " << i;
+      ASSERT_TRUE(s.brakes_engaged());
+      ASSERT_TRUE(s.locked());
+      ASSERT_EQ(s.drive_force(), Vector6d::Zero());
+    }
+  };
+  never_enables(kOn);
+  never_enables(kSwitchEnable);
+  EXPECT_EQ(s.counters().enables, 0u);
+  EXPECT_EQ(s.plant_state().pose, p.initial_pose);
+  // From a fault: the reset edge (with everything else set) disables, and no further.
+  b.Enable(hold);
+  b.Period(kOn, hold);
+  ASSERT_FALSE(s.brakes_engaged());
+  while (s.state() != DriveState::kFault) b.Step();
+  b.Period(kControlFaultReset | kOn, hold);
+  ASSERT_EQ(s.state(), DriveState::kDisabled);
+  never_enables(kControlFaultReset | kOn);  // the bit held
+  never_enables(kOn);
+  EXPECT_EQ(s.counters().enables, 1u);
+  EXPECT_EQ(s.counters().fault_resets, 1u);
+  EXPECT_EQ(s.counters().watchdog_trips, 1u);
+  // The sequence that does enable: switch on alone, then enable (+ release).
+  b.Period(kControlSwitchOn, hold);
+  EXPECT_EQ(s.state(), DriveState::kReady);
+  b.Period(kOn, hold);
+  EXPECT_EQ(s.state(), DriveState::kEnabled);
+  EXPECT_EQ(s.drive_force(), hold);
+  EXPECT_EQ(s.counters().enables, 2u);
 }
 
 TEST(DriveSimulatorTest, AFaultStaysUntilAFaultResetRisingEdge) {
@@ -221,33 +279,45 @@ TEST(DriveSimulatorTest, AFaultStaysUntilAFaultResetRisingEdge) {
 // ---------------------------------------------------------------------------------------------
 // Setpoint checks
 
-// Setpoints valid but for one thing each, that would disable the drives and command a
-// different force were they taken; `newest` is the newest sequence taken.
-std::vector<std::pair<Setpoint, DatagramFault>> Hostile(Bench& b, std::uint64_t newest) {
+// Setpoints valid but for one thing each, that would disable the drives or command a
+// different force were they taken; `newest` is the newest sequence taken. The feedback checks
+// (kLate) apply to setpoints that ask for torque (release brake) only.
+struct HostileSetpoint {
+  Setpoint setpoint;
+  std::uint64_t source = kBridge;
+  DatagramFault why = DatagramFault::kNone;
+};
+std::vector<HostileSetpoint> Hostile(Bench& b, std::uint64_t newest) {
   const Vector6d other = Vector6d::Constant(-1234.0);
   const std::uint64_t fs = b.sim().feedback_sequence();
-  std::vector<std::pair<Setpoint, DatagramFault>> bad;
+  std::vector<HostileSetpoint> bad;
   Setpoint sp = b.Make(0, other);
   sp.platform_id += 1;
-  bad.emplace_back(sp, DatagramFault::kPlatform);
+  bad.push_back({sp, kBridge, DatagramFault::kPlatform});
   sp = b.Make(0, other);
   sp.period_ns += 1;
-  bad.emplace_back(sp, DatagramFault::kPeriod);
+  bad.push_back({sp, kBridge, DatagramFault::kPeriod});
   sp = b.Make(0, other);
   sp.sequence = newest;
-  bad.emplace_back(sp, DatagramFault::kDuplicate);
+  bad.push_back({sp, kBridge, DatagramFault::kDuplicate});
   sp = b.Make(0, other);
   sp.sequence = newest - 3;
-  bad.emplace_back(sp, DatagramFault::kOutOfOrder);
+  bad.push_back({sp, kBridge, DatagramFault::kOutOfOrder});
   sp = b.Make(0, other);
   sp.sequence = 0;
-  bad.emplace_back(sp, DatagramFault::kOutOfOrder);
-  sp = b.Make(0, other);
+  bad.push_back({sp, kBridge, DatagramFault::kOutOfOrder});
+  sp = b.Make(kOn, other);
   sp.feedback_sequence = fs + 1;  // feedback never sent
-  bad.emplace_back(sp, DatagramFault::kMalformed);
-  sp = b.Make(0, other);
+  bad.push_back({sp, kBridge, DatagramFault::kLate});
+  sp = b.Make(kControlReleaseBrake, other);
   sp.feedback_sequence = fs - 6;  // 6 periods > watchdog_timeout (5)
-  bad.emplace_back(sp, DatagramFault::kLate);
+  bad.push_back({sp, kBridge, DatagramFault::kLate});
+  sp = b.Make(kOn, other);
+  sp.feedback_sequence = 0;  // from no feedback at all
+  bad.push_back({sp, kBridge, DatagramFault::kLate});
+  sp = b.Make(0, other);
+  sp.sequence = 1;  // another sender, numbered afresh, while the bridge is live
+  bad.push_back({sp, kOtherBridge, DatagramFault::kSource});
   return bad;
 }
 
@@ -262,13 +332,14 @@ TEST(DriveSimulatorTest, RefusedSetpointsChangeNothingAndAreCountedByReason) {
   ASSERT_FALSE(s.brakes_engaged());
   const std::uint64_t taken = s.counters().setpoints.taken();
   const std::uint64_t newest = b.sequence();
+  const std::uint64_t sessions = s.counters().sessions;
 
   // Only refused setpoints from now on: the watchdog trips as if there were none.
   const double last = b.last_taken();
   std::size_t n = 0;
   while (s.state() == DriveState::kEnabled) {
-    for (const auto& [bad_sp, why] : Hostile(b, newest)) {
-      EXPECT_EQ(s.OnSetpoint(bad_sp, kBridge, b.now()), why);
+    for (const auto& [bad_sp, source, why] : Hostile(b, newest)) {
+      EXPECT_EQ(s.OnSetpoint(bad_sp, source, b.now()), why);
       ASSERT_EQ(s.state(), DriveState::kEnabled);
       ASSERT_FALSE(s.brakes_engaged());
     }
@@ -284,43 +355,115 @@ TEST(DriveSimulatorTest, RefusedSetpointsChangeNothingAndAreCountedByReason) {
   EXPECT_LE(b.now() - p.dt - last, p.watchdog_timeout);
   EXPECT_EQ(s.MakeFeedback().answered_sequence, newest) << "no refused sequence is answered";
   EXPECT_EQ(s.counters().setpoints.taken(), taken);
+  EXPECT_EQ(s.counters().sessions, sessions);
   EXPECT_EQ(Count(s, DatagramFault::kPlatform), n);
   EXPECT_EQ(Count(s, DatagramFault::kPeriod), n);
   EXPECT_EQ(Count(s, DatagramFault::kDuplicate), n);
   EXPECT_EQ(Count(s, DatagramFault::kOutOfOrder), 2 * n);
-  EXPECT_EQ(Count(s, DatagramFault::kMalformed), n);
-  EXPECT_EQ(Count(s, DatagramFault::kLate), n);
-  EXPECT_EQ(s.counters().setpoints.refused(), 7 * n);
+  EXPECT_EQ(Count(s, DatagramFault::kMalformed), 0u) << "unsent feedback is late, not malformed";
+  EXPECT_EQ(Count(s, DatagramFault::kLate), 3 * n);
+  EXPECT_EQ(Count(s, DatagramFault::kSource), n);
+  EXPECT_EQ(s.counters().setpoints.refused(), 9 * n);
   s.OnRefused(DatagramFault::kCrc);
   EXPECT_EQ(Count(s, DatagramFault::kCrc), 1u);
 }
 
+// Torque (release brake) is taken from feedback at most watchdog_timeout old: as old is fine,
+// one period older is late; so is feedback the drives never sent, and none (0).
 TEST(DriveSimulatorTest, FeedbackAsOldAsTheWatchdogIsStillTakenOneOlderIsLate) {
   DriveSimParams p = Params();
   Bench b(p);
   DriveSimulator& s = b.sim();
-  for (int i = 0; i < 10; ++i) b.Step();
+  const Vector6d hold = HoldingForces(p.plant, p.initial_pose);
+  b.Enable(hold);
+  for (int i = 0; i < 10; ++i) b.Period(kSwitchEnable, hold);
+  ASSERT_EQ(s.state(), DriveState::kEnabled);
+  ASSERT_TRUE(s.brakes_engaged());
   const auto periods = static_cast<std::uint64_t>(std::llround(p.watchdog_timeout / p.dt));
-  Setpoint sp = b.Make(kControlSwitchOn);
+  Setpoint sp = b.Make(kOn, hold);
   sp.feedback_sequence = s.feedback_sequence() - periods - 1;
   EXPECT_EQ(s.OnSetpoint(sp, kBridge, b.now()), DatagramFault::kLate);
-  EXPECT_EQ(s.state(), DriveState::kDisabled);
+  EXPECT_EQ(s.state(), DriveState::kEnabled);
+  EXPECT_TRUE(s.brakes_engaged());
   sp.feedback_sequence = s.feedback_sequence() - periods;
   EXPECT_EQ(s.OnSetpoint(sp, kBridge, b.now()), DatagramFault::kNone);
-  EXPECT_EQ(s.state(), DriveState::kReady);
-  // feedback_sequence 0 (none yet) is never late; the newest is fine.
-  sp = b.Make(kControlSwitchOn);
+  EXPECT_EQ(s.state(), DriveState::kEnabled);
+  EXPECT_FALSE(s.brakes_engaged());
+  // feedback_sequence 0 (none yet) or beyond the newest (never sent) is late for torque; the
+  // newest is fine.
+  sp = b.Make(kOn, hold);
   sp.feedback_sequence = 0;
-  EXPECT_EQ(s.OnSetpoint(sp, kBridge, b.now()), DatagramFault::kNone);
-  sp = b.Make(kControlSwitchOn);
+  EXPECT_EQ(s.OnSetpoint(sp, kBridge, b.now()), DatagramFault::kLate);
+  sp = b.Make(kOn, hold);
+  sp.feedback_sequence = s.feedback_sequence() + 1;
+  EXPECT_EQ(s.OnSetpoint(sp, kBridge, b.now()), DatagramFault::kLate);
+  EXPECT_EQ(Count(s, DatagramFault::kLate), 3u);
+  EXPECT_EQ(Count(s, DatagramFault::kMalformed), 0u);
+  sp = b.Make(kOn, hold);
   EXPECT_EQ(sp.feedback_sequence, s.feedback_sequence());
   EXPECT_EQ(s.OnSetpoint(sp, kBridge, b.now()), DatagramFault::kNone);
   // A gap in the sequence is fine (lost datagrams); only going back is refused.
-  sp = b.Make(kControlSwitchOn);
+  sp = b.Make(kOn, hold);
   sp.sequence += 100;
   EXPECT_EQ(s.OnSetpoint(sp, kBridge, b.now()), DatagramFault::kNone);
   EXPECT_EQ(s.MakeFeedback().answered_sequence, sp.sequence);
-  EXPECT_EQ(b.Send(kControlSwitchOn), DatagramFault::kOutOfOrder);
+  EXPECT_EQ(b.Send(kOn, hold), DatagramFault::kOutOfOrder);
+  b.Step();
+  EXPECT_EQ(s.state(), DriveState::kEnabled);
+  EXPECT_EQ(s.drive_force(), hold);
+  EXPECT_EQ(s.counters().setpoints.refused(), 4u);
+}
+
+// With the brakes on a setpoint commands nothing: it is taken whatever its feedback_sequence
+// (stale, none, or one the drives never sent: a bridge getting back in step, or the drives
+// restarted); the same asking for torque is late.
+TEST(DriveSimulatorTest, ABrakedSetpointIsTakenWhateverItsFeedbackTheSameWithReleaseIsLate) {
+  DriveSimParams p = Params();
+  Bench b(p);
+  DriveSimulator& s = b.sim();
+  const Vector6d hold = HoldingForces(p.plant, p.initial_pose);
+  for (int i = 0; i < 200; ++i) b.Step();  // disabled: no watchdog
+  ASSERT_EQ(s.feedback_sequence(), 201u);
+  std::uint64_t late = 0;
+  const auto braked_taken_torque_late = [&](std::uint16_t braked, DriveState want) {
+    const std::uint64_t fs = s.feedback_sequence();
+    for (std::uint64_t f :
+         {std::uint64_t{0}, std::uint64_t{1}, fs - 100, fs - 6, fs + 1, fs + 1000}) {
+      Setpoint sp = b.Make(braked, hold);
+      sp.feedback_sequence = f;
+      EXPECT_EQ(s.OnSetpoint(sp, kBridge, b.now()), DatagramFault::kNone) << "fs " << f;
+      EXPECT_EQ(s.state(), want) << "fs " << f;
+      EXPECT_TRUE(s.brakes_engaged());
+      EXPECT_EQ(s.MakeFeedback().answered_sequence, sp.sequence);
+      for (std::uint16_t torque : {kOn, std::uint16_t{kControlSwitchOn | kControlReleaseBrake},
+                                   std::uint16_t{kControlReleaseBrake}}) {
+        Setpoint t = b.Make(torque, -hold);
+        t.feedback_sequence = f;
+        EXPECT_EQ(s.OnSetpoint(t, kBridge, b.now()), DatagramFault::kLate)
+            << "fs " << f << " control " << torque;
+        ++late;
+        EXPECT_EQ(s.state(), want);
+        EXPECT_TRUE(s.brakes_engaged());
+        EXPECT_EQ(s.MakeFeedback().answered_sequence, sp.sequence);
+      }
+    }
+  };
+  // Switch on alone: disabled -> ready on the first, ready after.
+  braked_taken_torque_late(kControlSwitchOn, DriveState::kReady);
+  b.Step();
+  // Enabled with the brakes on: the same.
+  braked_taken_torque_late(kSwitchEnable, DriveState::kEnabled);
+  b.Step();
+  EXPECT_EQ(s.drive_force(), Vector6d::Zero());
+  EXPECT_TRUE(s.locked());
+  EXPECT_EQ(Count(s, DatagramFault::kLate), late);
+  EXPECT_EQ(s.counters().setpoints.refused(), late);
+  EXPECT_EQ(Count(s, DatagramFault::kMalformed), 0u);
+  EXPECT_EQ(s.counters().enables, 1u);
+  // Torque from the newest feedback is taken.
+  b.Period(kOn, hold);
+  EXPECT_FALSE(s.brakes_engaged());
+  EXPECT_EQ(s.drive_force(), hold);
 }
 
 // The drives serve one bridge: another sender is refused while it is live (and changes
@@ -338,15 +481,16 @@ TEST(DriveSimulatorTest, OneBridgeAtATimeAndANewSessionAfterTheWatchdog) {
   // Live: another sender's valid setpoint, even numbered afresh, is refused.
   Setpoint other = b.Make(0, Vector6d::Constant(-99.0));
   other.sequence = 1;
-  for (int i = 0; i < 5; ++i) {
+  for (int i = 0; i < 6; ++i) {
     other.feedback_sequence = s.feedback_sequence();
+    other.control = i % 2 == 0 ? std::uint16_t{0} : kOn;  // to disable, or to command torque
     EXPECT_EQ(b.Offer(other, kOtherBridge), DatagramFault::kSource);
     EXPECT_EQ(b.Send(kOn, hold), DatagramFault::kNone);
     b.Step();
     ASSERT_EQ(s.state(), DriveState::kEnabled);
     ASSERT_EQ(s.drive_force(), hold);
   }
-  EXPECT_EQ(Count(s, DatagramFault::kSource), 5u);
+  EXPECT_EQ(Count(s, DatagramFault::kSource), 6u);
   EXPECT_EQ(s.counters().sessions, 1u);
   // The bridge falls silent: STO; then the other one may take over, from sequence 1.
   while (s.state() == DriveState::kEnabled) b.Step();
@@ -365,6 +509,213 @@ TEST(DriveSimulatorTest, OneBridgeAtATimeAndANewSessionAfterTheWatchdog) {
   EXPECT_EQ(b.Offer(old, kBridge), DatagramFault::kSource);
   EXPECT_EQ(s.state(), DriveState::kDisabled);
   EXPECT_EQ(s.counters().sessions, 2u);
+  EXPECT_EQ(Count(s, DatagramFault::kSource), 7u);
+  // The other one falls silent in its turn (disabled: no trip): the old bridge may come back.
+  for (int i = 0; i < 6; ++i) b.Step();
+  EXPECT_EQ(s.state(), DriveState::kDisabled);
+  old = b.Make(kControlSwitchOn);
+  EXPECT_EQ(b.Offer(old, kBridge), DatagramFault::kNone);
+  EXPECT_EQ(s.state(), DriveState::kReady);
+  EXPECT_EQ(s.counters().sessions, 3u);
+  EXPECT_EQ(s.counters().watchdog_trips, 1u);
+  other.sequence = 2;
+  other.control = 0;
+  other.feedback_sequence = s.feedback_sequence();
+  EXPECT_EQ(b.Offer(other, kOtherBridge), DatagramFault::kSource);
+  EXPECT_EQ(s.state(), DriveState::kReady);
+}
+
+// After a silence (the watchdog expired) a session is over: the same bridge (restarted, its
+// sequence numbers from 1 again) opens a new one; while it is live, going back is refused.
+TEST(DriveSimulatorTest, AfterASilenceTheSameBridgeMayRestartItsSequenceAtOne) {
+  DriveSimParams p = Params();
+  Bench b(p);
+  DriveSimulator& s = b.sim();
+  const Vector6d hold = HoldingForces(p.plant, p.initial_pose);
+  b.Enable(hold);
+  for (int i = 0; i < 10; ++i) b.Period(kOn, hold);
+  const std::uint64_t newest = b.sequence();
+  ASSERT_GT(newest, 10u);
+  EXPECT_EQ(s.counters().sessions, 1u);
+  Setpoint again = b.Make(kOn, hold);
+  again.sequence = 1;
+  EXPECT_EQ(b.Offer(again, kBridge), DatagramFault::kOutOfOrder) << "live: not a new session";
+  EXPECT_EQ(s.counters().sessions, 1u);
+  // Silent past the watchdog: STO.
+  while (s.state() == DriveState::kEnabled) b.Step();
+  ASSERT_EQ(s.state(), DriveState::kFault);
+  // Restarted: 1, 2, 3, ... from the same address and port.
+  std::uint64_t seq = 0;
+  const auto restarted = [&](std::uint16_t control) {
+    Setpoint sp = b.Make(control, hold);
+    sp.sequence = ++seq;
+    const DatagramFault f = b.Offer(sp, kBridge);
+    b.Step();
+    return f;
+  };
+  EXPECT_EQ(restarted(kControlFaultReset), DatagramFault::kNone);
+  EXPECT_EQ(s.counters().sessions, 2u);
+  EXPECT_EQ(s.MakeFeedback().answered_sequence, 1u);
+  EXPECT_EQ(s.state(), DriveState::kDisabled);
+  EXPECT_EQ(restarted(kControlSwitchOn), DatagramFault::kNone);
+  EXPECT_EQ(restarted(kSwitchEnable), DatagramFault::kNone);
+  EXPECT_EQ(restarted(kOn), DatagramFault::kNone);
+  EXPECT_EQ(s.state(), DriveState::kEnabled);
+  EXPECT_EQ(s.drive_force(), hold);
+  EXPECT_EQ(s.MakeFeedback().answered_sequence, 4u);
+  EXPECT_EQ(s.counters().sessions, 2u) << "one session while it is live";
+  // Within the new session the old numbers count again: going back is refused.
+  again = b.Make(kOn, hold);
+  again.sequence = 3;
+  EXPECT_EQ(b.Offer(again, kBridge), DatagramFault::kOutOfOrder);
+  // A silence while disabled (no STO) ends a session too.
+  b.Period(0);
+  ASSERT_EQ(s.state(), DriveState::kDisabled);
+  for (int i = 0; i < 6; ++i) b.Step();
+  seq = 0;
+  EXPECT_EQ(restarted(kControlSwitchOn), DatagramFault::kNone);
+  EXPECT_EQ(s.state(), DriveState::kReady);
+  EXPECT_EQ(s.counters().sessions, 3u);
+  EXPECT_EQ(s.MakeFeedback().answered_sequence, 1u);
+  EXPECT_EQ(s.counters().watchdog_trips, 1u);
+  EXPECT_EQ(Count(s, DatagramFault::kOutOfOrder), 2u);
+}
+
+// The old rule checked the watchdog only in Step: a setpoint arriving after the timeout but
+// before the next Step fed the watchdog, cancelled the STO that was due and kept the torque on.
+// Now it trips the STO first.
+TEST(DriveSimulatorTest, ASetpointJustAfterTheTimeoutTripsTheStoAndKeepsNoTorque) {
+  DriveSimParams p = Params();
+  p.watchdog_timeout = 0.0053;  // between 5 and 6 periods
+  const Vector6d hold = HoldingForces(p.plant, p.initial_pose);
+  // Enabled with torque, then silent: the Step 5 ms after the last setpoint does not trip.
+  const auto silent = [&](Bench& b) {
+    b.Enable(hold);
+    for (int i = 0; i < 10; ++i) b.Period(kOn, hold);
+    for (int i = 0; i < 4; ++i) b.Step();  // (the last setpoint's own period was one)
+    EXPECT_EQ(b.sim().state(), DriveState::kEnabled);
+    EXPECT_EQ(b.sim().drive_force(), hold);
+    EXPECT_NEAR(b.now() - b.last_taken(), 5 * p.dt, 1e-12);
+  };
+  // Within the timeout (5.2 ms): taken, the torque stays on.
+  {
+    Bench b(p);
+    DriveSimulator& s = b.sim();
+    silent(b);
+    const double t = b.last_taken() + 0.0052;
+    EXPECT_EQ(s.OnSetpoint(b.Make(kOn, hold), kBridge, t), DatagramFault::kNone);
+    EXPECT_EQ(s.state(), DriveState::kEnabled);
+    b.Step();
+    EXPECT_EQ(s.state(), DriveState::kEnabled);
+    EXPECT_EQ(s.drive_force(), hold);
+    EXPECT_EQ(s.counters().watchdog_trips, 0u);
+    EXPECT_EQ(s.counters().sessions, 1u);
+  }
+  // Just after it (5.5 ms), before the Step that would trip: STO at once.
+  Bench b(p);
+  DriveSimulator& s = b.sim();
+  silent(b);
+  const double last = b.last_taken();
+  const double t = last + 0.0055;
+  const std::uint64_t answered = s.MakeFeedback().answered_sequence;
+  const Setpoint late = b.Make(kOn, hold);
+  EXPECT_EQ(s.OnSetpoint(late, kBridge, t), DatagramFault::kNone);
+  EXPECT_EQ(s.state(), DriveState::kFault);
+  EXPECT_TRUE(s.brakes_engaged());
+  EXPECT_EQ(s.drive_force(), Vector6d::Zero()) << "torque off at the trip";
+  EXPECT_EQ(s.counters().watchdog_trips, 1u);
+  EXPECT_EQ(s.counters().sessions, 2u) << "after the silence: a new session";
+  EXPECT_EQ(s.MakeFeedback().answered_sequence, late.sequence);
+  EXPECT_GT(late.sequence, answered);
+  ASSERT_EQ(s.brake_events().size(), 1u);
+  const BrakeEvent& e = s.brake_events()[0];
+  EXPECT_EQ(e.t, t);
+  EXPECT_EQ(e.cause, kStatusStoActive);
+  EXPECT_DOUBLE_EQ(e.since_last_setpoint, t - last);
+  EXPECT_GT(e.since_last_setpoint, p.watchdog_timeout);
+  EXPECT_DOUBLE_EQ(e.previous_step_since, b.now() - last);
+  EXPECT_LE(e.previous_step_since, p.watchdog_timeout);
+  ExpectAllStatus(s.MakeFeedback(), kStatusStoActive | kStatusFault | kStatusBrakeEngaged,
+                  kStatusReady | kStatusEnabled);
+  b.Step();
+  EXPECT_EQ(s.state(), DriveState::kFault);
+  EXPECT_EQ(s.drive_force(), Vector6d::Zero()) << "no force at the next Step";
+  EXPECT_EQ(s.MakeFeedback().force, Vector6d::Zero());
+  EXPECT_TRUE(s.brakes_engaged());
+  EXPECT_EQ(s.counters().watchdog_trips, 1u) << "one trip, not a second one in Step";
+  // The bridge goes on asking for torque: nothing without the reset edge.
+  for (int i = 0; i < 20; ++i) {
+    b.Period(kOn, hold);
+    ASSERT_EQ(s.state(), DriveState::kFault);
+    ASSERT_EQ(s.drive_force(), Vector6d::Zero());
+  }
+  EXPECT_EQ(s.counters().watchdog_trips, 1u);
+  EXPECT_EQ(s.brake_events().size(), 1u);
+}
+
+// The bridge falls silent while the drives are enabled and a foreign sender's setpoint arrives
+// before the Step that would trip: the STO first, then the foreigner's session starts from the
+// fault; its switch_on|enable|release gives no torque, and it has to go through a fault-reset
+// edge, switch on, enable (+ release) over successive setpoints.
+TEST(DriveSimulatorTest, AForeignerAfterASilenceStartsFromTheStoAndEnablesStepByStep) {
+  DriveSimParams p = Params();
+  p.watchdog_timeout = 0.0053;
+  Bench b(p);
+  DriveSimulator& s = b.sim();
+  const Vector6d hold = HoldingForces(p.plant, p.initial_pose);
+  const Vector6d theirs = hold + Vector6d::Constant(40.0);
+  b.Enable(hold);
+  for (int i = 0; i < 10; ++i) b.Period(kOn, hold);
+  for (int i = 0; i < 4; ++i) b.Step();  // 5 ms since the last setpoint: no trip yet
+  ASSERT_EQ(s.state(), DriveState::kEnabled);
+  ASSERT_FALSE(s.brakes_engaged());
+  ASSERT_NEAR(b.now() - b.last_taken(), 5 * p.dt, 1e-12);
+  std::uint64_t seq = 0;
+  const auto foreign = [&](std::uint16_t control, double t) {
+    Setpoint sp = b.Make(control, theirs);
+    sp.sequence = ++seq;
+    return s.OnSetpoint(sp, kOtherBridge, t);
+  };
+  // 5.5 ms after the bridge's last: the trip, then the foreigner's setpoint, taken.
+  EXPECT_EQ(foreign(kOn, b.last_taken() + 0.0055), DatagramFault::kNone);
+  EXPECT_EQ(s.state(), DriveState::kFault);
+  EXPECT_TRUE(s.brakes_engaged());
+  EXPECT_EQ(s.drive_force(), Vector6d::Zero());
+  EXPECT_EQ(s.counters().watchdog_trips, 1u);
+  EXPECT_EQ(s.counters().sessions, 2u);
+  EXPECT_EQ(s.MakeFeedback().answered_sequence, 1u);
+  b.Step();
+  EXPECT_EQ(s.state(), DriveState::kFault);
+  EXPECT_EQ(s.drive_force(), Vector6d::Zero());
+  // Each setpoint one transition, one period apart; torque only at the end.
+  struct Want {
+    std::uint16_t control;
+    DriveState state;
+    bool torque;
+  };
+  const Want steps[] = {
+      {kOn, DriveState::kFault, false},
+      {kControlFaultReset | kOn, DriveState::kDisabled, false},  // the edge
+      {kOn, DriveState::kDisabled, false},                       // everything at once: no
+      {kControlSwitchOn, DriveState::kReady, false},
+      {kControlSwitchOn | kControlReleaseBrake, DriveState::kReady, false},
+      {kSwitchEnable, DriveState::kEnabled, false},
+      {kOn, DriveState::kEnabled, true},
+  };
+  for (const Want& w : steps) {
+    EXPECT_EQ(foreign(w.control, b.now()), DatagramFault::kNone) << "control " << w.control;
+    b.Step();
+    EXPECT_EQ(s.state(), w.state) << "control " << w.control;
+    EXPECT_EQ(s.brakes_engaged(), !w.torque) << "control " << w.control;
+    EXPECT_EQ(s.drive_force(), w.torque ? theirs : Vector6d::Zero()) << "control " << w.control;
+  }
+  EXPECT_EQ(s.counters().sessions, 2u);
+  EXPECT_EQ(s.counters().fault_resets, 1u);
+  EXPECT_EQ(s.counters().watchdog_trips, 1u);
+  EXPECT_EQ(s.counters().enables, 2u);
+  // The first bridge, back: the foreigner is the bridge served now.
+  EXPECT_EQ(b.Send(kControlSwitchOn), DatagramFault::kSource);
+  EXPECT_EQ(s.state(), DriveState::kEnabled);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -416,14 +767,20 @@ TEST(DriveSimulatorTest, WatchdogTripsStoExactlyAfterTheTimeout) {
   ExpectAllStatus(fb, kStatusStoActive | kStatusFault | kStatusBrakeEngaged,
                   kStatusReady | kStatusEnabled);
 
-  // Re-enable: nothing without the reset edge, then switch-on, enable (+ release).
+  // Re-enable (a new session after the silence): nothing without the reset edge, then
+  // switch-on alone (everything at once does not leave disabled), enable (+ release).
+  EXPECT_EQ(s.counters().sessions, 1u);
   for (int i = 0; i < 3; ++i) b.Period(kOn, f);
   EXPECT_EQ(s.state(), DriveState::kFault);
   EXPECT_EQ(s.drive_force(), Vector6d::Zero());
+  EXPECT_EQ(s.counters().sessions, 2u);
   b.Period(kControlFaultReset, f);
   EXPECT_EQ(s.state(), DriveState::kDisabled);
   ExpectAllStatus(s.MakeFeedback(), kStatusBrakeEngaged, kStatusStoActive | kStatusFault);
   b.Period(kOn, f);
+  EXPECT_EQ(s.state(), DriveState::kDisabled);
+  EXPECT_EQ(s.drive_force(), Vector6d::Zero());
+  b.Period(kControlSwitchOn, f);
   EXPECT_EQ(s.state(), DriveState::kReady);
   EXPECT_EQ(s.drive_force(), Vector6d::Zero());
   b.Period(kSwitchEnable, f);
@@ -433,6 +790,7 @@ TEST(DriveSimulatorTest, WatchdogTripsStoExactlyAfterTheTimeout) {
   EXPECT_FALSE(s.brakes_engaged());
   EXPECT_EQ(s.drive_force(), f);
   EXPECT_EQ(s.counters().watchdog_trips, 1u);
+  EXPECT_EQ(s.counters().sessions, 2u);
 }
 
 TEST(DriveSimulatorTest, NoWatchdogTripWhileDisabled) {
@@ -801,7 +1159,7 @@ TEST(DriveSimulatorTest, OverTemperatureTripsWhenTheI2tModelSaysAndResetWaitsFor
 TEST(DriveSimulatorTest, RandomHostileSetpointStreamsKeepTheDrivesSafe) {
   std::mt19937 rng(2024);
   std::uniform_real_distribution<double> u(0.0, 1.0);
-  int trips_checked = 0, enabled_steps = 0;
+  int trips_checked = 0, enabled_steps = 0, torque_setpoints = 0;
   for (int run = 0; run < 12; ++run) {
     DriveSimParams p = Params();
     p.force_bandwidth = run % 3 == 0 ? 0.0 : 50.0 * (run % 3);
@@ -811,7 +1169,8 @@ TEST(DriveSimulatorTest, RandomHostileSetpointStreamsKeepTheDrivesSafe) {
     const Vector6d hold = HoldingForces(p.plant, p.initial_pose);
     const double lim = p.plant.leg_force_limit;
     std::uint64_t seq = 0;
-    int silent = 0;  // periods left without setpoints
+    std::uint64_t served = kBridge;  // the sender of the newest setpoint taken
+    int silent = 0;                  // periods left without setpoints
     for (int n = 0; n < 4000; ++n) {
       if (silent > 0) {
         --silent;
@@ -854,7 +1213,38 @@ TEST(DriveSimulatorTest, RandomHostileSetpointStreamsKeepTheDrivesSafe) {
             for (int i = 0; i < 6; ++i) sp.value[i] += 0.01 * (2.0 * u(rng) - 1.0);
             if (u(rng) < 0.05) sp.value[static_cast<int>(u(rng) * 6)] = 1e300;
           }
-          b.Offer(sp, u(rng) < 0.03 ? kOtherBridge : kBridge);
+          const std::uint64_t source = u(rng) < 0.03 ? kOtherBridge : kBridge;
+          const bool on = s.state() == DriveState::kReady || s.state() == DriveState::kEnabled;
+          const bool expired = b.now() - b.last_taken() > p.watchdog_timeout;
+          const std::uint64_t trips = s.counters().watchdog_trips;
+          const std::uint64_t sessions = s.counters().sessions;
+          const DatagramFault f = b.Offer(sp, source);
+          // The watchdog first: a setpoint after the timeout trips the drives before it counts.
+          if (on && expired) {
+            ASSERT_EQ(s.state(), DriveState::kFault) << "run " << run << " n " << n;
+            ASSERT_TRUE(s.brakes_engaged());
+            ASSERT_EQ(s.counters().watchdog_trips, trips + 1);
+          } else {
+            ASSERT_EQ(s.counters().watchdog_trips, trips) << "run " << run << " n " << n;
+          }
+          // One bridge while it is live; after a silence, anyone.
+          ASSERT_EQ(f == DatagramFault::kSource, !expired && source != served)
+              << "run " << run << " n " << n;
+          // Torque only from feedback the drives sent within the watchdog.
+          if (f == DatagramFault::kNone && (sp.control & kControlReleaseBrake) != 0) {
+            ASSERT_NE(sp.feedback_sequence, 0u) << "run " << run << " n " << n;
+            ASSERT_LE(sp.feedback_sequence, fs);
+            ASSERT_LE(static_cast<double>(fs - sp.feedback_sequence) * p.dt, p.watchdog_timeout);
+          }
+          if (f == DatagramFault::kNone) served = source;
+          // A session opens after a silence only, from the fault or disabled, braked.
+          ASSERT_EQ(s.counters().sessions, sessions + (f == DatagramFault::kNone && expired))
+              << "run " << run << " n " << n;
+          if (s.counters().sessions != sessions) {
+            ASSERT_NE(s.state(), DriveState::kEnabled) << "run " << run << " n " << n;
+            ASSERT_TRUE(s.brakes_engaged());
+          }
+          if (f == DatagramFault::kNone && !s.brakes_engaged()) ++torque_setpoints;
         }
       }
       const DriveState before = s.state();
@@ -892,6 +1282,7 @@ TEST(DriveSimulatorTest, RandomHostileSetpointStreamsKeepTheDrivesSafe) {
   }
   EXPECT_GT(trips_checked, 20) << "the streams exercised the watchdog";
   EXPECT_GT(enabled_steps, 1000) << "and the drives were on for a while";
+  EXPECT_GT(torque_setpoints, 1000) << "torque was asked for and taken";
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -280,5 +280,66 @@ TEST(ModeMachineTest, DriveFaultBrakesFromAnyModeAndAddsToOtherFaults) {
   EXPECT_EQ(o.source, ForceSource::kBrakes);
 }
 
+// An E-STOP requested while the drives (or the sensing) are not ok is not lost: it is latched
+// with the brake faults (FAULT on the brakes), stays latched while they last and after, and a
+// RESET with both back clears it with them.
+TEST(ModeMachineTest, EStopWhileTheDrivesAreNotOkIsLatchedWithTheDriveFault) {
+  ModeParams p = Params();
+  p.start_engaged = true;
+  ModeMachineState s = InitialModeState(p);
+  Vector6d pose = p.park_pose;
+  pose[kZ] = 0.55;
+  StepModeMachine(p, At(0.0, pose), &s);
+  ModeInputs in = At(0.001, pose);
+  in.drives_ok = false;
+  StepModeMachine(p, in, &s);
+  ASSERT_EQ(s.faults, kFaultDrive);
+  in = At(0.002, pose, ModeRequest::kEStop);
+  in.drives_ok = false;
+  ModeOutputs o = StepModeMachine(p, in, &s);
+  EXPECT_EQ(s.mode, PlatformMode::kFault);
+  EXPECT_EQ(s.faults, kFaultDrive | kFaultEStop);
+  EXPECT_EQ(o.source, ForceSource::kBrakes);
+  EXPECT_TRUE(o.changed);
+  // Again: nothing new.
+  in.t = 0.003;
+  o = StepModeMachine(p, in, &s);
+  EXPECT_EQ(s.faults, kFaultDrive | kFaultEStop);
+  EXPECT_EQ(o.source, ForceSource::kBrakes);
+  EXPECT_FALSE(o.changed);
+  // The drives back, no RESET: both stay latched, the brakes hold.
+  for (double t = 0.1; t < 3.0; t += 0.1) {
+    o = StepModeMachine(p, At(t, pose, ModeRequest::kNone, false), &s);
+    ASSERT_EQ(o.source, ForceSource::kBrakes) << "t = " << t;
+    ASSERT_EQ(s.faults, kFaultDrive | kFaultEStop);
+    ASSERT_EQ(s.mode, PlatformMode::kFault);
+  }
+  o = StepModeMachine(p, At(3.0, pose, ModeRequest::kReset, false), &s);
+  EXPECT_EQ(s.mode, PlatformMode::kParking);
+  EXPECT_EQ(s.faults, 0u);
+  EXPECT_EQ(o.source, ForceSource::kLocal);
+
+  // From IDLE, the drives and the sensing failing in the period of the E-STOP: all three.
+  ModeMachineState idle = InitialModeState(Params());
+  StepModeMachine(p, At(0.0, p.park_pose, ModeRequest::kNone, false), &idle);
+  ASSERT_EQ(idle.mode, PlatformMode::kIdle);
+  in = At(0.1, p.park_pose, ModeRequest::kEStop, false);
+  in.drives_ok = false;
+  in.sensing_ok = false;
+  o = StepModeMachine(p, in, &idle);
+  EXPECT_EQ(idle.mode, PlatformMode::kFault);
+  EXPECT_EQ(idle.faults, kFaultDrive | kFaultForwardKinematics | kFaultEStop);
+  EXPECT_EQ(o.source, ForceSource::kBrakes);
+  // Sensing alone failing: the E-STOP with the forward-kinematics fault.
+  ModeMachineState fk = InitialModeState(p);
+  StepModeMachine(p, At(0.0, pose), &fk);
+  in = At(0.1, pose, ModeRequest::kEStop);
+  in.sensing_ok = false;
+  o = StepModeMachine(p, in, &fk);
+  EXPECT_EQ(fk.mode, PlatformMode::kFault);
+  EXPECT_EQ(fk.faults, kFaultForwardKinematics | kFaultEStop);
+  EXPECT_EQ(o.source, ForceSource::kBrakes);
+}
+
 }  // namespace
 }  // namespace stewart

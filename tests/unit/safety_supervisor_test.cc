@@ -68,6 +68,7 @@ class Harness {
     in.sensing_ok = sensing_ok;
     in.drives_ok = drives_ok_;
     in.pose = pose_;
+    in.pose_dot = pose_dot_;
     const SupervisorOutput out = sup_.Tick(in);
     EXPECT_TRUE(out.leg_forces.allFinite());
     EXPECT_LE(out.leg_forces.cwiseAbs().maxCoeff(), params_.leg_force_limit);
@@ -97,6 +98,7 @@ class Harness {
   SafetySupervisor& sup() { return sup_; }
   std::int64_t k() const { return k_; }
   Vector6d& pose() { return pose_; }
+  Vector6d& pose_dot() { return pose_dot_; }  // sensed; zero (at rest) unless set
   bool accepted() const { return accepted_; }
   bool& drives_ok() { return drives_ok_; }
   // The events of the last tick.
@@ -107,6 +109,7 @@ class Harness {
   SafetySupervisor sup_;
   std::int64_t k_ = 0;
   Vector6d pose_;
+  Vector6d pose_dot_ = Vector6d::Zero();
   bool accepted_ = false;
   bool drives_ok_ = true;
   std::vector<SupervisorEvent> events_;
@@ -625,6 +628,163 @@ TEST(SafetySupervisorTest, AResetTheDrivesDoNotClearWithinResetTicksIsRefused) {
   EXPECT_TRUE(out.acknowledge_drive_faults);
   EXPECT_EQ(h.sup().mode().mode, PlatformMode::kParking);
   EXPECT_EQ(out.source, AppliedSource::kLocalLaw);
+  EXPECT_EQ(h.sup().counters().reset_refused, 1u);
+}
+
+// Runs engaged, then the drives fault: FAULT on the brakes with kFaultDrive latched.
+void EngageThenDriveFault(Harness& h) {
+  h.Engage();
+  for (int i = 0; i < 10; ++i) h.Step();
+  h.drives_ok() = false;
+  h.Step();
+  ASSERT_EQ(h.sup().mode().mode, PlatformMode::kFault);
+  ASSERT_EQ(h.sup().mode().faults, kFaultDrive);
+}
+
+// An E-STOP while a RESET of a drive fault waits for the drives cancels that RESET: it is
+// never taken later (drives ok and at rest), the E-STOP is latched with the drive fault, and
+// the drives are no longer asked to clear. A new RESET is needed.
+TEST(SafetySupervisorTest, AnEStopCancelsAPendingDriveReset) {
+  Harness h(Params());
+  EngageThenDriveFault(h);
+  SupervisorOutput out = h.Step(ModeRequest::kReset);
+  EXPECT_TRUE(out.acknowledge_drive_faults);
+  for (int i = 0; i < 5; ++i) ASSERT_TRUE(h.Step().acknowledge_drive_faults);
+  out = h.Step(ModeRequest::kEStop);  // the drives still not ok
+  EXPECT_FALSE(out.acknowledge_drive_faults) << "cancelled";
+  EXPECT_EQ(h.sup().mode().mode, PlatformMode::kFault);
+  EXPECT_EQ(h.sup().mode().faults, kFaultDrive | kFaultEStop);
+  EXPECT_EQ(out.source, AppliedSource::kBrakes);
+  EXPECT_TRUE(out.mode_changed);
+  // The drives clear, the legs are at rest: the cancelled RESET is not taken.
+  h.drives_ok() = true;
+  for (int i = 0; i < 300; ++i) {
+    out = h.Step();
+    ASSERT_EQ(h.sup().mode().mode, PlatformMode::kFault) << i;
+    ASSERT_EQ(h.sup().mode().faults, kFaultDrive | kFaultEStop) << i;
+    ASSERT_EQ(out.source, AppliedSource::kBrakes) << i;
+    ASSERT_FALSE(out.acknowledge_drive_faults) << i;
+    ASSERT_TRUE(h.events().empty()) << i;
+  }
+  EXPECT_EQ(h.sup().counters().reset_refused, 0u) << "cancelled, not refused";
+  // A new RESET, the drives ok and at rest: taken at once.
+  out = h.Step(ModeRequest::kReset);
+  EXPECT_TRUE(out.acknowledge_drive_faults);
+  EXPECT_EQ(h.sup().mode().mode, PlatformMode::kParking);
+  EXPECT_EQ(h.sup().mode().faults, 0u);
+  EXPECT_EQ(out.source, AppliedSource::kLocalLaw);
+
+  // The same while the RESET waits for the legs to come to rest (the drives ok): the E-STOP
+  // reaches the mode machine (E-STOP, braked on the latched drive fault) and the RESET is not
+  // taken when they do.
+  SupervisorParams p = Params();
+  Harness m(p);
+  EngageThenDriveFault(m);
+  m.drives_ok() = true;
+  m.pose_dot()[kZ] = 0.05;
+  out = m.Step(ModeRequest::kReset);
+  EXPECT_TRUE(out.acknowledge_drive_faults);
+  EXPECT_EQ(m.sup().mode().mode, PlatformMode::kFault);
+  out = m.Step(ModeRequest::kEStop);
+  EXPECT_FALSE(out.acknowledge_drive_faults);
+  EXPECT_EQ(m.sup().mode().mode, PlatformMode::kEStop);
+  EXPECT_EQ(m.sup().mode().faults, kFaultDrive | kFaultEStop);
+  EXPECT_EQ(out.source, AppliedSource::kBrakes);
+  m.pose_dot().setZero();
+  for (int i = 0; i < p.drive_reset_ticks + 10; ++i) {
+    out = m.Step();
+    ASSERT_EQ(m.sup().mode().mode, PlatformMode::kEStop) << i;
+    ASSERT_EQ(m.sup().mode().faults, kFaultDrive | kFaultEStop) << i;
+    ASSERT_EQ(out.source, AppliedSource::kBrakes) << i;
+    ASSERT_FALSE(out.acknowledge_drive_faults) << i;
+  }
+  EXPECT_EQ(m.sup().counters().reset_refused, 0u);
+}
+
+// A RESET of a drive fault waits for the drives to clear and for the legs to be at rest under
+// the brakes (every |pose_dot| <= settle_velocity): either alone is not enough; it is taken on
+// the first tick with both.
+TEST(SafetySupervisorTest, ADriveResetWaitsForTheLegsAtRestAndIsTakenWithBoth) {
+  const SupervisorParams p = Params();
+  const double v = p.modes.settle_velocity;
+  Harness h(p);
+  EngageThenDriveFault(h);
+  h.pose_dot()[kX] = 10.0 * v;
+  SupervisorOutput out = h.Step(ModeRequest::kReset);
+  EXPECT_TRUE(out.acknowledge_drive_faults);
+  struct Tick {
+    bool drives_ok;
+    Vector6d pose_dot;
+  };
+  Vector6d just_over = Vector6d::Zero();
+  just_over[kYaw] = -1.0001 * v;  // any component, either sign
+  Vector6d moving = Vector6d::Zero();
+  moving[kX] = 10.0 * v;
+  const Tick waits[] = {
+      {false, moving}, {true, moving},    {false, Vector6d::Zero()},      {true, just_over},
+      {false, moving}, {true, just_over}, {false, Vector6d::Constant(v)},
+  };
+  for (const Tick& w : waits) {
+    h.drives_ok() = w.drives_ok;
+    h.pose_dot() = w.pose_dot;
+    for (int i = 0; i < 10; ++i) {
+      out = h.Step();
+      ASSERT_TRUE(out.acknowledge_drive_faults) << w.drives_ok << " " << i;
+      ASSERT_EQ(h.sup().mode().mode, PlatformMode::kFault);
+      ASSERT_EQ(h.sup().mode().faults, kFaultDrive);
+      ASSERT_EQ(out.source, AppliedSource::kBrakes);
+      ASSERT_TRUE(h.events().empty());
+    }
+  }
+  // Both, the legs exactly at the settle velocity: taken on this tick.
+  h.drives_ok() = true;
+  h.pose_dot() = Vector6d::Constant(-v);
+  out = h.Step();
+  EXPECT_EQ(h.sup().mode().mode, PlatformMode::kParking);
+  EXPECT_TRUE(h.sup().mode().local_parking);
+  EXPECT_EQ(h.sup().mode().faults, 0u);
+  EXPECT_EQ(out.source, AppliedSource::kLocalLaw);
+  EXPECT_TRUE(out.mode_changed);
+  EXPECT_EQ(h.sup().counters().reset_refused, 0u);
+  out = h.Step();
+  EXPECT_FALSE(out.acknowledge_drive_faults);
+}
+
+// Legs that never come to rest: the RESET is refused after drive_reset_ticks (kDrivesNotReady)
+// though the drives cleared, and coming to rest later does not take it.
+TEST(SafetySupervisorTest, ADriveResetIsRefusedWhenTheLegsDoNotComeToRestWithinResetTicks) {
+  SupervisorParams p = Params();
+  p.drive_reset_ticks = 50;
+  Harness h(p);
+  EngageThenDriveFault(h);
+  h.drives_ok() = true;
+  h.pose_dot()[kZ] = -0.1;
+  SupervisorOutput out = h.Step(ModeRequest::kReset);  // tick 1 of 50
+  EXPECT_TRUE(out.acknowledge_drive_faults);
+  for (int tick = 2; tick < p.drive_reset_ticks; ++tick) {
+    out = h.Step();
+    ASSERT_TRUE(out.acknowledge_drive_faults) << tick;
+    ASSERT_TRUE(h.events().empty()) << tick;
+    ASSERT_EQ(h.sup().mode().mode, PlatformMode::kFault) << tick;
+  }
+  out = h.Step();  // tick 50: refused
+  EXPECT_EQ(h.sup().counters().reset_refused, 1u);
+  ASSERT_EQ(h.events().size(), 1u);
+  EXPECT_EQ(h.events()[0].kind, SupervisorEvent::Kind::kResetRefused);
+  EXPECT_EQ(h.events()[0].reason, static_cast<std::uint8_t>(RequestRefusal::kDrivesNotReady));
+  EXPECT_EQ(h.sup().mode().mode, PlatformMode::kFault);
+  EXPECT_EQ(h.sup().mode().faults, kFaultDrive);
+  EXPECT_EQ(out.source, AppliedSource::kBrakes);
+  // At rest now: too late for that RESET.
+  h.pose_dot().setZero();
+  for (int i = 0; i < 100; ++i) {
+    out = h.Step();
+    ASSERT_EQ(h.sup().mode().mode, PlatformMode::kFault) << i;
+    ASSERT_FALSE(out.acknowledge_drive_faults) << i;
+    ASSERT_EQ(out.source, AppliedSource::kBrakes);
+  }
+  out = h.Step(ModeRequest::kReset);
+  EXPECT_EQ(h.sup().mode().mode, PlatformMode::kParking);
   EXPECT_EQ(h.sup().counters().reset_refused, 1u);
 }
 
