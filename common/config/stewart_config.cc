@@ -572,6 +572,10 @@ SupervisorParams MakeSupervisorParams(const StewartConfig& config) {
   return p;
 }
 
+Vector6d InitialPose(const StewartConfig& c) {
+  return c.modes.start_engaged ? c.geometry.neutral_pose : c.modes.park_pose;
+}
+
 ScenarioConfig MakeScenarioConfig(const StewartConfig& c) {
   ScenarioConfig s;
   s.controller.geometry = c.geometry;

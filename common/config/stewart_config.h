@@ -200,6 +200,9 @@ void ValidateConfig(const StewartConfig& config, std::string_view origin);
 // The scenario that stewart-sim runs: the plant's true inertia is the nominal one scaled.
 ScenarioConfig MakeScenarioConfig(const StewartConfig& config);
 
+// Where a run starts, at rest: the neutral pose when started engaged, else the park pose.
+Vector6d InitialPose(const StewartConfig& config);
+
 // The plant's safety supervisor as the config sets it up: its local law is the controller's
 // nominal model with the same gains.
 SupervisorParams MakeSupervisorParams(const StewartConfig& config);

@@ -45,8 +45,7 @@ class CueingNode {
     telemetry_.Start(LoopPriority(config));
     follower_params_ = MakeDemandFollowerParams(config);
     ValidateDemandFollowerParams(follower_params_);
-    const Vector6d start =
-        config.modes.start_engaged ? config.geometry.neutral_pose : config.modes.park_pose;
+    const Vector6d start = InitialPose(config);
     follower_.output = StillReference(start);
     follower_.target = start;
     last_.reserve(2);

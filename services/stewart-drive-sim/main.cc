@@ -31,7 +31,7 @@ stewart::drive::DriveSimParams MakeParams(const stewart::StewartConfig& c) {
   stewart::drive::DriveSimParams p;
   p.plant = scenario.plant;
   p.disturbance = scenario.disturbance;
-  p.initial_pose = c.modes.start_engaged ? c.geometry.neutral_pose : c.modes.park_pose;
+  p.initial_pose = stewart::InitialPose(c);
   p.dt = c.dt;
   p.platform_id = c.service.platform_id;
   p.watchdog_timeout = c.drives.watchdog_timeout;

@@ -91,13 +91,10 @@ class PlantNode {
       backend_ =
           std::make_unique<UdpDriveBackend>(config, config.service.loop == LoopMode::kLockstep);
     } else {
-      backend_ = std::make_unique<SimulatedPlatform>(
-          scenario.plant,
-          config.modes.start_engaged ? config.geometry.neutral_pose : config.modes.park_pose,
-          scenario.disturbance);
+      backend_ = std::make_unique<SimulatedPlatform>(scenario.plant, InitialPose(config),
+                                                     scenario.disturbance);
     }
-    sensed_.pose =
-        config.modes.start_engaged ? config.geometry.neutral_pose : config.modes.park_pose;
+    sensed_.pose = InitialPose(config);
     sensed_.valid = true;
   }
 
@@ -346,12 +343,13 @@ class PlantNode {
     tick.pose = sensed_.pose;
     tick.pose_dot = sensed_.pose_dot;
     tick.command_timed_out = command_timed_out_;
-    std::string problem;
-    tick.drives_ok = backend_->Healthy(&problem);
-    if (tick.drives_ok != drives_ok_) {  // logged on change, not every tick
+    tick.drives_ok = backend_->Healthy(nullptr);
+    if (tick.drives_ok != drives_ok_) {  // logged on change, and only then the reason formatted
       if (tick.drives_ok) {
         spdlog::info("drives ok again at step {}", k);
       } else {
+        std::string problem;
+        backend_->Healthy(&problem);
         spdlog::error("drives at step {}: {}; brakes until a reset", k, problem);
       }
       drives_ok_ = tick.drives_ok;

@@ -230,29 +230,35 @@ void UdpDriveBackend::Apply(const Vector6d& leg_forces, bool brakes, double /*dt
 }
 
 bool UdpDriveBackend::Healthy(std::string* problem) const {
-  auto fail = [&](std::string why) {
-    if (problem != nullptr) *problem = std::move(why);
+  // The reason is formatted only when asked for (the plant asks on a change, not every tick).
+  auto fail = [&](const auto& why) {
+    if (problem != nullptr) *problem = why();
     return false;
   };
-  if (silent_) return fail("the drives did not answer a setpoint");
-  if (!lockstep_ && Now() - feedback_time_ > feedback_timeout_) {
-    return fail("no drive feedback for " + std::to_string((Now() - feedback_time_) * 1e3) + " ms");
+  if (silent_) return fail([] { return std::string("the drives did not answer a setpoint"); });
+  const double age = Now() - feedback_time_;
+  if (!lockstep_ && age > feedback_timeout_) {
+    return fail([&] { return fmt::format("no drive feedback for {:.1f} ms", age * 1e3); });
   }
   for (int i = 0; i < 6; ++i) {
     const std::uint16_t s = feedback_.status[static_cast<std::size_t>(i)];
     if ((s & (drive::kStatusFault | drive::kStatusStoActive)) != 0 ||
         feedback_.state == DriveState::kFault) {
-      return fail("drive " + std::to_string(i + 1) + ": " +
-                  ((s & drive::kStatusStoActive) ? "STO" : "fault") + " (status 0x" +
-                  fmt::format("{:02x}", s) + ")");
+      return fail([&] {
+        return fmt::format("drive {}: {} (status 0x{:02x})", i + 1,
+                           (s & drive::kStatusStoActive) ? "STO" : "fault", s);
+      });
     }
   }
-  if (torque_wait_ > kEnablePeriods) return fail("the drives did not enable");
+  if (torque_wait_ > kEnablePeriods) {
+    return fail([] { return std::string("the drives did not enable"); });
+  }
   // Brakes commanded (and answered): every drive must say they are engaged.
   if (last_brake_seq_ > last_torque_seq_ && feedback_.answered_sequence >= last_brake_seq_) {
     for (int i = 0; i < 6; ++i) {
       if ((feedback_.status[static_cast<std::size_t>(i)] & drive::kStatusBrakeEngaged) == 0) {
-        return fail("drive " + std::to_string(i + 1) + ": brakes commanded, reported released");
+        return fail(
+            [&] { return fmt::format("drive {}: brakes commanded, reported released", i + 1); });
       }
     }
   }
