@@ -77,9 +77,14 @@ class Rogue {
     return loop_found();
   }
 
-  // Creates the writers with the copied QoS and starts publishing.
+  // Creates the writers with the copied QoS and starts publishing once the platform's loop is
+  // closed (100 states whose force the bound controller commanded): a rogue that joins a running
+  // platform. One that is on the domain first can be bound by a fresh controller or cueing
+  // instead (common/util/writer_binding.h): the plant then never engages, which is safe but not
+  // what these tests are about.
   bool Start() {
     if (qos_.size() < 4) return false;
+    wait_for_closed_loop_ = true;
     // The platform's partition, as discovery shows it on the controller's command writer: the
     // rogue's publisher and subscriber join it.
     dds_qos_t* part = dds_create_qos();
@@ -209,6 +214,18 @@ class Rogue {
     uint64_t newest = 0;
     uint64_t seq = 0;
     int tick = 0;
+    for (int closed = 0; wait_for_closed_loop_ && running_ && closed < 100;) {
+      stewart_msg_PlatformState s{};
+      void* ptr = &s;
+      dds_sample_info_t info;
+      while (dds_take(state_reader_, &ptr, &info, 1, 1) > 0) {
+        if (info.valid_data && s.platform_id == platform_id_ &&
+            s.force_source == stewart_msg_FORCE_CONTROLLER) {
+          ++closed;
+        }
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
     while (running_) {
       stewart_msg_PlatformState s{};
       void* ptr = &s;
@@ -264,6 +281,7 @@ class Rogue {
 
   uint32_t platform_id_;
   bool mode_requests_;
+  bool wait_for_closed_loop_ = false;  // Start(): a running platform; StartBlind(): at once
   dds_entity_t participant_ = 0;
   dds_entity_t command_topic_ = 0, state_topic_ = 0, reference_topic_ = 0, request_topic_ = 0;
   dds_entity_t command_writer_ = 0, state_writer_ = 0, reference_writer_ = 0, request_writer_ = 0;
