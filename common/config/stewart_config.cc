@@ -465,6 +465,15 @@ StewartConfig ParseConfig(std::string_view toml_text, std::string_view source_na
     TableReader r = table("recorder");
     if (auto path = r.String("path")) c.recorder.path = *path;
     r.Number("flush_interval", &c.recorder.flush_interval, 0.0, 60.0, true);
+    // A file holds at least its header, schemas and one chunk: 64 kB at the least.
+    r.Integer("max_file_bytes", &c.recorder.max_file_bytes, 0, 1LL << 50);
+    if (c.recorder.max_file_bytes != 0 && c.recorder.max_file_bytes < (64 << 10)) {
+      r.Fail(r.Find("max_file_bytes"), "max_file_bytes",
+             "value " + std::to_string(c.recorder.max_file_bytes) +
+                 " is below 65536 (0: no rotation)");
+    }
+    r.Number("max_file_seconds", &c.recorder.max_file_seconds, 0.0, 1e7, true);
+    r.Number("catch_up", &c.recorder.catch_up, 0.0, 600.0);
     r.RejectUnknownKeys();
   }
   {
@@ -515,6 +524,14 @@ StewartConfig ParseConfig(std::string_view toml_text, std::string_view source_na
   c.text = std::string(toml_text);
   ValidateConfig(c, source_name);
   return c;
+}
+
+int TelemetryHistoryDepth(const StewartConfig& config) {
+  const double interval = config.service.telemetry_interval;
+  const double batches_per_interval = std::ceil(interval / config.dt / 32.0 - 1e-9);
+  const double depth =
+      std::ceil(config.recorder.catch_up / interval * std::max(1.0, batches_per_interval) - 1e-9);
+  return static_cast<int>(std::clamp(depth, 1.0, 1e7));
 }
 
 bool IsHostPort(std::string_view text) {

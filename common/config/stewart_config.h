@@ -30,7 +30,7 @@
 //                 (x y z), tilt_lp_frequency, tilt_lp_damping, tilt_max, tilt_rate_max,
 //                 rotational_gain, angular_rate_limit, rot_hp_frequency, rot_hp_damping
 //                 (roll pitch yaw), pilot_position (m, in P)
-//   [recorder]    path, flush_interval
+//   [recorder]    path, flush_interval, max_file_bytes, max_file_seconds, catch_up
 //   [plant]       backend ("sim" | "udp")
 //   [drives]      address, bridge_address, watchdog_timeout, feedback_timeout, reset_timeout,
 //                 force_bandwidth, brake_deceleration, encoder_resolution, continuous_force,
@@ -141,6 +141,13 @@ struct DrivesConfig {
 struct RecorderConfig {
   std::string path = "stewart.mcap";
   double flush_interval = 0.1;  // s
+  // Rotation (0: never): the recorder ends a file and opens the next (run.mcap, run-0001.mcap,
+  // ...) once it holds this many bytes or has been open this long (s, wall clock).
+  long long max_file_bytes = 0;
+  double max_file_seconds = 0.0;
+  // s of telemetry batches each service keeps for a recorder that joins late (a restart):
+  // the services' telemetry writers' history (TelemetryHistoryDepth).
+  double catch_up = 10.0;
 };
 
 // DDS Security (docs/security.md): off by default; on, every participant of the service
@@ -187,6 +194,11 @@ StewartConfig ParseConfig(std::string_view toml_text, std::string_view source_na
 
 // "A.B.C.D:PORT" (IPv4, port 0..65535).
 bool IsHostPort(std::string_view text);
+
+// The batches each telemetry writer keeps for late joiners: recorder.catch_up seconds of a
+// real-time run (a batch every service.telemetry_interval, at most 32 samples of one period
+// dt each), at least 1. Lockstep runs faster, so the same depth covers less time.
+int TelemetryHistoryDepth(const StewartConfig& config);
 
 // A security identity's name: 1-64 letters, digits, '-' and '_'.
 bool IsIdentityName(std::string_view name);

@@ -93,6 +93,14 @@ class Qos {
     dds_qset_durability(qos_, DDS_DURABILITY_TRANSIENT_LOCAL);
     return *this;
   }
+  // Transient-local, the writer keeping its last `depth` samples per instance for readers that
+  // join later (Cyclone keeps what the durability service history says, not the history QoS).
+  Qos& TransientLocal(int32_t depth) {
+    dds_qset_durability(qos_, DDS_DURABILITY_TRANSIENT_LOCAL);
+    dds_qset_durability_service(qos_, 0, DDS_HISTORY_KEEP_LAST, depth, DDS_LENGTH_UNLIMITED,
+                                DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
+    return *this;
+  }
   Qos& Deadline(std::chrono::nanoseconds period) {
     dds_qset_deadline(qos_, period.count());
     return *this;

@@ -7,15 +7,22 @@
 
 namespace stewart::dds {
 
-Qos TelemetryQos() {
+Qos TelemetryQos(int32_t history_depth) {
   Qos q;
-  q.Reliable(std::chrono::seconds(1)).KeepAll().Volatile();
+  const int32_t depth = std::max(history_depth, 1);
+  q.Reliable(std::chrono::seconds(1)).TransientLocal(depth).KeepLast(depth);
+  return q;
+}
+
+Qos TelemetryReaderQos() {
+  Qos q;
+  q.Reliable(std::chrono::seconds(1)).TransientLocal().KeepAll();
   return q;
 }
 
 TelemetryPublisher::TelemetryPublisher(const Participant& participant,
-                                       std::chrono::nanoseconds interval)
-    : participant_(participant), interval_(interval) {}
+                                       std::chrono::nanoseconds interval, int32_t history_depth)
+    : participant_(participant), interval_(interval), history_depth_(history_depth) {}
 
 TelemetryPublisher::~TelemetryPublisher() {
   {

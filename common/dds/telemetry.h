@@ -56,9 +56,15 @@ struct TelemetryBatch<stewart_msg_ControllerStatus> {
   using type = stewart_msg_ControllerStatusBatch;
 };
 
-// The QoS of the batch writers and of their subscribers: reliable (a write may wait up to
-// 1 s for acknowledgements), keep-all, volatile.
-Qos TelemetryQos();
+// The QoS of the batch writers: reliable (a write may wait up to 1 s for acknowledgements),
+// transient-local with the last `history_depth` batches per platform kept for late joiners: a
+// recorder restarted within that window is sent every batch it missed (TelemetryHistoryDepth
+// in common/config sizes it to recorder.catch_up seconds). A subscriber that falls further
+// behind than the history loses the oldest batches, which it sees as gaps in the sequence
+// numbers; the writer does not wait for it.
+Qos TelemetryQos(int32_t history_depth);
+// The subscribers' QoS: reliable, transient-local (the history on joining), keep-all.
+Qos TelemetryReaderQos();
 
 // A mutex with priority inheritance: a SCHED_FIFO control thread that finds it held by the
 // lower-priority sending thread lends it its priority until it is released, instead of
@@ -96,8 +102,9 @@ class TelemetryQueue final : public TelemetryQueueBase {
   using Batch = typename TelemetryBatch<T>::type;
 
   // batch_topic: the "<topic>_telemetry" topic of Batch.
-  TelemetryQueue(const Participant& participant, const Topic& batch_topic, size_t capacity)
-      : writer_(participant, batch_topic, TelemetryQos()), capacity_(capacity) {
+  TelemetryQueue(const Participant& participant, const Topic& batch_topic, size_t capacity,
+                 int32_t history_depth)
+      : writer_(participant, batch_topic, TelemetryQos(history_depth)), capacity_(capacity) {
     pending_.reserve(capacity);
     sending_.reserve(capacity);
   }
@@ -163,11 +170,14 @@ class TelemetryPublisher {
   // steps/s) or 32 s at 1 kHz before a stalled subscriber costs a copy.
   static constexpr size_t kDefaultCapacity = 32768;
 
-  TelemetryPublisher(const Participant& participant, std::chrono::nanoseconds interval);
+  // history_depth: batches each writer keeps for late joiners (TelemetryQos).
+  TelemetryPublisher(const Participant& participant, std::chrono::nanoseconds interval,
+                     int32_t history_depth);
   // interval_s: seconds (the config's service.telemetry_interval).
-  TelemetryPublisher(const Participant& participant, double interval_s)
+  TelemetryPublisher(const Participant& participant, double interval_s, int32_t history_depth)
       : TelemetryPublisher(participant,
-                           std::chrono::nanoseconds(static_cast<int64_t>(interval_s * 1e9))) {}
+                           std::chrono::nanoseconds(static_cast<int64_t>(interval_s * 1e9)),
+                           history_depth) {}
   // Stops the sending thread and sends what is still queued.
   ~TelemetryPublisher();
   TelemetryPublisher(const TelemetryPublisher&) = delete;
@@ -176,7 +186,8 @@ class TelemetryPublisher {
   // A queue of T sent on `batch_topic` (add them all before Start).
   template <typename T>
   TelemetryQueue<T>& Add(const Topic& batch_topic, size_t capacity = kDefaultCapacity) {
-    auto q = std::make_unique<TelemetryQueue<T>>(participant_, batch_topic, capacity);
+    auto q =
+        std::make_unique<TelemetryQueue<T>>(participant_, batch_topic, capacity, history_depth_);
     TelemetryQueue<T>& ref = *q;
     queues_.push_back(std::move(q));
     return ref;
@@ -196,6 +207,7 @@ class TelemetryPublisher {
 
   const Participant& participant_;
   std::chrono::nanoseconds interval_;
+  int32_t history_depth_;
   std::vector<std::unique_ptr<TelemetryQueueBase>> queues_;
   std::mutex mutex_;
   std::condition_variable wake_;

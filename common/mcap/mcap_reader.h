@@ -91,7 +91,10 @@ using MessageCallback = std::function<void(const Channel&, const Message&)>;
 ReadResult ReadMcap(const std::string& bytes, const MessageCallback& on_message = {},
                     const ReadOptions& options = {});
 
-// Reads a file; a file that cannot be opened gives !ok with the reason.
+// Reads a file as ReadMcap reads its bytes, with the same result, streaming it: memory is
+// bounded by its largest record (in practice a chunk), not by its size. A file that cannot be
+// opened or read gives !ok with the path and the reason. (A pipe, which has no size to check
+// lengths against, is read whole first.)
 ReadResult ReadMcapFile(const std::string& path, const MessageCallback& on_message = {},
                         const ReadOptions& options = {});
 

@@ -1,6 +1,11 @@
 #include "common/mcap/mcap_writer.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <stdexcept>
 
 #include "common/mcap/crc32.h"
@@ -11,51 +16,86 @@ namespace stewart::mcap {
 McapWriter::McapWriter(const std::string& path, const std::string& profile,
                        const std::string& library, std::size_t chunk_size)
     : path_(path), chunk_size_(chunk_size) {
-  file_ = std::fopen(path.c_str(), "wb");
-  if (file_ == nullptr) throw std::runtime_error(path + ": cannot open for writing");
-  std::setvbuf(file_, nullptr, _IOFBF, 1 << 20);
-  WriteRaw(kMagic, sizeof kMagic);
+  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd_ < 0) {
+    throw std::runtime_error(path + ": cannot open for writing: " + std::strerror(errno));
+  }
+  std::string start(kMagic, sizeof kMagic);
   std::string header;
   PutString(&header, profile);
   PutString(&header, library);
-  WriteRecord(kHeader, header);
+  AppendRecord(&start, kHeader, header);
+  if (!Commit(start)) {
+    const std::string why = error_;
+    ::close(fd_);
+    fd_ = -1;
+    throw std::runtime_error(why);
+  }
 }
 
 McapWriter::~McapWriter() { Close(); }
 
-void McapWriter::WriteRaw(const void* data, std::size_t size) {
-  if (std::fwrite(data, 1, size, file_) != size) {
-    throw std::runtime_error(path_ + ": write failed");
-  }
-  data_crc_ = Crc32(data, size, data_crc_);
-  offset_ += size;
+void McapWriter::AppendRecord(std::string* out, std::uint8_t opcode, const std::string& content) {
+  PutU8(out, opcode);
+  PutU64(out, content.size());
+  out->append(content);
 }
 
-void McapWriter::WriteRecord(std::uint8_t opcode, const std::string& content) {
-  record_.clear();
-  PutU8(&record_, opcode);
-  PutU64(&record_, content.size());
-  record_.append(content);
-  WriteRaw(record_.data(), record_.size());
+void McapWriter::Fail(const char* what, int err) {
+  if (error_.empty()) error_ = path_ + ": " + what + ": " + std::strerror(err);
+}
+
+int McapWriter::WriteAll(const std::string& bytes) {
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd_, bytes.data() + done, bytes.size() - done);
+    if (n > 0) {
+      done += static_cast<std::size_t>(n);
+    } else if (n < 0 && errno == EINTR) {
+      continue;
+    } else {
+      const int err = n < 0 ? errno : ENOSPC;
+      // No half record: back to the end of the last complete one (freeing what the partial
+      // write took), where the next write would have started.
+      if (done > 0 && (::ftruncate(fd_, static_cast<off_t>(offset_)) != 0 ||
+                       ::lseek(fd_, static_cast<off_t>(offset_), SEEK_SET) < 0)) {
+        Fail("cut back failed", errno);
+      }
+      return err;
+    }
+  }
+  offset_ += bytes.size();
+  return 0;
+}
+
+bool McapWriter::Commit(const std::string& bytes, bool data) {
+  if (fd_ < 0 || !ok()) return false;
+  if (const int err = WriteAll(bytes); err != 0) {
+    Fail("write failed", err);
+    return false;
+  }
+  if (data) data_crc_ = Crc32(bytes.data(), bytes.size(), data_crc_);
+  return true;
 }
 
 std::uint16_t McapWriter::AddSchema(const std::string& name, const std::string& encoding,
                                     const std::string& data) {
-  const auto id = static_cast<std::uint16_t>(schemas_.size() + 1);  // 0 is reserved
+  const std::uint16_t id = next_schema_++;
   std::string c;
   PutU16(&c, id);
   PutString(&c, name);
   PutString(&c, encoding);
   PutString(&c, data);  // uint32-prefixed bytes
-  WriteRecord(kSchema, c);
-  schemas_.push_back({id, c});
+  record_.clear();
+  AppendRecord(&record_, kSchema, c);
+  if (Commit(record_)) schemas_.push_back({id, c});
   return id;
 }
 
 std::uint16_t McapWriter::AddChannel(std::uint16_t schema_id, const std::string& topic,
                                      const std::string& message_encoding,
                                      const std::map<std::string, std::string>& metadata) {
-  const auto id = static_cast<std::uint16_t>(channels_.size());
+  const std::uint16_t id = next_channel_++;
   std::string c;
   PutU16(&c, id);
   PutU16(&c, schema_id);
@@ -68,15 +108,22 @@ std::uint16_t McapWriter::AddChannel(std::uint16_t schema_id, const std::string&
   }
   PutU32(&c, static_cast<std::uint32_t>(map.size()));
   c.append(map);
-  WriteRecord(kChannel, c);
-  channels_.push_back({id, c});
-  channel_counts_[id] = 0;
+  record_.clear();
+  AppendRecord(&record_, kChannel, c);
+  if (Commit(record_)) {
+    channels_.push_back({id, c});
+    channel_counts_[id] = 0;
+  }
   return id;
 }
 
 void McapWriter::WriteMessage(std::uint16_t channel_id, std::uint32_t sequence,
                               std::uint64_t log_time, std::uint64_t publish_time,
                               const std::string& data) {
+  if (fd_ < 0 || !ok()) {  // failed or closed: in no file
+    ++messages_unwritten_;
+    return;
+  }
   if (chunk_records_.empty()) {
     chunk_start_time_ = chunk_end_time_ = log_time;
   } else {
@@ -91,20 +138,15 @@ void McapWriter::WriteMessage(std::uint16_t channel_id, std::uint32_t sequence,
   PutU64(&chunk_records_, log_time);
   PutU64(&chunk_records_, publish_time);
   chunk_records_.append(data);
-  if (message_count_ == 0) {
-    start_time_ = end_time_ = log_time;
-  } else {
-    start_time_ = std::min(start_time_, log_time);
-    end_time_ = std::max(end_time_, log_time);
-  }
-  ++message_count_;
-  ++channel_counts_[channel_id];
+  ++chunk_messages_;
   if (chunk_records_.size() >= chunk_size_) CloseChunk();
 }
 
 void McapWriter::CloseChunk() {
   if (chunk_records_.empty()) return;
   const std::uint64_t chunk_start = offset_;
+  // The chunk and its Message Index records, written as one unit.
+  std::string& out = record_;
   std::string c;
   PutU64(&c, chunk_start_time_);
   PutU64(&c, chunk_end_time_);
@@ -112,20 +154,19 @@ void McapWriter::CloseChunk() {
   PutU32(&c, Crc32(chunk_records_.data(), chunk_records_.size()));
   PutString(&c, "");  // no compression
   PutU64(&c, chunk_records_.size());
-  record_.clear();
-  PutU8(&record_, kChunk);
-  PutU64(&record_, c.size() + chunk_records_.size());
-  record_.append(c);
-  WriteRaw(record_.data(), record_.size());
-  WriteRaw(chunk_records_.data(), chunk_records_.size());
-  const std::uint64_t chunk_length = offset_ - chunk_start;
+  out.clear();
+  PutU8(&out, kChunk);
+  PutU64(&out, c.size() + chunk_records_.size());
+  out.append(c);
+  out.append(chunk_records_);
+  const std::uint64_t chunk_length = out.size();
 
   // One Message Index per channel in the chunk, in channel order.
   std::string offsets;  // map<channel id, offset of its message index>
-  const std::uint64_t indexes_start = offset_;
+  const std::uint64_t indexes_start = chunk_start + out.size();
   for (const auto& [channel, entries] : chunk_index_) {
     PutU16(&offsets, channel);
-    PutU64(&offsets, offset_);
+    PutU64(&offsets, chunk_start + out.size());
     std::string mi;
     PutU16(&mi, channel);
     PutU32(&mi, static_cast<std::uint32_t>(entries.size() * 16));
@@ -133,8 +174,26 @@ void McapWriter::CloseChunk() {
       PutU64(&mi, t);
       PutU64(&mi, at);
     }
-    WriteRecord(kMessageIndex, mi);
+    AppendRecord(&out, kMessageIndex, mi);
   }
+  const std::uint64_t indexes_length = chunk_start + out.size() - indexes_start;
+  const std::uint64_t messages = chunk_messages_;
+  chunk_messages_ = 0;
+  if (!Commit(out)) {
+    messages_unwritten_ += messages;
+    chunk_records_.clear();
+    chunk_index_.clear();
+    return;
+  }
+  if (message_count_ == 0) {
+    start_time_ = chunk_start_time_;
+    end_time_ = chunk_end_time_;
+  } else {
+    start_time_ = std::min(start_time_, chunk_start_time_);
+    end_time_ = std::max(end_time_, chunk_end_time_);
+  }
+  message_count_ += messages;
+  for (const auto& [channel, entries] : chunk_index_) channel_counts_[channel] += entries.size();
   std::string ci;
   PutU64(&ci, chunk_start_time_);
   PutU64(&ci, chunk_end_time_);
@@ -142,7 +201,7 @@ void McapWriter::CloseChunk() {
   PutU64(&ci, chunk_length);
   PutU32(&ci, static_cast<std::uint32_t>(offsets.size()));
   ci.append(offsets);
-  PutU64(&ci, offset_ - indexes_start);
+  PutU64(&ci, indexes_length);
   PutString(&ci, "");
   PutU64(&ci, chunk_records_.size());  // compressed size
   PutU64(&ci, chunk_records_.size());  // uncompressed size
@@ -163,48 +222,65 @@ void McapWriter::WriteMetadata(const std::string& name,
   PutU32(&c, static_cast<std::uint32_t>(map.size()));
   c.append(map);
   const std::uint64_t at = offset_;
-  WriteRecord(kMetadata, c);
-  metadata_.push_back({at, offset_ - at, name});
+  record_.clear();
+  AppendRecord(&record_, kMetadata, c);
+  if (Commit(record_)) metadata_.push_back({at, offset_ - at, name});
 }
 
 void McapWriter::Flush() {
-  if (file_ == nullptr) return;
-  CloseChunk();
-  std::fflush(file_);
+  if (fd_ >= 0) CloseChunk();
 }
 
-void McapWriter::Close() {
-  if (file_ == nullptr) return;
+bool McapWriter::Close() noexcept {
+  if (fd_ < 0) return false;
   CloseChunk();
-  std::string c;
-  PutU32(&c, data_crc_);
-  WriteRecord(kDataEnd, c);
+  const bool clean = ok();
+  // After a failure the file ends at its last complete record: end it properly there if it
+  // can (the space a failed write took was given back; a smaller ending may still fit).
+  auto data_end = [this] {
+    std::string c, out;
+    PutU32(&c, data_crc_);
+    AppendRecord(&out, kDataEnd, c);
+    return out;
+  };
+  int err = ENOMEM;
+  try {
+    std::string ending = data_end();
+    ending += Summary(offset_ + ending.size());
+    err = WriteAll(ending);
+    if (err != 0) {
+      Fail("write failed", err);
+      // DataEnd and a Footer without a summary: a complete file that readers scan.
+      std::string minimal = data_end();
+      std::string footer;
+      PutU64(&footer, 0);  // no summary section
+      PutU64(&footer, 0);  // no summary offset section
+      PutU32(&footer, 0);  // no summary CRC
+      AppendRecord(&minimal, kFooter, footer);
+      minimal.append(kMagic, sizeof kMagic);
+      err = WriteAll(minimal);
+    }
+  } catch (const std::exception&) {  // no memory for the summary: the file stays as it is
+  }
+  if (err != 0) Fail("closing failed", err);
+  ::close(fd_);
+  fd_ = -1;
+  return clean && err == 0;
+}
 
+std::string McapWriter::Summary(std::uint64_t summary_start) const {
   // Summary section: groups of records, each listed in the Summary Offset section.
-  const std::uint64_t summary_start = offset_;
-  std::uint32_t summary_crc = 0;
+  std::string out;
   struct Group {
     std::uint8_t opcode;
     std::uint64_t start, length;
   };
   std::vector<Group> groups;
-  // A record of the summary or summary-offset sections: it counts in the summary CRC.
-  auto write_crc_record = [&](std::uint8_t opcode, const std::string& content) {
-    record_.clear();
-    PutU8(&record_, opcode);
-    PutU64(&record_, content.size());
-    record_.append(content);
-    WriteRaw(record_.data(), record_.size());
-    summary_crc = Crc32(record_.data(), record_.size(), summary_crc);
-  };
-  // A summary-section record, grouped by opcode for the Summary Offset section.
   auto write_summary = [&](std::uint8_t opcode, const std::string& content) {
-    const std::uint64_t before = offset_;
-    write_crc_record(opcode, content);
-    if (groups.empty() || groups.back().opcode != opcode) {
-      groups.push_back({opcode, before, 0});
-    }
-    groups.back().length += offset_ - before;
+    const std::uint64_t before = summary_start + out.size();
+    AppendRecord(&out, opcode, content);
+    if (groups.empty() || groups.back().opcode != opcode) groups.push_back({opcode, before, 0});
+    groups.back().length += summary_start + out.size() - before;
   };
   for (const auto& s : schemas_) write_summary(kSchema, s.content);
   for (const auto& ch : channels_) write_summary(kChannel, ch.content);
@@ -236,28 +312,23 @@ void McapWriter::Close() {
   }
   for (const auto& ci : chunk_indexes_) write_summary(kChunkIndex, ci);
 
-  const std::uint64_t summary_offset_start = offset_;
+  const std::uint64_t summary_offset_start = summary_start + out.size();
   for (const auto& g : groups) {
     std::string so;
     PutU8(&so, g.opcode);
     PutU64(&so, g.start);
     PutU64(&so, g.length);
-    write_crc_record(kSummaryOffset, so);
+    AppendRecord(&out, kSummaryOffset, so);
   }
   // Footer: the CRC covers the summary and summary offset sections and the footer's fields
   // up to and including summary_offset_start.
-  std::string footer_head;
-  PutU8(&footer_head, kFooter);
-  PutU64(&footer_head, 8 + 8 + 4);
-  PutU64(&footer_head, summary_start);
-  PutU64(&footer_head, summary_offset_start);
-  summary_crc = Crc32(footer_head.data(), footer_head.size(), summary_crc);
-  std::string footer = footer_head;
-  PutU32(&footer, summary_crc);
-  WriteRaw(footer.data(), footer.size());
-  WriteRaw(kMagic, sizeof kMagic);
-  std::fclose(file_);
-  file_ = nullptr;
+  PutU8(&out, kFooter);
+  PutU64(&out, 8 + 8 + 4);
+  PutU64(&out, summary_start);
+  PutU64(&out, summary_offset_start);
+  PutU32(&out, Crc32(out.data(), out.size()));
+  out.append(kMagic, sizeof kMagic);
+  return out;
 }
 
 }  // namespace stewart::mcap

@@ -1,5 +1,6 @@
 #include "common/telemetry/recording.h"
 
+#include <algorithm>
 #include <cstdlib>
 #include <tuple>
 
@@ -82,55 +83,113 @@ const char* PlatformModeName(int mode) {
 }
 
 Recording LoadRecording(const std::string& path, const mcap::ReadOptions& options) {
+  return LoadRecording(std::vector<std::string>{path}, options);
+}
+
+Recording LoadRecording(const std::vector<std::string>& paths, const mcap::ReadOptions& options) {
   Recording rec;
+  rec.file.ok = true;
+  rec.file.complete = !paths.empty();
   // Sequence numbers per writer: (topic, platform, channel); summed per (topic, platform).
   std::map<std::tuple<std::string, std::uint32_t, std::uint16_t>, SequenceTracker> trackers;
-  rec.file = mcap::ReadMcapFile(
-      path,
-      [&](const mcap::Channel& ch, const mcap::Message& m) {
-        ++rec.channel_messages[ch.id];
-        std::uint32_t platform = 0;
-        std::uint64_t seq = 0;
-        bool ok = false;
-        const std::string& t = ch.topic;
-        if (t == "stewart_platform_state") {
-          ok = Decode(m, &PlatformData::states, &rec, &platform, &seq);
-        } else if (t == "stewart_reference") {
-          ok = Decode(m, &PlatformData::references, &rec, &platform, &seq);
-        } else if (t == "stewart_actuator_cmd") {
-          ok = Decode(m, &PlatformData::commands, &rec, &platform, &seq);
-        } else if (t == "stewart_controller_status") {
-          ok = Decode(m, &PlatformData::statuses, &rec, &platform, &seq);
-        } else if (t == "stewart_pose_demand") {
-          ok = Decode(m, &PlatformData::demands, &rec, &platform, &seq);
-        } else if (t == "stewart_vehicle_motion") {
-          ok = Decode(m, &PlatformData::vehicle_motion, &rec, &platform, &seq);
-        } else if (t == "stewart_mode_request") {
-          ok = Decode(m, &PlatformData::mode_requests, &rec, &platform, &seq);
-        } else if (t == "stewart_platform_mode") {
-          ok = Decode(m, &PlatformData::modes, &rec, &platform, &seq);
-        } else if (t == "stewart_safety_event") {
-          ok = Decode(m, &PlatformData::safety_events, &rec, &platform, &seq);
-        } else {
-          ++rec.unknown_topic;
-          return;
-        }
-        if (!ok) {
-          ++rec.undecodable;
-          return;
-        }
-        const auto key = std::make_pair(t, platform);
-        trackers[std::make_tuple(t, platform, ch.id)].Add(seq);
-        TopicStream& s = rec.streams[key];
-        if (s.last_log_ns != 0) {
-          const double gap = static_cast<double>(m.log_time - s.last_log_ns) * 1e-9;
-          if (m.log_time > s.last_log_ns && gap > s.max_interval_s) s.max_interval_s = gap;
-        } else {
-          s.first_log_ns = m.log_time;
-        }
-        s.last_log_ns = m.log_time;
-      },
-      options);
+  // One id per channel across the set: a channel is its topic and its metadata (the writer).
+  std::map<std::pair<std::string, std::map<std::string, std::string>>, std::uint16_t> global;
+  for (const std::string& path : paths) {
+    RecordingFile file;
+    file.path = path;
+    std::map<std::uint16_t, std::uint16_t> local_to_global;
+    auto global_id = [&](const mcap::Channel& ch) {
+      const auto it = local_to_global.find(ch.id);
+      if (it != local_to_global.end()) return it->second;
+      const auto [g, added] =
+          global.try_emplace({ch.topic, ch.metadata}, static_cast<std::uint16_t>(global.size()));
+      if (added) {
+        mcap::Channel renumbered = ch;
+        renumbered.id = g->second;
+        rec.file.channels[g->second] = renumbered;
+      }
+      local_to_global[ch.id] = g->second;
+      return g->second;
+    };
+    mcap::ReadResult r = mcap::ReadMcapFile(
+        path,
+        [&](const mcap::Channel& ch, const mcap::Message& m) {
+          const std::uint16_t id = global_id(ch);
+          ++rec.channel_messages[id];
+          if (file.first_log_ns == 0) file.first_log_ns = m.log_time;
+          file.last_log_ns = std::max(file.last_log_ns, m.log_time);
+          std::uint32_t platform = 0;
+          std::uint64_t seq = 0;
+          bool ok = false;
+          const std::string& t = ch.topic;
+          if (t == "stewart_platform_state") {
+            ok = Decode(m, &PlatformData::states, &rec, &platform, &seq);
+          } else if (t == "stewart_reference") {
+            ok = Decode(m, &PlatformData::references, &rec, &platform, &seq);
+          } else if (t == "stewart_actuator_cmd") {
+            ok = Decode(m, &PlatformData::commands, &rec, &platform, &seq);
+          } else if (t == "stewart_controller_status") {
+            ok = Decode(m, &PlatformData::statuses, &rec, &platform, &seq);
+          } else if (t == "stewart_pose_demand") {
+            ok = Decode(m, &PlatformData::demands, &rec, &platform, &seq);
+          } else if (t == "stewart_vehicle_motion") {
+            ok = Decode(m, &PlatformData::vehicle_motion, &rec, &platform, &seq);
+          } else if (t == "stewart_mode_request") {
+            ok = Decode(m, &PlatformData::mode_requests, &rec, &platform, &seq);
+          } else if (t == "stewart_platform_mode") {
+            ok = Decode(m, &PlatformData::modes, &rec, &platform, &seq);
+          } else if (t == "stewart_safety_event") {
+            ok = Decode(m, &PlatformData::safety_events, &rec, &platform, &seq);
+          } else {
+            ++rec.unknown_topic;
+            return;
+          }
+          if (!ok) {
+            ++rec.undecodable;
+            return;
+          }
+          const auto key = std::make_pair(t, platform);
+          trackers[std::make_tuple(t, platform, id)].Add(seq);
+          TopicStream& s = rec.streams[key];
+          if (s.last_log_ns != 0) {
+            const double gap = static_cast<double>(m.log_time - s.last_log_ns) * 1e-9;
+            if (m.log_time > s.last_log_ns && gap > s.max_interval_s) s.max_interval_s = gap;
+          } else {
+            s.first_log_ns = m.log_time;
+          }
+          s.last_log_ns = m.log_time;
+        },
+        options);
+    for (const auto& [id, channel] : r.channels) global_id(channel);  // channels without messages
+    file.ok = r.ok;
+    file.complete = r.complete;
+    file.truncated = r.truncated;
+    file.error = r.error;
+    file.messages = r.message_count;
+    file.chunks = r.chunks.size();
+    if (!r.ok && rec.file.ok) {
+      rec.file.ok = false;
+      rec.file.error = paths.size() > 1 ? path + ": " + r.error : r.error;
+    }
+    if (r.truncated && rec.file.error.empty()) {
+      rec.file.error = paths.size() > 1 ? path + ": " + r.error : r.error;
+    }
+    rec.file.truncated = rec.file.truncated || r.truncated;
+    rec.file.complete = rec.file.complete && r.complete;
+    rec.file.message_count += r.message_count;
+    rec.file.last_good_offset = r.last_good_offset;
+    if (rec.file.library.empty()) rec.file.library = r.library;
+    rec.file.profile = r.profile;
+    for (auto& [id, schema] : r.schemas) rec.file.schemas.emplace(id, schema);
+    for (auto& m : r.metadata) rec.file.metadata.push_back(std::move(m));
+    for (auto& c : r.chunks) rec.file.chunks.push_back(c);
+    for (auto& c : r.chunk_indexes) rec.file.chunk_indexes.push_back(std::move(c));
+    if (paths.size() == 1) {
+      rec.file.has_statistics = r.has_statistics;
+      rec.file.statistics = r.statistics;
+    }
+    rec.files.push_back(std::move(file));
+  }
   for (const auto& [key, tracker] : trackers) {
     rec.streams[{std::get<0>(key), std::get<1>(key)}].seq += tracker.counts();
   }

@@ -54,8 +54,21 @@ struct WriterSeen {
   std::uint64_t messages = 0;
 };
 
+// One file of a set, as read.
+struct RecordingFile {
+  std::string path;
+  bool ok = false, complete = false, truncated = false;
+  std::string error;
+  std::uint64_t messages = 0, chunks = 0;
+  std::uint64_t first_log_ns = 0, last_log_ns = 0;  // 0: no messages
+};
+
 struct Recording {
-  mcap::ReadResult file;  // structure: schemas, channels, statistics, chunks, truncation
+  // Structure, for a set merged: ok and complete when every file is, truncated when any is,
+  // error the first file's error (named), messages, chunks and metadata of all files; channels
+  // renumbered across the set so that one writer's channel has one id in every file.
+  mcap::ReadResult file;
+  std::vector<RecordingFile> files;  // in set order
   std::string config_toml, config_source, software_version, loop;
   std::map<std::uint32_t, PlatformData> platforms;
   std::map<std::pair<std::string, std::uint32_t>, TopicStream> streams;  // (topic, platform)
@@ -81,5 +94,9 @@ Eigen::Matrix<double, N, 1> FixedVector(const Repeated& r) {
 // Reads and decodes `path`. A file that is not MCAP or is corrupt gives file.ok == false and
 // file.error; a truncated one is loaded up to its last complete record (file.truncated).
 Recording LoadRecording(const std::string& path, const mcap::ReadOptions& options = {});
+// A set of files (common/mcap/file_set.h, in that order) as one run: each writer's sequence
+// numbers are followed across the files, so what no file holds is counted as lost.
+Recording LoadRecording(const std::vector<std::string>& paths,
+                        const mcap::ReadOptions& options = {});
 
 }  // namespace stewart::telemetry

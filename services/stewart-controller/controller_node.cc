@@ -39,7 +39,7 @@ class ControllerNode {
         command_writer_(participant_, topics_.actuator_command, CommandWriterQos(config)),
         status_writer_(participant_, topics_.controller_status,
                        dds::TopicQos(dds::kControllerStatusTopic, dds::Role::kWriter)),
-        telemetry_(participant_, config.service.telemetry_interval),
+        telemetry_(participant_, config.service.telemetry_interval, TelemetryHistoryDepth(config)),
         command_telemetry_(
             telemetry_.Add<stewart_msg_ActuatorCommand>(topics_.actuator_command_telemetry)),
         status_telemetry_(

@@ -36,7 +36,7 @@ class CueingNode {
         topics_(participant_),
         reference_writer_(participant_, topics_.reference,
                           dds::TopicQos(dds::kReferenceTopic, dds::Role::kWriter)),
-        telemetry_(participant_, config.service.telemetry_interval),
+        telemetry_(participant_, config.service.telemetry_interval, TelemetryHistoryDepth(config)),
         reference_telemetry_(telemetry_.Add<stewart_msg_Reference>(topics_.reference_telemetry)),
         guard_(participant_),
         waitset_(participant_),

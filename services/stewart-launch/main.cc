@@ -342,7 +342,11 @@ int main(int argc, char** argv) {
           for (size_t j = 0; j < kids.size(); ++j) {
             if ((j == 1 || j >= 4) && !kids[j].exited) controller_alive = true;
           }
-          if (!(controller && controller_alive)) early_death = true;
+          // The recorder is not in the loop: without it the platform flies on unrecorded
+          // (the launch still fails at the end).
+          const bool recorder = i == 0;
+          if (recorder) spdlog::error("the platform flies on without a recording");
+          if (!(controller && controller_alive) && !recorder) early_death = true;
         }
       }
       if (drives && !drive.exited && Reap(&drive)) {

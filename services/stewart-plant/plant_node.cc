@@ -53,7 +53,7 @@ class PlantNode {
         topics_(participant_),
         state_writer_(participant_, topics_.platform_state,
                       dds::TopicQos(dds::kPlatformStateTopic, dds::Role::kWriter)),
-        telemetry_(participant_, config.service.telemetry_interval),
+        telemetry_(participant_, config.service.telemetry_interval, TelemetryHistoryDepth(config)),
         state_telemetry_(
             telemetry_.Add<stewart_msg_PlatformState>(topics_.platform_state_telemetry)),
         mode_writer_(participant_, topics_.platform_mode,

@@ -1,5 +1,6 @@
 // stewart-recorder: every topic of the domain to an MCAP file of protobuf messages.
 
+#include <signal.h>
 #include <sys/resource.h>
 
 #include <fstream>
@@ -29,6 +30,9 @@ int main(int argc, char** argv) {
                  "ready only once this many controllers' and the cueing's batch writers match "
                  "(stewart-launch)")
       ->check(CLI::Range(0, 4));
+  // Past a file-size limit (RLIMIT_FSIZE) a write fails with EFBIG instead of killing us: the
+  // writer ends the file properly and the recorder exits with a message.
+  signal(SIGXFSZ, SIG_IGN);
   return stewart::RunService(&app, &options, argc, argv, [&](const stewart::StewartConfig& c) {
     if (setpriority(PRIO_PROCESS, 0, niceness) != 0)
       spdlog::warn("cannot set niceness {}", niceness);
@@ -39,10 +43,13 @@ int main(int argc, char** argv) {
       stewart::JsonWriter w;
       w.BeginObject().Key("messages").Value(stats.messages);
       w.Key("bytes").Value(static_cast<long long>(stats.bytes));
+      w.Key("files").Value(stats.files).Key("last_file").Value(stats.last_file);
+      w.Key("unwritten").Value(stats.unwritten).Key("error").Value(stats.error);
       w.Key("writers_seen").Value(stats.writers_seen).Key("topics").BeginObject();
       for (const auto& [name, t] : stats.topics) {
         w.Key(name).BeginObject().Key("samples").Value(t.samples).Key("lost").Value(t.lost);
-        w.Key("duplicates").Value(t.duplicates).Key("restarts").Value(t.restarts).EndObject();
+        w.Key("duplicates").Value(t.duplicates).Key("restarts").Value(t.restarts);
+        w.Key("already_recorded").Value(t.already_recorded).EndObject();
       }
       w.EndObject().EndObject();
       if (!stewart::WriteSummaryFile(summary_path, w.str())) return 1;

@@ -12,7 +12,9 @@
 
 #include "common/dds/telemetry.h"
 #include "common/dds/topics.h"
-#include "common/mcap/mcap_writer.h"
+#include "common/mcap/file_set.h"
+#include "common/mcap/mcap_reader.h"
+#include "common/mcap/rotating_writer.h"
 #include "common/security/identity.h"
 #include "common/util/sequence_tracker.h"
 #include "services/stewart-recorder/proto_translate.h"
@@ -31,7 +33,7 @@ class RecordedTopicBase {
  public:
   virtual ~RecordedTopicBase() = default;
   // Takes and writes whatever is waiting; returns the number of samples written.
-  virtual long long Drain(mcap::McapWriter* writer) = 0;
+  virtual long long Drain(mcap::RotatingWriter* writer) = 0;
   // The writers its reader matches now.
   virtual uint32_t MatchedWriters() const = 0;
 };
@@ -40,28 +42,72 @@ class RecordedTopicBase {
 // writer's identity in its metadata: every message's writer is its channel's
 // `dds_writer_guid` (topics read directly) or `dds_participant_guid` (service outputs read
 // from telemetry batches, which the participant's own writer of the topic published).
+// What the files of the set before this recorder's hold: per channel (its topic and metadata,
+// i.e. the writer), the highest sequence number recorded (the MCAP Message sequence: the
+// sample's seq, below 2^32). A restarted recorder is sent the telemetry writers' history, part of
+// which its predecessor recorded; it skips those.
+using RecordedUpTo = std::map<std::pair<std::string, std::map<std::string, std::string>>, int64_t>;
+
+RecordedUpTo ScanPreviousFiles(const std::string& base) {
+  RecordedUpTo upto;
+  for (int i = mcap::NextFileIndex(base) - 1; i >= 0 && upto.empty(); --i) {
+    const std::string path = mcap::FileSetPath(base, i);
+    const auto r = mcap::ReadMcapFile(path, [&](const mcap::Channel& ch, const mcap::Message& m) {
+      int64_t& v = upto.try_emplace({ch.topic, ch.metadata}, -1).first->second;
+      v = std::max(v, static_cast<int64_t>(m.sequence));
+    });
+    spdlog::info("continuing the set of {}: {} holds {} messages{}", base, path, r.message_count,
+                 r.ok ? "" : " (" + r.error + ")");
+  }
+  return upto;
+}
+
 class TopicChannels {
  public:
   using MakeChannel = std::function<uint16_t(const std::map<std::string, std::string>&)>;
-  TopicChannels(MakeChannel make, bool batched) : make_(std::move(make)), batched_(batched) {}
+  // previous: the set's earlier files (batched topics only: their writers' history is sent to
+  // a recorder that joins late); topic: the channels' topic.
+  TopicChannels(MakeChannel make, bool batched, std::string topic, const RecordedUpTo* previous)
+      : make_(std::move(make)), batched_(batched), topic_(std::move(topic)), previous_(previous) {}
 
-  uint16_t For(dds_entity_t reader, dds_instance_handle_t writer) {
-    for (const auto& [handle, channel] : channels_) {
-      if (handle == writer) return channel;
+  struct Entry {
+    dds_instance_handle_t writer;
+    uint16_t channel;
+    int64_t recorded_up_to;  // -1: nothing of this writer recorded before
+  };
+  const Entry& For(dds_entity_t reader, dds_instance_handle_t writer) {
+    for (const auto& e : channels_) {
+      if (e.writer == writer) return e;
     }
     dds::WriterIdentity id;
     if (!dds::MatchedWriterIdentity(reader, writer, &id))
       id.writer_guid = id.participant_guid = "?";
     std::map<std::string, std::string> meta{{"dds_participant_guid", id.participant_guid}};
     meta[batched_ ? "dds_batch_writer_guid" : "dds_writer_guid"] = id.writer_guid;
-    channels_.emplace_back(writer, make_(meta));
-    return channels_.back().second;
+    const uint16_t channel = make_(meta);
+    int64_t upto = -1;
+    if (batched_ && previous_ != nullptr) {
+      meta["dds_topic"] = topic_;  // as the channel's metadata says (channels_of)
+      for (const auto& [key, v] : *previous_) {
+        if (key.first != topic_) continue;
+        bool same = true;
+        for (const auto& [k, value] : meta) {
+          const auto it = key.second.find(k);
+          same = same && it != key.second.end() && it->second == value;
+        }
+        if (same) upto = v;
+      }
+    }
+    channels_.push_back({writer, channel, upto});
+    return channels_.back();
   }
 
  private:
   MakeChannel make_;
   bool batched_;
-  std::vector<std::pair<dds_instance_handle_t, uint16_t>> channels_;
+  std::string topic_;
+  const RecordedUpTo* previous_;
+  std::vector<Entry> channels_;
 };
 
 template <typename Idl, typename Proto>
@@ -70,7 +116,7 @@ class ChannelWriter {
   explicit ChannelWriter(TopicRecordStats* stats) : stats_(stats) {}
 
   // One MCAP message: log_time the time it was taken, publish_time `published`.
-  void Write(mcap::McapWriter* writer, uint16_t channel, const Idl& s, uint64_t now,
+  void Write(mcap::RotatingWriter* writer, uint16_t channel, const Idl& s, uint64_t now,
              uint64_t published) {
     Track(channel, s.platform_id, s.seq);
     proto_.Clear();
@@ -106,20 +152,20 @@ class RecordedTopic final : public RecordedTopicBase {
  public:
   RecordedTopic(const dds::Participant& p, const dds::Topic& topic, TopicChannels::MakeChannel make,
                 TopicRecordStats* stats)
-      : channels_(std::move(make), /*batched=*/false),
+      : channels_(std::move(make), /*batched=*/false, topic.name(), nullptr),
         out_(stats),
         reader_(p, topic, dds::TopicQos(topic.name(), dds::Role::kRecorder)) {}
 
   uint32_t MatchedWriters() const override { return reader_.MatchedWriters(); }
 
-  long long Drain(mcap::McapWriter* writer) override {
+  long long Drain(mcap::RotatingWriter* writer) override {
     long long total = 0;
     for (;;) {
       const int n = reader_.Take(&samples_, &infos_, kTake);
       if (n < 0) break;
       const auto now = static_cast<uint64_t>(dds::WallClockNs());
       for (size_t i = 0; i < static_cast<size_t>(n); ++i) {
-        const uint16_t channel = channels_.For(reader_.get(), infos_[i].publication_handle);
+        const uint16_t channel = channels_.For(reader_.get(), infos_[i].publication_handle).channel;
         out_.Write(writer, channel, samples_[i], now,
                    static_cast<uint64_t>(infos_[i].source_timestamp));
       }
@@ -146,25 +192,31 @@ class RecordedBatchTopic final : public RecordedTopicBase {
  public:
   using Batch = typename dds::TelemetryBatch<Idl>::type;
 
-  RecordedBatchTopic(const dds::Participant& p, const dds::Topic& batch_topic,
-                     TopicChannels::MakeChannel make, TopicRecordStats* stats)
-      : channels_(std::move(make), /*batched=*/true),
+  RecordedBatchTopic(const dds::Participant& p, const dds::Topic& topic,
+                     const dds::Topic& batch_topic, TopicChannels::MakeChannel make,
+                     TopicRecordStats* stats, const RecordedUpTo* previous)
+      : channels_(std::move(make), /*batched=*/true, topic.name(), previous),
+        stats_(stats),
         out_(stats),
-        reader_(p, batch_topic, dds::TelemetryQos()) {}
+        reader_(p, batch_topic, dds::TelemetryReaderQos()) {}
 
   uint32_t MatchedWriters() const override { return reader_.MatchedWriters(); }
 
-  long long Drain(mcap::McapWriter* writer) override {
+  long long Drain(mcap::RotatingWriter* writer) override {
     long long total = 0;
     for (;;) {
       const auto now = static_cast<uint64_t>(dds::WallClockNs());
       const int n = reader_.TakeLoaned(kTake, [&](const Batch& b, const dds_sample_info_t& info) {
-        const uint16_t channel = channels_.For(reader_.get(), info.publication_handle);
+        const TopicChannels::Entry& channel = channels_.For(reader_.get(), info.publication_handle);
         for (uint32_t i = 0; i < b.samples._length; ++i) {
           const Idl& s = b.samples._buffer[i];
-          out_.Write(writer, channel, s, now, static_cast<uint64_t>(s.stamp_ns));
+          if (static_cast<int64_t>(s.seq) <= channel.recorded_up_to) {
+            ++stats_->already_recorded;  // in the set's earlier files (the history's replay)
+            continue;
+          }
+          out_.Write(writer, channel.channel, s, now, static_cast<uint64_t>(s.stamp_ns));
+          ++total;
         }
-        total += b.samples._length;
       });
       if (n < static_cast<int>(kTake)) break;
     }
@@ -174,6 +226,7 @@ class RecordedBatchTopic final : public RecordedTopicBase {
  private:
   static constexpr size_t kTake = 16;
   TopicChannels channels_;
+  TopicRecordStats* stats_;
   ChannelWriter<Idl, Proto> out_;
   dds::Reader<Batch> reader_;
 };
@@ -189,14 +242,22 @@ int RunRecorder(const StewartConfig& config, const std::string& path, StopSignal
   dds::WaitSet waitset(participant);
   const StopWake stop_wake(stop, [&guard] { guard.Trigger(); });
 
-  mcap::McapWriter writer(path, "", std::string("stewart-recorder ") + STEWART_VERSION);
+  // A restarted recorder continues the set: what its predecessor recorded is not recorded again.
+  const RecordedUpTo previous = ScanPreviousFiles(path);
+  mcap::RotationLimits limits;
+  limits.max_bytes = static_cast<uint64_t>(config.recorder.max_file_bytes);
+  limits.max_duration_ns = static_cast<uint64_t>(config.recorder.max_file_seconds * 1e9);
+  const auto wall_ns = [] { return static_cast<uint64_t>(dds::WallClockNs()); };
+  mcap::RotatingWriter writer(path, "", std::string("stewart-recorder ") + STEWART_VERSION, limits,
+                              wall_ns());
   writer.WriteMetadata(
       "stewart_run",
       {{"software_version", STEWART_VERSION},
        {"config_source", config.source},
        {"config_toml", config.text},
        {"domain", std::to_string(config.service.domain)},
-       {"loop", config.service.loop == LoopMode::kLockstep ? "lockstep" : "realtime"}});
+       {"loop", config.service.loop == LoopMode::kLockstep ? "lockstep" : "realtime"}},
+      /*every_file=*/true);
   // One schema per message type, as MCAP readers expect: name = the full protobuf type name,
   // data = the FileDescriptorSet of idl/stewart.proto (it has no imports).
   auto schema_for = [&](const google::protobuf::Descriptor* d) {
@@ -226,7 +287,8 @@ int RunRecorder(const StewartConfig& config, const std::string& path, StopSignal
   auto add_batched = [&]<typename Idl, typename Proto>(const dds::Topic& t,
                                                        const dds::Topic& batch_topic) {
     recorded.push_back(std::make_unique<RecordedBatchTopic<Idl, Proto>>(
-        participant, batch_topic, channels_of(t, Proto::descriptor()), &stats->topics[t.name()]));
+        participant, t, batch_topic, channels_of(t, Proto::descriptor()), &stats->topics[t.name()],
+        &previous));
     return recorded.back().get();
   };
   add.operator()<stewart_msg_PoseDemand, msg::PoseDemand>(topics.pose_demand);
@@ -251,12 +313,14 @@ int RunRecorder(const StewartConfig& config, const std::string& path, StopSignal
   dds::PublicationWatch publications(participant.get(), "stewart_");
   auto record_writers = [&] {
     publications.Poll([&](const dds::WriterIdentity& id) {
-      writer.WriteMetadata("dds_writer", {{"writer_guid", id.writer_guid},
-                                          {"participant_guid", id.participant_guid},
-                                          {"topic", id.topic},
-                                          {"type_name", id.type_name},
-                                          {"participant", id.participant_user_data},
-                                          {"first_seen_ns", std::to_string(dds::WallClockNs())}});
+      writer.WriteMetadata("dds_writer",
+                           {{"writer_guid", id.writer_guid},
+                            {"participant_guid", id.participant_guid},
+                            {"topic", id.topic},
+                            {"type_name", id.type_name},
+                            {"participant", id.participant_user_data},
+                            {"first_seen_ns", std::to_string(dds::WallClockNs())}},
+                           /*every_file=*/true);
       ++stats->writers_seen;
     });
   };
@@ -281,14 +345,20 @@ int RunRecorder(const StewartConfig& config, const std::string& path, StopSignal
           status_batches->MatchedWriters(), wait_for_controllers, wait_for_controllers);
     }
   }
-  spdlog::info("recording domain {} to {}", config.service.domain, path);
+  spdlog::info("recording domain {} to {}", config.service.domain, writer.path());
   NotifyReady();
 
   const auto poll =
       std::chrono::nanoseconds(static_cast<int64_t>(config.service.telemetry_interval * 1e9));
   const auto flush_ns = static_cast<int64_t>(config.recorder.flush_interval * 1e9);
   int64_t next_flush = MonotonicNs() + flush_ns;
-  while (!stop->stop_requested()) {
+  // Between drains: a file that reached its limit is ended and the next one opened.
+  const auto rotate = [&] {
+    const std::string was = writer.path();
+    if (writer.MaybeRotate(wall_ns()))
+      spdlog::info("{} ended; recording to {}", was, writer.path());
+  };
+  while (!stop->stop_requested() && writer.ok()) {
     waitset.Wait(poll);  // only the stop's guard condition wakes it early
     for (auto& r : recorded) stats->messages += r->Drain(&writer);
     record_writers();
@@ -296,11 +366,27 @@ int RunRecorder(const StewartConfig& config, const std::string& path, StopSignal
       writer.Flush();
       next_flush = MonotonicNs() + flush_ns;
     }
+    rotate();
   }
-  for (auto& r : recorded) stats->messages += r->Drain(&writer);  // what arrived last
-  record_writers();
-  writer.Close();
+  if (writer.ok()) {
+    for (auto& r : recorded) stats->messages += r->Drain(&writer);  // what arrived last
+    record_writers();
+  }
+  const bool closed = writer.Close();
   stats->bytes = writer.bytes_written();
+  stats->files = writer.files();
+  stats->unwritten = static_cast<long long>(writer.messages_unwritten());
+  stats->last_file = writer.path();
+  if (!closed) {
+    // The disk failed (full, an I/O error, the file-size limit): what is in the files stays
+    // readable; the platform does not depend on the recorder, so it stops here, loudly.
+    stats->error = writer.error();
+    spdlog::error(
+        "recording stopped: {}; {} messages taken are in no file; the files so far "
+        "end at their last complete record",
+        stats->error, stats->unwritten);
+    return 4;
+  }
   return 0;
 }
 

@@ -12,6 +12,8 @@
 // source timestamp; for samples from a batch their stamp_ns). Samples lost on the way are
 // counted from the gaps in each (topic, platform_id) sequence. The file is
 // flushed every flush_interval, so a killed recorder leaves everything up to the last flush.
+// The files rotate at recorder.max_file_bytes / max_file_seconds (common/mcap/file_set.h); a
+// restarted recorder continues the set's numbering. A failed disk ends the recording: exit 4.
 
 #include <map>
 #include <string>
@@ -23,9 +25,10 @@ namespace stewart {
 
 struct TopicRecordStats {
   long long samples = 0;
-  long long lost = 0;        // gaps in the publishers' sequence numbers
-  long long duplicates = 0;  // a sequence number seen before (lockstep re-publishes)
-  long long restarts = 0;    // the sequence went back by 64 or more (a publisher restarted)
+  long long lost = 0;              // gaps in the publishers' sequence numbers
+  long long duplicates = 0;        // a sequence number seen before (lockstep re-publishes)
+  long long restarts = 0;          // the sequence went back by 64 or more (a publisher restarted)
+  long long already_recorded = 0;  // in the set's earlier files: not recorded again (restart)
 };
 
 struct RecorderRunStats {
@@ -33,6 +36,10 @@ struct RecorderRunStats {
   long long messages = 0;
   long long writers_seen = 0;  // writers of stewart_ topics discovered (dds_writer records)
   unsigned long long bytes = 0;
+  int files = 0;            // files of the set written by this run (rotation)
+  long long unwritten = 0;  // messages taken that are in no file (the disk failed)
+  std::string last_file;
+  std::string error;  // why the recording stopped early ("" : it did not)
 };
 
 // wait_for_controllers > 0 (stewart-launch starts the recorder after the controllers and the

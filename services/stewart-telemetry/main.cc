@@ -1,12 +1,16 @@
 // stewart-telemetry: reads the recorder's MCAP files and answers what a simulator engineer
 // asks after a run.
 //
-//   summary FILE     topics, rates, losses, tracking error, forces, modes, faults (--json)
-//   export FILE      CSV per topic, or one joined table per platform on its clock (--joined)
-//   plot FILE        PNG figures of the run (gnuplot)
+//   summary FILE...  topics, rates, losses, tracking error, forces, modes, faults (--json)
+//   export FILE...   CSV per topic, or one joined table per platform on its clock (--joined)
+//   plot FILE...     PNG figures of the run (gnuplot)
 //   compare A B      tracking-error and force differences between two runs of one input
-//   replay FILE      publishes the recorded host inputs onto a DDS domain again
-//   fidelity FILE    cueing fidelity: what the pilot felt against the aircraft's motion
+//   replay FILE...   publishes the recorded host inputs onto a DDS domain again
+//   fidelity FILE... cueing fidelity: what the pilot felt against the aircraft's motion
+//
+// FILE... is one recording: a file, several files or a directory of a rotated or restarted
+// recorder's set (run.mcap, run-0001.mcap, ...; common/mcap/file_set.h), read as one run in the
+// set's order. A and B are each a file or a directory.
 //
 // Exit codes: 0 done (a truncated file is read up to its last complete record and said to
 // be truncated), 1 the file is not MCAP, is corrupt or the work failed, 2 bad arguments.
@@ -22,6 +26,7 @@
 #include <CLI/CLI.hpp>
 
 #include "common/config/stewart_config.h"
+#include "common/mcap/file_set.h"
 #include "common/telemetry/analysis.h"
 #include "common/telemetry/recording.h"
 #include "services/stewart-telemetry/fidelity_report.h"
@@ -34,21 +39,27 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// Loads a recording; false (with a message) when it is not MCAP or is corrupt.
-bool Load(const std::string& path, Recording* rec) {
-  *rec = LoadRecording(path);
+// Loads a recording (a file, a set of files or a directory); false (with a message) when a file
+// is not MCAP or is corrupt.
+bool Load(const std::vector<std::string>& paths, Recording* rec) {
+  const std::vector<std::string> files = stewart::mcap::ExpandFileSet(paths);
+  *rec = LoadRecording(files);
+  const std::string name = files.size() == 1 ? files[0] + ": " : "";
   if (!rec->file.ok) {
-    std::fprintf(stderr, "stewart-telemetry: %s: %s\n", path.c_str(), rec->file.error.c_str());
+    std::fprintf(stderr, "stewart-telemetry: %s%s\n", name.c_str(), rec->file.error.c_str());
     return false;
   }
-  if (rec->file.truncated) {
+  for (const RecordingFile& f : rec->files) {
+    if (!f.truncated) continue;
     std::fprintf(stderr,
                  "stewart-telemetry: %s is truncated (%s): read up to its last complete "
                  "record, %llu messages\n",
-                 path.c_str(), rec->file.error.c_str(),
-                 static_cast<unsigned long long>(rec->file.message_count));
+                 f.path.c_str(), f.error.c_str(), static_cast<unsigned long long>(f.messages));
   }
   return true;
+}
+bool Load(const std::string& path, Recording* rec) {
+  return Load(std::vector<std::string>{path}, rec);
 }
 
 bool MakeDir(const std::string& dir) {
@@ -85,8 +96,10 @@ int main(int argc, char** argv) {
   bool json = false;
 
   std::string file;
+  std::vector<std::string> files;
+  const char* kFiles = "MCAP recording: a file, the files of a set, or their directory";
   auto* summary = app.add_subcommand("summary", "what a recording holds and how the run went");
-  summary->add_option("file", file, "MCAP recording")->required();
+  summary->add_option("file", files, kFiles)->required();
   summary->add_flag("--json", json, "machine-readable output");
   summary->add_option("--platform", platform, "only this platform id");
   summary->add_option("--window-start", window_start,
@@ -99,7 +112,7 @@ int main(int argc, char** argv) {
   double start_s = -kInf, end_s = kInf;
   bool joined = false;
   auto* exp = app.add_subcommand("export", "CSV files of a recording");
-  exp->add_option("file", file, "MCAP recording")->required();
+  exp->add_option("file", files, kFiles)->required();
   exp->add_option("--out,-o", out_dir, "directory for the CSV files")->required();
   exp->add_option("--topic", topics, "only these topics (repeatable)");
   exp->add_option("--start", start_s,
@@ -112,7 +125,7 @@ int main(int argc, char** argv) {
 
   std::string title;
   auto* plot = app.add_subcommand("plot", "PNG figures of a run (gnuplot)");
-  plot->add_option("file", file, "MCAP recording")->required();
+  plot->add_option("file", files, kFiles)->required();
   plot->add_option("--out,-o", out_dir, "directory for the figures")->required();
   plot->add_option("--platform", platform, "only this platform id");
   plot->add_option("--title", title, "figure title prefix (default: the file name)");
@@ -120,8 +133,9 @@ int main(int argc, char** argv) {
   std::string file_b;
   bool expect_identical = false;
   auto* compare = app.add_subcommand("compare", "differences between two runs of one input");
-  compare->add_option("a", file, "MCAP recording A (the baseline)")->required();
-  compare->add_option("b", file_b, "MCAP recording B")->required();
+  compare->add_option("a", file, "MCAP recording A (the baseline): a file or a directory")
+      ->required();
+  compare->add_option("b", file_b, "MCAP recording B: a file or a directory")->required();
   compare->add_option("--platform", platform, "platform id (default: the first in A)");
   compare->add_flag("--json", json, "machine-readable output");
   compare->add_flag("--expect-identical", expect_identical,
@@ -129,13 +143,13 @@ int main(int argc, char** argv) {
 
   auto* fidelity = app.add_subcommand(
       "fidelity", "cueing fidelity: felt vs aircraft specific force and angular velocity");
-  fidelity->add_option("file", file, "MCAP recording")->required();
+  fidelity->add_option("file", files, kFiles)->required();
   fidelity->add_option("--platform", platform, "platform id (default: the first)");
   fidelity->add_flag("--json", json, "machine-readable output");
 
   ReplayOptions replay_options;
   auto* replay = app.add_subcommand("replay", "publish the recorded host inputs again");
-  replay->add_option("file", file, "MCAP recording")->required();
+  replay->add_option("file", files, kFiles)->required();
   AddReplayOptions(replay, &replay_options);
 
   try {
@@ -148,8 +162,9 @@ int main(int argc, char** argv) {
 
   try {
     Recording rec;
+    if (!files.empty()) file = files.front();  // names figures and messages
     if (*summary) {
-      if (!Load(file, &rec)) return 1;
+      if (!Load(files, &rec)) return 1;
       std::string note;
       const auto scenario = RecordedScenario(rec, &note);
       if (!note.empty()) std::fprintf(stderr, "stewart-telemetry: %s\n", note.c_str());
@@ -162,7 +177,7 @@ int main(int argc, char** argv) {
     if (*exp) {
       if (!MakeDir(out_dir)) return 1;
       if (joined) {
-        if (!Load(file, &rec)) return 1;
+        if (!Load(files, &rec)) return 1;
         for (const auto& [id, data] : rec.platforms) {
           const std::string name = out_dir + "/platform_" + std::to_string(id) + ".csv";
           WriteJoinedCsv(JoinByState(data), name, start_s, end_s);
@@ -170,13 +185,14 @@ int main(int argc, char** argv) {
         }
         return 0;
       }
-      for (const auto& name : ExportTopics(file, out_dir, topics, start_s, end_s)) {
+      for (const auto& name :
+           ExportTopics(stewart::mcap::ExpandFileSet(files), out_dir, topics, start_s, end_s)) {
         std::printf("%s\n", name.c_str());
       }
       return 0;
     }
     if (*plot) {
-      if (!Load(file, &rec)) return 1;
+      if (!Load(files, &rec)) return 1;
       if (!MakeDir(out_dir)) return 1;
       std::string note;
       const auto scenario = RecordedScenario(rec, &note);
@@ -227,7 +243,7 @@ int main(int argc, char** argv) {
       return expect_identical && !c.identical ? 1 : 0;
     }
     if (*fidelity) {
-      if (!Load(file, &rec)) return 1;
+      if (!Load(files, &rec)) return 1;
       if (rec.platforms.empty()) {
         std::fprintf(stderr, "stewart-telemetry: %s: no platforms\n", file.c_str());
         return 1;
@@ -251,7 +267,7 @@ int main(int argc, char** argv) {
       return run.ok ? 0 : 1;
     }
     if (*replay) {
-      if (!Load(file, &rec)) return 1;
+      if (!Load(files, &rec)) return 1;
       return RunReplay(rec, replay_options);
     }
   } catch (const std::exception& e) {

@@ -174,6 +174,25 @@ std::string SummaryText(const Recording& rec, const std::vector<PlatformAnalysis
      << f.message_count << " messages in " << f.chunks.size() << " chunks";
   if (!f.library.empty()) os << ", written by " << f.library;
   os << "\n";
+  if (rec.files.size() > 1) {
+    // The set, with the time between one file's last message and the next one's first: a
+    // rotation shows ~0; a recorder restart shows its silence (the samples of which are
+    // counted as lost below, per topic).
+    os << rec.files.size() << " files:\n";
+    std::uint64_t previous_end = 0;
+    for (const RecordingFile& file : rec.files) {
+      os << "  " << file.path << ": "
+         << (file.complete    ? "complete"
+             : file.truncated ? "TRUNCATED"
+                              : "not ended")
+         << ", " << file.messages << " messages";
+      if (previous_end != 0 && file.first_log_ns > previous_end) {
+        os << Format(", %.3f s after the previous file", Seconds(file.first_log_ns - previous_end));
+      }
+      os << "\n";
+      if (file.last_log_ns != 0) previous_end = file.last_log_ns;
+    }
+  }
   if (!rec.config_source.empty()) os << "config: " << rec.config_source << "\n";
   if (rec.undecodable + rec.unknown_topic > 0) {
     os << "undecodable messages: " << rec.undecodable << ", on unknown topics " << rec.unknown_topic
@@ -248,6 +267,20 @@ std::string SummaryJson(const Recording& rec, const std::vector<PlatformAnalysis
   w.Key("config_source").Value(rec.config_source);
   w.Key("undecodable").Value(static_cast<long long>(rec.undecodable));
   w.EndObject();
+  // The files of the set, in order, with the recorder's silence before each (s of log time).
+  w.Key("files").BeginArray();
+  std::uint64_t previous_end = 0;
+  for (const RecordingFile& f : rec.files) {
+    w.BeginObject().Key("path").Value(f.path).Key("complete").Value(f.complete);
+    w.Key("truncated").Value(f.truncated).Key("messages").Value(static_cast<long long>(f.messages));
+    w.Key("first_log_s").Value(static_cast<double>(f.first_log_ns) * 1e-9);
+    w.Key("last_log_s").Value(static_cast<double>(f.last_log_ns) * 1e-9);
+    const bool gap = previous_end != 0 && f.first_log_ns > previous_end;
+    w.Key("gap_before_s").Value(gap ? Seconds(f.first_log_ns - previous_end) : 0.0);
+    w.EndObject();
+    if (f.last_log_ns != 0) previous_end = f.last_log_ns;
+  }
+  w.EndArray();
   w.Key("channels").BeginArray();
   for (const auto& [id, ch] : rec.file.channels) {
     w.BeginObject().Key("id").Value(static_cast<long long>(id)).Key("topic").Value(ch.topic);
@@ -400,7 +433,7 @@ void AppendValue(std::string* line, const google::protobuf::Message& m,
 
 }  // namespace
 
-std::vector<std::string> ExportTopics(const std::string& path, const std::string& dir,
+std::vector<std::string> ExportTopics(const std::vector<std::string>& paths, const std::string& dir,
                                       const std::vector<std::string>& topics, double start_s,
                                       double end_s) {
   struct Out {
@@ -411,59 +444,61 @@ std::vector<std::string> ExportTopics(const std::string& path, const std::string
   std::vector<std::string> written;
   const auto* pool = google::protobuf::DescriptorPool::generated_pool();
   auto* factory = google::protobuf::MessageFactory::generated_factory();
-  std::map<std::uint16_t, std::unique_ptr<google::protobuf::Message>> prototypes;
+  std::map<std::string, std::unique_ptr<google::protobuf::Message>> prototypes;  // by type
   std::uint64_t first = 0;
   bool have_first = false;
-  std::string error;
-  const mcap::ReadResult r =
-      mcap::ReadMcapFile(path, [&](const mcap::Channel& ch, const mcap::Message& m) {
-        if (!have_first) {
-          first = m.log_time;
-          have_first = true;
-        }
-        const double t = static_cast<double>(m.log_time - first) * 1e-9;
-        if (t < start_s || t > end_s) return;
-        if (!topics.empty() && std::find(topics.begin(), topics.end(), ch.topic) == topics.end())
-          return;
-        auto& proto = prototypes[ch.id];
-        if (!proto) {
-          auto it = ch.metadata.find("proto_type");
-          const auto* d = pool->FindMessageTypeByName(it == ch.metadata.end() ? "" : it->second);
-          if (d == nullptr) return;  // not one of ours: skipped
-          proto.reset(factory->GetPrototype(d)->New());
-        }
-        if (!proto->ParseFromString(m.data)) return;
-        const auto* d = proto->GetDescriptor();
-        const auto* pid_field = d->FindFieldByName("platform_id");
-        const std::uint32_t pid =
-            pid_field ? proto->GetReflection()->GetUInt32(*proto, pid_field) : 0;
-        Out& out = outs[{ch.topic, pid}];
-        if (!out.file) {
-          const std::string name = dir + "/" + ch.topic + "_p" + std::to_string(pid) + ".csv";
-          out.file = std::make_unique<std::ofstream>(name);
-          if (!*out.file) throw std::runtime_error(name + ": cannot write");
-          written.push_back(name);
-          const auto cols = Columns(*proto);
-          out.columns = cols.size();
-          std::string header;
-          for (std::size_t i = 0; i < cols.size(); ++i) header += (i ? "," : "") + cols[i];
-          *out.file << header << "\n";
-        }
-        std::string line;
-        char buf[32];
-        std::snprintf(buf, sizeof buf, "%.9f", t);
-        line = buf;
-        for (int i = 0; i < d->field_count(); ++i) {
-          const auto* f = d->field(i);
-          const int n = f->is_repeated() ? proto->GetReflection()->FieldSize(*proto, f) : 1;
-          for (int k = 0; k < n; ++k) {
-            line.push_back(',');
-            AppendValue(&line, *proto, f, f->is_repeated() ? k : -1);
+  for (const std::string& path : paths) {
+    const mcap::ReadResult r =
+        mcap::ReadMcapFile(path, [&](const mcap::Channel& ch, const mcap::Message& m) {
+          if (!have_first) {
+            first = m.log_time;
+            have_first = true;
           }
-        }
-        *out.file << line << "\n";
-      });
-  if (!r.ok) throw std::runtime_error(path + ": " + r.error);
+          const double t = static_cast<double>(m.log_time - first) * 1e-9;
+          if (t < start_s || t > end_s) return;
+          if (!topics.empty() && std::find(topics.begin(), topics.end(), ch.topic) == topics.end())
+            return;
+          auto it = ch.metadata.find("proto_type");
+          const std::string type = it == ch.metadata.end() ? "" : it->second;
+          auto& proto = prototypes[type];
+          if (!proto) {
+            const auto* d = pool->FindMessageTypeByName(type);
+            if (d == nullptr) return;  // not one of ours: skipped
+            proto.reset(factory->GetPrototype(d)->New());
+          }
+          if (!proto->ParseFromString(m.data)) return;
+          const auto* d = proto->GetDescriptor();
+          const auto* pid_field = d->FindFieldByName("platform_id");
+          const std::uint32_t pid =
+              pid_field ? proto->GetReflection()->GetUInt32(*proto, pid_field) : 0;
+          Out& out = outs[{ch.topic, pid}];
+          if (!out.file) {
+            const std::string name = dir + "/" + ch.topic + "_p" + std::to_string(pid) + ".csv";
+            out.file = std::make_unique<std::ofstream>(name);
+            if (!*out.file) throw std::runtime_error(name + ": cannot write");
+            written.push_back(name);
+            const auto cols = Columns(*proto);
+            out.columns = cols.size();
+            std::string header;
+            for (std::size_t i = 0; i < cols.size(); ++i) header += (i ? "," : "") + cols[i];
+            *out.file << header << "\n";
+          }
+          std::string line;
+          char buf[32];
+          std::snprintf(buf, sizeof buf, "%.9f", t);
+          line = buf;
+          for (int i = 0; i < d->field_count(); ++i) {
+            const auto* f = d->field(i);
+            const int n = f->is_repeated() ? proto->GetReflection()->FieldSize(*proto, f) : 1;
+            for (int k = 0; k < n; ++k) {
+              line.push_back(',');
+              AppendValue(&line, *proto, f, f->is_repeated() ? k : -1);
+            }
+          }
+          *out.file << line << "\n";
+        });
+    if (!r.ok) throw std::runtime_error(path + ": " + r.error);
+  }
   return written;
 }
 

@@ -24,7 +24,7 @@ std::string SummaryJson(const Recording& rec, const std::vector<PlatformAnalysis
 // One CSV per (topic, platform) into dir, columns from the message type (protobuf reflection):
 // log_time_s (since the recording's first message), then every field, arrays expanded.
 // Returns the files written.
-std::vector<std::string> ExportTopics(const std::string& path, const std::string& dir,
+std::vector<std::string> ExportTopics(const std::vector<std::string>& paths, const std::string& dir,
                                       const std::vector<std::string>& topics, double start_s,
                                       double end_s);
 

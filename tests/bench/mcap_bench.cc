@@ -1,11 +1,15 @@
 // Google Benchmark kernels of the telemetry path: the MCAP writer (what the recorder does per
-// sample after DDS), the reader's scan, and decoding a recording into protobuf messages.
+// sample after DDS), the reader's scan (in memory and streamed from a file), and decoding a
+// recording into protobuf messages.
 // Run: build/tests/bench/mcap_bench
 
 #include <benchmark/benchmark.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -53,6 +57,44 @@ std::uint64_t WriteRecording(const std::string& path, int n) {
   w.Close();
   return w.bytes_written();
 }
+
+long MaxRssKiB() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_maxrss;
+}
+
+// ReadMcapFile streaming a ~200 MB recording (1 MiB chunks of PlatformState messages), and how
+// much that raised the process's peak RSS: bounded by a chunk, not by the file. Registered
+// first, so that no other benchmark has raised the peak before it.
+void BM_McapReadFile(benchmark::State& state) {
+  const std::string path = TempFile("-read-file.mcap");
+  const int n = 640000;
+  // Written by a child process, so that the writer's memory is not in this one's peak.
+  const pid_t child = fork();
+  if (child == 0) _exit(WriteRecording(path, n) > 0 ? 0 : 1);
+  int status = 0;
+  if (child < 0 || waitpid(child, &status, 0) != child || status != 0) {
+    state.SkipWithError("cannot write the recording");
+    return;
+  }
+  const std::uint64_t size = std::filesystem::file_size(path);
+  const long before = MaxRssKiB();
+  for (auto _ : state) {
+    std::uint64_t count = 0;
+    const auto r = stewart::mcap::ReadMcapFile(
+        path, [&](const stewart::mcap::Channel&, const stewart::mcap::Message&) { ++count; });
+    benchmark::DoNotOptimize(count);
+    if (!r.complete || count != n) state.SkipWithError("incomplete");
+  }
+  state.counters["file_MiB"] = static_cast<double>(size) / (1 << 20);
+  state.counters["peak_rss_MiB"] = static_cast<double>(MaxRssKiB()) / 1024;
+  state.counters["rss_growth_MiB"] = static_cast<double>(MaxRssKiB() - before) / 1024;
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * n);
+  state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * size));
+  std::remove(path.c_str());
+}
+BENCHMARK(BM_McapReadFile)->Unit(benchmark::kMillisecond);
 
 void BM_McapWriteMessage(benchmark::State& state) {
   const std::string path = TempFile("-write.mcap");

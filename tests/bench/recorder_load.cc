@@ -56,7 +56,7 @@ int main(int argc, char** argv) {
       p, topics.controller_status, TopicQos(dds::kControllerStatusTopic, Role::kWriter));
   struct PlatformTelemetry {
     explicit PlatformTelemetry(const dds::Participant& p, const dds::Topics& topics)
-        : publisher(p, 0.002),
+        : publisher(p, 0.002, /*history_depth=*/5000),  // 10 s at 500 batches/s, as a service
           states(publisher.Add<stewart_msg_PlatformState>(topics.platform_state_telemetry)),
           refs(publisher.Add<stewart_msg_Reference>(topics.reference_telemetry)),
           cmds(publisher.Add<stewart_msg_ActuatorCommand>(topics.actuator_command_telemetry)),

@@ -38,7 +38,7 @@ stewart_integration_test(deployment_test LOCK TIMEOUT 300
 stewart_integration_test(telemetry_test LOCK TIMEOUT 300
   LIBS stewart_mcap stewart_util SERVICES ${deployment_services})
 
-# Telemetry batches in one process (domains 110, 112) and a service's --ready-fd (domain 111).
+# Telemetry batches in one process (domains 110, 112, 113) and a service's --ready-fd (domain 111).
 stewart_integration_test(telemetry_batch_test TIMEOUT 120
   LIBS stewart_dds SERVICES stewart-controller)
 
@@ -77,3 +77,8 @@ set_tests_properties(netns_deployment PROPERTIES TIMEOUT 420 RUN_SERIAL TRUE SKI
 stewart_integration_test(drives_test LOCK TIMEOUT 300
   LIBS stewart_dds stewart_security stewart_drive stewart_mcap stewart_proto stewart_util
   SERVICES ${deployment_services} stewart-drive-sim)
+
+# Issue 17, a recording survives its recorder (domains 148-151): a killed recorder restarted
+# within the catch-up window loses nothing; after it the gap is counted; rotation; a full disk.
+stewart_integration_test(recording_test LOCK TIMEOUT 240
+  LIBS stewart_mcap stewart_proto stewart_util SERVICES ${deployment_services})

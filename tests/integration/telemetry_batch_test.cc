@@ -24,6 +24,7 @@ using namespace std::chrono_literals;
 constexpr uint32_t kDomain = 110;
 constexpr uint32_t kReadyDomain = 111;
 constexpr uint32_t kFullQueueDomain = 112;
+constexpr uint32_t kLateJoinerDomain = 113;
 
 struct Received {
   uint32_t batch_platform = 0;
@@ -69,10 +70,10 @@ TEST(TelemetryBatchTest, EverySampleArrivesInOrderInBatchesOfOnePlatform) {
   dds::Participant participant(kDomain);
   dds::Topics topics(participant);
   dds::Reader<stewart_msg_PlatformStateBatch> reader(participant, topics.platform_state_telemetry,
-                                                     dds::TelemetryQos());
+                                                     dds::TelemetryReaderQos());
   std::vector<stewart_msg_PlatformState> pushed;
   {
-    dds::TelemetryPublisher publisher(participant, 1ms);
+    dds::TelemetryPublisher publisher(participant, 1ms, /*history_depth=*/1000);
     auto& queue = publisher.Add<stewart_msg_PlatformState>(topics.platform_state_telemetry);
     publisher.Start();
     WaitForMatch(queue);
@@ -114,13 +115,49 @@ TEST(TelemetryBatchTest, EverySampleArrivesInOrderInBatchesOfOnePlatform) {
   EXPECT_LT(got.size(), pushed.size() / 2) << "samples were not batched";
 }
 
+// Must show (issue 17, catch-up): a subscriber that joins late (a restarted recorder) is sent
+// the writer's history: the last history_depth batches, every sample in them in order; what is
+// older than the history is gone (the recorder counts it from the sequence numbers).
+TEST(TelemetryBatchTest, ALateJoinerIsSentTheLastHistoryDepthBatches) {
+  dds::Participant participant(kLateJoinerDomain);
+  dds::Topics topics(participant);
+  constexpr int kDepth = 40;
+  std::vector<uint64_t> seqs_of_batches;
+  {
+    // Not started: each SendAll below is one batch of 5 samples.
+    dds::TelemetryPublisher publisher(participant, 1h, kDepth);
+    auto& queue = publisher.Add<stewart_msg_PlatformState>(topics.platform_state_telemetry);
+    uint64_t seq = 0;
+    for (int batch = 0; batch < 100; ++batch) {
+      for (int i = 0; i < 5; ++i) ASSERT_TRUE(queue.Push(State(3, seq++)));
+      queue.Send();
+    }
+    // The recorder restarts now: it has seen none of them.
+    dds::Reader<stewart_msg_PlatformStateBatch> late(participant, topics.platform_state_telemetry,
+                                                     dds::TelemetryReaderQos());
+    const std::vector<Received> got = ReceiveBatches(&late, kDepth * 5);
+    ASSERT_EQ(got.size(), static_cast<size_t>(kDepth));
+    uint64_t want = (100 - kDepth) * 5;  // the oldest kept
+    for (const auto& b : got) {
+      for (const auto& s : b.samples) EXPECT_EQ(s.seq, want++);
+    }
+    EXPECT_EQ(want, 500u);
+    // And it goes on receiving what comes next.
+    for (int i = 0; i < 5; ++i) ASSERT_TRUE(queue.Push(State(3, seq++)));
+    queue.Send();
+    const std::vector<Received> next = ReceiveBatches(&late, 5);
+    ASSERT_EQ(next.size(), 1u);
+    EXPECT_EQ(next[0].samples.front().seq, 500u);
+  }
+}
+
 TEST(TelemetryBatchTest, AFullQueueDropsNewCopiesAndCountsThem) {
   dds::Participant participant(kFullQueueDomain);
   dds::Topics topics(participant);
   dds::Reader<stewart_msg_PlatformStateBatch> reader(participant, topics.platform_state_telemetry,
-                                                     dds::TelemetryQos());
+                                                     dds::TelemetryReaderQos());
   {
-    dds::TelemetryPublisher publisher(participant, 1ms);
+    dds::TelemetryPublisher publisher(participant, 1ms, /*history_depth=*/1000);
     auto& queue = publisher.Add<stewart_msg_PlatformState>(topics.platform_state_telemetry, 10);
     WaitForMatch(queue);
     // Not started: nothing is sent, the queue fills.

@@ -1,0 +1,269 @@
+// Issue 17: a recording survives its recorder. Real processes over Cyclone DDS on 127.0.0.1
+// (domains 148-151), bounded in time, cleaned up: a recorder killed and restarted within the
+// catch-up window loses nothing and records nothing twice; restarted after it, the gap is
+// counted exactly; rotated files are the same recording as an unrotated one; a full disk ends
+// the recorder cleanly while the platform flies on.
+
+#include <signal.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "common/mcap/file_set.h"
+#include "common/mcap/mcap_reader.h"
+#include "common/util/json_reader.h"
+#include "stewart.pb.h"
+#include "tests/integration/process.h"
+#include "tests/integration/recording_helpers.h"
+
+namespace stewart {
+namespace {
+
+using testing::Exe;
+using testing::FreshDir;
+using testing::Process;
+using testing::ReadText;
+
+constexpr const char* kLoopTopics[] = {"stewart_platform_state", "stewart_actuator_cmd",
+                                       "stewart_reference", "stewart_controller_status"};
+
+std::string WriteConfig(const std::string& d, const std::string& extra) {
+  const std::string path = d + "/run.toml";
+  std::ofstream(path) << "[service]\nloop = \"realtime\"\n[modes]\nstart_engaged = true\n"
+                         "[scenario]\nmetrics_start = 1.0\n"
+                      << extra;
+  return path;
+}
+
+JsonValue SummaryJsonOf(const std::vector<std::string>& files, const std::string& out) {
+  std::vector<std::string> argv = {Exe("stewart-telemetry"), "summary", "--json"};
+  argv.insert(argv.end(), files.begin(), files.end());
+  Process p(argv, out);
+  EXPECT_EQ(p.Wait(std::chrono::seconds(120)), 0) << ReadText(out);
+  // The log holds stderr too: a truncated file's notice comes before the JSON line.
+  const std::string text = ReadText(out);
+  const auto json = text.rfind("\n{", text.size()) != std::string::npos && text[0] != '{'
+                        ? text.rfind("\n{") + 1
+                        : 0;
+  return JsonValue::Parse(text.substr(json));
+}
+
+const JsonValue* Stream(const JsonValue& summary, const std::string& topic) {
+  for (const auto& t : summary["topics"].array()) {
+    if (t["topic"].string() == topic && t["platform_id"].number() == 0) return &t;
+  }
+  return nullptr;
+}
+
+// The highest and lowest seq of `topic` in one file.
+std::pair<uint64_t, uint64_t> SeqRange(const std::string& path, const std::string& topic) {
+  uint64_t lo = UINT64_MAX, hi = 0;
+  mcap::ReadMcapFile(path, [&](const mcap::Channel& ch, const mcap::Message& m) {
+    if (ch.topic != topic) return;
+    lo = std::min<uint64_t>(lo, m.sequence);
+    hi = std::max<uint64_t>(hi, m.sequence);
+  });
+  return {lo, hi};
+}
+
+// A real-time run of `seconds`; `act(run dir)` 2 s after the plant runs. Returns the launch's
+// exit code.
+int RunWith(const std::string& d, int domain, double seconds, const std::string& extra_config,
+            const std::function<void(const std::string&)>& act) {
+  const std::string config = WriteConfig(d, extra_config);
+  Process launch({Exe("stewart-launch"), "--config", config, "--domain", std::to_string(domain),
+                  "--out", d + "/run", "--duration", std::to_string(seconds)},
+                 d + "/launch.log");
+  WaitForLog(d + "/run/plant.log", "running");
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  act(d + "/run");
+  return launch.Wait(std::chrono::seconds(120));
+}
+
+// The recorder of the run in `run`, started again into the same set.
+std::unique_ptr<Process> RestartRecorder(const std::string& run, int domain,
+                                         const std::string& config) {
+  return std::make_unique<Process>(
+      std::vector<std::string>{Exe("stewart-recorder"), "--config", config, "--domain",
+                               std::to_string(domain), "--output", run + "/run.mcap", "--summary",
+                               run + "/recorder2.json"},
+      run + "/recorder2.log");
+}
+
+// Must show: SIGKILL of the recorder mid-run, restarted 1.5 s later: across the two files every
+// state, command, reference and status of the run is present exactly once (0 lost, 0
+// duplicates), the second recorder skipped what the first had recorded, and the platform flew
+// on without a fault.
+TEST(RecordingTest, ARecorderKilledAndRestartedWithinTheCatchUpWindowLosesNothing) {
+  const std::string d = FreshDir("recorder_restart");
+  std::unique_ptr<Process> second;
+  const int rc = RunWith(d, 148, 8.0, "", [&](const std::string& run) {
+    ASSERT_EQ(kill(PidOf(run, "stewart-recorder"), SIGKILL), 0);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+    second = RestartRecorder(run, 148, d + "/run.toml");
+  });
+  EXPECT_NE(rc, 0) << "a recorder that died fails the launch";  // but not the flight:
+  const JsonValue plant = JsonValue::Parse(ReadText(d + "/run/plant.json"));
+  EXPECT_EQ(plant["fault_bits"].number(), 0);
+  ExpectParkedAndBraked(plant);
+  ASSERT_NE(second, nullptr);
+  kill(second->pid(), SIGTERM);
+  ASSERT_EQ(second->Wait(std::chrono::seconds(30)), 0) << ReadText(d + "/run/recorder2.log");
+
+  const auto files = mcap::ExpandFileSet({d + "/run"});
+  ASSERT_EQ(files.size(), 2u);
+  EXPECT_EQ(files[1], d + "/run/run-0001.mcap");
+  const JsonValue sj = SummaryJsonOf(files, d + "/summary.json");
+  for (const char* topic : kLoopTopics) {
+    const JsonValue* s = Stream(sj, topic);
+    ASSERT_NE(s, nullptr) << topic;
+    EXPECT_EQ((*s)["lost"].number(), 0) << topic;
+    EXPECT_EQ((*s)["duplicates"].number(), 0) << topic;
+    EXPECT_GT((*s)["samples"].number(), 7000) << topic;
+  }
+  // Every state k of the run, 0 .. the plant's last, is in the set.
+  const JsonValue* states = Stream(sj, "stewart_platform_state");
+  EXPECT_EQ((*states)["samples"].number(), plant["steps"].number() + 1);
+  // The first file stopped at the kill; the second starts before it (the writers' history),
+  // with what the first already held skipped.
+  const auto [lo0, hi0] = SeqRange(files[0], "stewart_platform_state");
+  const auto [lo1, hi1] = SeqRange(files[1], "stewart_platform_state");
+  EXPECT_EQ(lo0, 0u);
+  EXPECT_EQ(lo1, hi0 + 1);
+  const JsonValue rec2 = JsonValue::Parse(ReadText(d + "/run/recorder2.json"));
+  EXPECT_GT(rec2["topics"]["stewart_platform_state"]["already_recorded"].number(), 0);
+}
+
+// Must show: restarted after the catch-up window (0.5 s here, 2.5 s of silence), the states in
+// no file are reported by summary of the set with their exact count.
+TEST(RecordingTest, ARecorderRestartedAfterTheCatchUpWindowReportsTheGapExactly) {
+  const std::string d = FreshDir("recorder_gap");
+  std::unique_ptr<Process> second;
+  RunWith(d, 149, 8.0, "[recorder]\ncatch_up = 0.5\n", [&](const std::string& run) {
+    ASSERT_EQ(kill(PidOf(run, "stewart-recorder"), SIGKILL), 0);
+    std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+    second = RestartRecorder(run, 149, d + "/run.toml");
+  });
+  ASSERT_NE(second, nullptr);
+  kill(second->pid(), SIGTERM);
+  ASSERT_EQ(second->Wait(std::chrono::seconds(30)), 0);
+  const auto files = mcap::ExpandFileSet({d + "/run"});
+  ASSERT_EQ(files.size(), 2u);
+  const JsonValue sj = SummaryJsonOf(files, d + "/summary.json");
+  const auto [lo0, hi0] = SeqRange(files[0], "stewart_platform_state");
+  const auto [lo1, hi1] = SeqRange(files[1], "stewart_platform_state");
+  const JsonValue* states = Stream(sj, "stewart_platform_state");
+  ASSERT_NE(states, nullptr);
+  // Exactly the states between the two files, about 2.5 s - 0.5 s of catch-up at 1 kHz.
+  EXPECT_EQ((*states)["lost"].number(), static_cast<double>(lo1 - hi0 - 1));
+  EXPECT_GT((*states)["lost"].number(), 1000);
+  EXPECT_EQ((*states)["gaps"].number(), 1);
+  EXPECT_EQ((*states)["duplicates"].number(), 0);
+  EXPECT_EQ(sj["files"].array().size(), 2u);
+  EXPECT_GT(sj["files"].array()[1]["gap_before_s"].number(), 0.5);
+}
+
+// Must show: a real-time run recorded by a rotating recorder (2 s files) and, at the same time,
+// by an unrotated one: 12+ files whose union is the unrotated recording (same counts per topic,
+// same summary of the run).
+TEST(RecordingTest, RotatedFilesAreTheSameRecordingAsAnUnrotatedOne) {
+  const std::string d = FreshDir("recorder_rotation");
+  std::unique_ptr<Process> whole;
+  const std::string config = WriteConfig(d, "[recorder]\nmax_file_seconds = 2.0\n");
+  {
+    // The unrotated recorder first, so that it hears the whole run.
+    std::filesystem::create_directories(d + "/whole");
+    const std::string text = ReadText(config);
+    std::ofstream(d + "/whole.toml") << text.substr(0, text.find("[recorder]"));
+    whole = std::make_unique<Process>(
+        std::vector<std::string>{Exe("stewart-recorder"), "--config", d + "/whole.toml", "--domain",
+                                 "150", "--output", d + "/whole/run.mcap"},
+        d + "/whole.log");
+    WaitForLog(d + "/whole.log", "recording domain");
+    Process launch({Exe("stewart-launch"), "--config", config, "--domain", "150", "--out",
+                    d + "/run", "--duration", "25"},
+                   d + "/launch.log");
+    ASSERT_EQ(launch.Wait(std::chrono::seconds(120)), 0) << ReadText(d + "/launch.log");
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    kill(whole->pid(), SIGTERM);
+    ASSERT_EQ(whole->Wait(std::chrono::seconds(30)), 0);
+  }
+  const auto files = mcap::ExpandFileSet({d + "/run"});
+  EXPECT_GE(files.size(), 12u);
+  const JsonValue rotated = SummaryJsonOf(files, d + "/rotated.json");
+  const JsonValue unrotated = SummaryJsonOf({d + "/whole/run.mcap"}, d + "/unrotated.json");
+  for (const char* topic : kLoopTopics) {
+    const JsonValue* a = Stream(rotated, topic);
+    const JsonValue* b = Stream(unrotated, topic);
+    ASSERT_TRUE(a != nullptr && b != nullptr) << topic;
+    EXPECT_EQ((*a)["samples"].number(), (*b)["samples"].number()) << topic;
+    EXPECT_EQ((*a)["lost"].number(), 0) << topic;
+    EXPECT_EQ((*b)["lost"].number(), 0) << topic;
+  }
+  // The run as summarised: the same tracking figures, to the last digit.
+  ASSERT_GE(rotated["platforms"].array().size(), 1u);
+  const auto& pa = rotated["platforms"].array()[0];
+  const auto& pb = unrotated["platforms"].array()[0];
+  EXPECT_EQ(pa["states"].number(), pb["states"].number());
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_EQ(pa["summary"]["rms_error"].array()[i].number(),
+              pb["summary"]["rms_error"].array()[i].number());
+  }
+  // Each file is complete and says where it is in the set.
+  for (size_t i = 0; i < files.size(); ++i) {
+    const auto r = mcap::ReadMcapFile(files[i]);
+    EXPECT_TRUE(r.complete) << files[i];
+    std::string index;
+    for (const auto& [name, entries] : r.metadata) {
+      if (name == "stewart_file") index = entries.at("index");
+    }
+    EXPECT_EQ(index, std::to_string(i)) << files[i];
+  }
+}
+
+// Must show: a full disk (a 3 MB file-size limit on the deployment) ends the recorder with a
+// clear message and exit 4; the file written so far reads (stewart-telemetry summary); the
+// platform flies on to the end without a fault.
+TEST(RecordingTest, AFullDiskEndsTheRecorderCleanlyAndThePlatformFliesOn) {
+  const std::string d = FreshDir("recorder_full_disk");
+  const std::string config = WriteConfig(d, "");
+  // ulimit -f counts 1024-byte blocks; every process of the deployment inherits it, and only
+  // the recording grows past it.
+  Process launch({"/bin/bash", "-c",
+                  "ulimit -f 3000 && exec " + Exe("stewart-launch") + " --config " + config +
+                      " --domain 151 --out " + d + "/run --duration 10"},
+                 d + "/launch.log");
+  const int rc = launch.Wait(std::chrono::seconds(120));
+  EXPECT_NE(rc, 0);
+  const std::string log = ReadText(d + "/run/recorder.log");
+  EXPECT_NE(log.find("recording stopped: " + d + "/run/run.mcap: write failed: File too large"),
+            std::string::npos)
+      << log;
+  EXPECT_NE(ReadText(d + "/launch.log").find("stewart-recorder: exit 4"), std::string::npos)
+      << ReadText(d + "/launch.log");
+  const JsonValue plant = JsonValue::Parse(ReadText(d + "/run/plant.json"));
+  EXPECT_EQ(plant["fault_bits"].number(), 0);
+  EXPECT_GT(plant["steps"].number(), 9000);
+  ExpectParkedAndBraked(plant);
+  EXPECT_LE(std::filesystem::file_size(d + "/run/run.mcap"), 3000u * 1024u);
+  const auto r = mcap::ReadMcapFile(d + "/run/run.mcap");
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_TRUE(r.complete) << "ended with a footer after the failed chunk gave its bytes back";
+  EXPECT_GT(r.message_count, 5000u);
+  const JsonValue sj = SummaryJsonOf({d + "/run/run.mcap"}, d + "/summary.json");
+  const JsonValue* states = Stream(sj, "stewart_platform_state");
+  ASSERT_NE(states, nullptr);
+  EXPECT_EQ((*states)["lost"].number(), 0);  // a prefix of the run, nothing missing inside
+  const JsonValue rec = JsonValue::Parse(ReadText(d + "/run/recorder.json"));
+  EXPECT_GT(rec["unwritten"].number(), 0);
+  EXPECT_NE(rec["error"].string().find("File too large"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace stewart
