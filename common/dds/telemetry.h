@@ -7,15 +7,17 @@
 // such sample is also pushed here: a copy goes into a bounded in-process queue, and one thread
 // per process sends the queued copies every `interval` as batches (the *Batch types of
 // idl/stewart.idl, up to kTelemetryBatchMax samples of one platform each) on the topic
-// "<topic>_telemetry", from reliable keep-all writers. The recorder and other telemetry
-// subscribers read those topics. A sample then costs the control loop one copy instead of a
-// send (and the subscriber a receive, a delivery and a wake-up); a DDS sample and a datagram
-// carry ~20 of them in a lockstep run. A slow subscriber makes the sending thread wait, never
-// the control loop.
+// "<topic>_telemetry", from reliable transient-local writers that keep the last history_depth
+// batches for late joiners (TelemetryQos). The recorder and other telemetry subscribers read
+// those topics. A sample then costs the control loop one copy instead of a send (and the
+// subscriber a receive, a delivery and a wake-up); a DDS sample and a datagram carry ~20 of
+// them in a lockstep run. A slow subscriber can make the sending thread wait (up to the 1 s
+// max blocking time), never the control loop.
 //
 // What is lost: a queue that reaches its capacity (the batch writer blocked that long by a
-// subscriber that does not acknowledge) drops new copies and counts them (dropped()); the
-// recorder sees those as gaps in the sequence numbers.
+// subscriber that does not acknowledge) drops new copies and counts them (dropped()); a
+// subscriber further behind than the history loses the oldest batches; the recorder sees both
+// as gaps in the sequence numbers.
 
 #include <pthread.h>
 
@@ -141,8 +143,8 @@ class TelemetryQueue final : public TelemetryQueueBase {
       batch.samples._length = static_cast<uint32_t>(n);
       batch.samples._maximum = static_cast<uint32_t>(n);
       batch.samples._release = false;  // the buffer is ours
-      // Reliable keep-all: a write waits (up to the QoS max blocking time) while the
-      // subscribers' acknowledgements lag; one that still fails loses its samples.
+      // Reliable: a write may wait (up to the QoS max blocking time) while the subscribers'
+      // acknowledgements lag; one that still fails loses its samples.
       if (writer_.Write(batch) != DDS_RETCODE_OK) {
         dropped_.fetch_add(n, std::memory_order_relaxed);
       }

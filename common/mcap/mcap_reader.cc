@@ -111,6 +111,7 @@ bool ParseOne(std::uint8_t op, Cursor c, ReadResult* r, const MessageCallback& o
       std::string name;
       std::map<std::string, std::string> entries;
       if (!c.Str(&name) || !c.Map(&entries)) return false;
+      if (options.on_metadata) options.on_metadata(name, entries);
       r->metadata.emplace_back(name, entries);
       return true;
     }

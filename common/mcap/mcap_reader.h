@@ -65,6 +65,10 @@ struct ReadOptions {
   // it are skipped unparsed (their Chunk record's time range says so).
   std::uint64_t start_time = 0;
   std::uint64_t end_time = UINT64_MAX;
+  // Called for each Metadata record of the data section as it is read (before the messages
+  // that follow it).
+  std::function<void(const std::string& name, const std::map<std::string, std::string>& entries)>
+      on_metadata;
 };
 
 struct ReadResult {

@@ -60,6 +60,7 @@ int McapWriter::WriteAll(const std::string& bytes) {
       if (done > 0 && (::ftruncate(fd_, static_cast<off_t>(offset_)) != 0 ||
                        ::lseek(fd_, static_cast<off_t>(offset_), SEEK_SET) < 0)) {
         Fail("cut back failed", errno);
+        broken_ = true;  // the file does not end where offset_ says: no ending may follow
       }
       return err;
     }
@@ -233,39 +234,43 @@ void McapWriter::Flush() {
 
 bool McapWriter::Close() noexcept {
   if (fd_ < 0) return false;
-  CloseChunk();
-  const bool clean = ok();
-  // After a failure the file ends at its last complete record: end it properly there if it
-  // can (the space a failed write took was given back; a smaller ending may still fit).
-  auto data_end = [this] {
-    std::string c, out;
-    PutU32(&c, data_crc_);
-    AppendRecord(&out, kDataEnd, c);
-    return out;
-  };
   int err = ENOMEM;
   try {
-    std::string ending = data_end();
-    ending += Summary(offset_ + ending.size());
-    err = WriteAll(ending);
-    if (err != 0) {
-      Fail("write failed", err);
-      // DataEnd and a Footer without a summary: a complete file that readers scan.
-      std::string minimal = data_end();
-      std::string footer;
-      PutU64(&footer, 0);  // no summary section
-      PutU64(&footer, 0);  // no summary offset section
-      PutU32(&footer, 0);  // no summary CRC
-      AppendRecord(&minimal, kFooter, footer);
-      minimal.append(kMagic, sizeof kMagic);
-      err = WriteAll(minimal);
+    CloseChunk();
+    // After a failure the file ends at its last complete record: end it properly there if it
+    // can (the space a failed write took was given back; a smaller ending may still fit).
+    auto data_end = [this] {
+      std::string c, out;
+      PutU32(&c, data_crc_);
+      AppendRecord(&out, kDataEnd, c);
+      return out;
+    };
+    if (broken_) {
+      err = EIO;
+    } else {
+      std::string ending = data_end();
+      ending += Summary(offset_ + ending.size());
+      err = WriteAll(ending);
+      if (err != 0 && !broken_) {
+        Fail("write failed", err);
+        // DataEnd and a Footer without a summary: a complete file that readers scan.
+        std::string minimal = data_end();
+        std::string footer;
+        PutU64(&footer, 0);  // no summary section
+        PutU64(&footer, 0);  // no summary offset section
+        PutU32(&footer, 0);  // no summary CRC
+        AppendRecord(&minimal, kFooter, footer);
+        minimal.append(kMagic, sizeof kMagic);
+        err = WriteAll(minimal);
+      }
     }
-  } catch (const std::exception&) {  // no memory for the summary: the file stays as it is
+    if (err != 0) Fail("closing failed", err);
+  } catch (...) {  // no memory for the summary: the file stays as it is
+    if (error_.empty()) error_ = path_ + ": closing failed: out of memory";
   }
-  if (err != 0) Fail("closing failed", err);
   ::close(fd_);
   fd_ = -1;
-  return clean && err == 0;
+  return ok() && err == 0;
 }
 
 std::string McapWriter::Summary(std::uint64_t summary_start) const {

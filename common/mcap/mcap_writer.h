@@ -86,6 +86,7 @@ class McapWriter {
   };
 
   int fd_ = -1;
+  bool broken_ = false;  // a failed write could not be cut back: the file's end is unknown
   std::string path_;
   std::string error_;
   std::uint64_t messages_unwritten_ = 0;

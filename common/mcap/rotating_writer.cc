@@ -1,5 +1,6 @@
 #include "common/mcap/rotating_writer.h"
 
+#include <filesystem>
 #include <stdexcept>
 
 #include "common/mcap/file_set.h"
@@ -34,6 +35,7 @@ void RotatingWriter::Open(std::uint64_t now_ns) {
   for (const auto& s : schemas_) writer_->AddSchema(s.name, s.encoding, s.data);
   for (const auto& c : channels_) writer_->AddChannel(c.schema_id, c.topic, c.encoding, c.metadata);
   for (const auto& [n, entries] : sticky_) writer_->WriteMetadata(n, entries);
+  preamble_bytes_ = writer_->bytes_written();
 }
 
 std::uint16_t RotatingWriter::AddSchema(const std::string& name, const std::string& encoding,
@@ -57,7 +59,9 @@ void RotatingWriter::WriteMetadata(const std::string& name,
 }
 
 bool RotatingWriter::MaybeRotate(std::uint64_t now_ns) {
-  if (!ok()) return false;
+  // A file that holds nothing past what every file repeats (schemas, channels, the run's
+  // metadata) is never ended: its successor would be no smaller.
+  if (!ok() || writer_->bytes_written() <= preamble_bytes_) return false;
   const bool full = limits_.max_bytes > 0 && writer_->bytes_written() >= limits_.max_bytes;
   const bool old = limits_.max_duration_ns > 0 && now_ns >= opened_ns_ + limits_.max_duration_ns;
   if (!full && !old) return false;

@@ -67,6 +67,7 @@ class RotatingWriter {
   std::string path_, error_;
   int index_ = 0, files_ = 0;
   std::uint64_t opened_ns_ = 0;
+  std::uint64_t preamble_bytes_ = 0;  // what the open file held before its first message
   std::uint64_t done_messages_ = 0, done_unwritten_ = 0, done_bytes_ = 0;
   struct SchemaDef {
     std::string name, encoding, data;

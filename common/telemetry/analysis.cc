@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 
 #include "common/sim/tracking_metrics.h"
@@ -18,71 +19,181 @@ constexpr std::uint32_t kFaultForwardKinematics = 4;  // FAULT_* bit of the IDL
 
 }  // namespace
 
+PlatformAnalyser::PlatformAnalyser(std::uint32_t platform_id, double window_start,
+                                   double window_end, std::uint64_t window)
+    : metrics_(window_start), window_(window) {
+  a_.platform_id = platform_id;
+  a_.window_start = window_start;
+  a_.window_end = window_end;
+}
+
+void PlatformAnalyser::AddState(const msg::PlatformState& s) {
+  if (s.force_source() == msg::FORCE_CONTROLLER && s.controller_guid_size() == 2) {
+    char g[33];
+    std::snprintf(g, sizeof g, "%016llx%016llx",
+                  static_cast<unsigned long long>(s.controller_guid(0)),
+                  static_cast<unsigned long long>(s.controller_guid(1)));
+    ++a_.controller_steps[g];
+    if (!last_controller_.empty() && last_controller_ != g) ++a_.controller_handovers;
+    last_controller_ = g;
+  }
+  const std::uint64_t seq = s.seq();
+  // Each distinct seq once, the first recorded (lockstep re-publishes repeat a state).
+  if ((any_flushed_ && seq < flushed_to_) || states_.count(seq)) return;
+  State& st = states_[seq];
+  st.t = s.platform_time();
+  st.legs = Six(s.leg_length());
+  st.force = Six(s.leg_force());
+  st.mode = s.mode();
+  st.faults = s.fault_bits();
+  st.fk_iterations = static_cast<int>(s.fk_iterations());
+  st.fk_residual = s.fk_residual();
+  newest_ = std::max(newest_, seq);
+  Advance(false);
+}
+
+void PlatformAnalyser::AddStatus(const msg::ControllerStatus& s) {
+  const std::uint64_t k = s.state_seq();
+  if (Old(k) || statuses_.count(k)) return;
+  Status& st = statuses_[k];
+  st.error = Six(s.error());
+  st.sliding = Six(s.sliding());
+  st.saturated = s.saturated_mask() != 0;
+  Advance(false);
+}
+
+void PlatformAnalyser::AddCommand(const msg::ActuatorCommand& c) {
+  const std::uint64_t k = c.state_seq();
+  if (Old(k) || !answered_.emplace(k, true).second) return;  // a repeated answer
+  ++a_.commands;
+  commands_.push_back({k, Six(c.leg_force())});
+  waiting_.insert(k);
+  Advance(false);
+}
+
+// Tracking, exactly as the controller accumulates it: per answered state, in the order the
+// answers were recorded; then the states that left the window, in seq order.
+void PlatformAnalyser::Advance(bool finishing) {
+  while (!commands_.empty()) {
+    const Command& c = commands_.front();
+    const auto st = statuses_.find(c.k);
+    const auto state = states_.find(c.k);
+    const bool ready = st != statuses_.end() && state != states_.end();
+    if (!ready && !finishing && !Old(c.k)) break;  // its partners may still come
+    if (ready && state->second.t <= a_.window_end) {
+      const State& s = state->second;
+      metrics_.Add(s.t, st->second.error, st->second.sliding, c.force, s.legs,
+                   st->second.saturated);
+      a_.tracking.fk_max_iterations = std::max(a_.tracking.fk_max_iterations, s.fk_iterations);
+      a_.tracking.fk_max_residual = std::max(a_.tracking.fk_max_residual, s.fk_residual);
+      a_.has_tracking = true;
+    }
+    waiting_.erase(waiting_.find(c.k));
+    commands_.pop_front();
+  }
+  // What no waiting command can need any more leaves the window.
+  const bool all = finishing;
+  const std::uint64_t needed = waiting_.empty() ? UINT64_MAX : *waiting_.begin();
+  while (!states_.empty() &&
+         (all || (Old(states_.begin()->first) && states_.begin()->first < needed))) {
+    Flush(states_.begin()->first, states_.begin()->second);
+    states_.erase(states_.begin());
+  }
+  while (!statuses_.empty() &&
+         (all || (Old(statuses_.begin()->first) && statuses_.begin()->first < needed))) {
+    statuses_.erase(statuses_.begin());
+  }
+  while (!answered_.empty() && !all && window_ != kUnbounded &&
+         answered_.begin()->first + 2 * window_ < newest_) {
+    answered_.erase(answered_.begin());
+  }
+}
+
+void PlatformAnalyser::Flush(std::uint64_t seq, const State& s) {
+  ++a_.states;
+  if (first_) {
+    a_.platform_time_start = s.t;
+    a_.leg_length_min = s.legs.minCoeff();
+    a_.leg_length_max = s.legs.maxCoeff();
+  }
+  a_.platform_time_end = s.t;
+  a_.leg_length_min = std::min(a_.leg_length_min, s.legs.minCoeff());
+  a_.leg_length_max = std::max(a_.leg_length_max, s.legs.maxCoeff());
+  a_.peak_leg_force = a_.peak_leg_force.cwiseMax(s.force.cwiseAbs());
+  if (first_ || s.mode != mode_ || s.faults != faults_) {
+    if ((s.faults & kFaultForwardKinematics) && !(faults_ & kFaultForwardKinematics)) {
+      ++a_.fk_failures;
+    }
+    a_.mode_changes.push_back({s.t, s.mode, s.faults});
+    mode_ = s.mode;
+    faults_ = s.faults;
+  }
+  first_ = false;
+  if (!answered_.count(seq)) ++a_.states_without_command;
+  flushed_to_ = seq + 1;
+  any_flushed_ = true;
+}
+
+PlatformAnalysis PlatformAnalyser::Finish() {
+  Advance(true);
+  a_.final_fault_bits = faults_;
+  a_.peak_applied_force = a_.peak_leg_force.maxCoeff();
+  a_.tracking.summary = metrics_.Summary();
+  return a_;
+}
+
+AnalysisSink::AnalysisSink(WindowOf window_of, long long only_platform, std::uint64_t join_window)
+    : window_of_(std::move(window_of)), only_platform_(only_platform), join_window_(join_window) {}
+
+void AnalysisSink::Metadata(const std::string& name,
+                            const std::map<std::string, std::string>& entries) {
+  if (name != "stewart_run" || have_config_) return;
+  const auto it = entries.find("config_toml");
+  if (it != entries.end()) config_toml_ = it->second;
+  have_config_ = true;
+}
+
+PlatformAnalyser* AnalysisSink::Of(std::uint32_t platform_id) {
+  if (only_platform_ >= 0 && platform_id != static_cast<std::uint32_t>(only_platform_)) {
+    return nullptr;
+  }
+  auto& a = analysers_[platform_id];
+  if (!a) {
+    const auto [start, end] = window_of_(config_toml_);
+    a = std::make_unique<PlatformAnalyser>(platform_id, start, end, join_window_);
+  }
+  return a.get();
+}
+
+void AnalysisSink::State(const msg::PlatformState& s) {
+  if (PlatformAnalyser* a = Of(s.platform_id())) a->AddState(s);
+}
+void AnalysisSink::Status(const msg::ControllerStatus& s) {
+  if (PlatformAnalyser* a = Of(s.platform_id())) a->AddStatus(s);
+}
+void AnalysisSink::Command(const msg::ActuatorCommand& c) {
+  if (PlatformAnalyser* a = Of(c.platform_id())) a->AddCommand(c);
+}
+
+std::vector<PlatformAnalysis> AnalysisSink::Finish() {
+  std::vector<PlatformAnalysis> out;
+  for (auto& [id, a] : analysers_) out.push_back(a->Finish());
+  return out;
+}
+
+std::size_t AnalysisSink::held() const {
+  std::size_t n = 0;
+  for (const auto& [id, a] : analysers_) n += a->held();
+  return n;
+}
+
 PlatformAnalysis AnalysePlatform(std::uint32_t platform_id, const PlatformData& data,
                                  double window_start, double window_end) {
-  PlatformAnalysis a;
-  a.platform_id = platform_id;
-  a.window_start = window_start;
-  a.window_end = window_end;
-
-  // States: extremes, modes, faults (each distinct seq once: lockstep re-publishes repeat).
-  std::map<std::uint64_t, const msg::PlatformState*> states;
-  for (const auto& s : data.states) states.emplace(s.msg.seq(), &s.msg);
-  bool first = true;
-  int mode = -1;
-  std::uint32_t faults = 0;
-  for (const auto& [seq, s] : states) {
-    ++a.states;
-    const Vector6d legs = Six(s->leg_length());
-    const Vector6d force = Six(s->leg_force());
-    if (first) {
-      a.platform_time_start = s->platform_time();
-      a.leg_length_min = legs.minCoeff();
-      a.leg_length_max = legs.maxCoeff();
-    }
-    a.platform_time_end = s->platform_time();
-    a.leg_length_min = std::min(a.leg_length_min, legs.minCoeff());
-    a.leg_length_max = std::max(a.leg_length_max, legs.maxCoeff());
-    a.peak_leg_force = a.peak_leg_force.cwiseMax(force.cwiseAbs());
-    if (first || s->mode() != mode || s->fault_bits() != faults) {
-      if ((s->fault_bits() & kFaultForwardKinematics) && !(faults & kFaultForwardKinematics)) {
-        ++a.fk_failures;
-      }
-      a.mode_changes.push_back({s->platform_time(), s->mode(), s->fault_bits()});
-      mode = s->mode();
-      faults = s->fault_bits();
-    }
-    first = false;
-  }
-  a.final_fault_bits = faults;
-  a.peak_applied_force = a.peak_leg_force.maxCoeff();
-
-  // Tracking, exactly as the controller accumulates it: per answered state, in order.
-  std::map<std::uint64_t, const msg::ControllerStatus*> status_of;
-  for (const auto& s : data.statuses) status_of.emplace(s.msg.state_seq(), &s.msg);
-  TrackingMetrics metrics(window_start);
-  std::map<std::uint64_t, bool> answered;
-  for (const auto& c : data.commands) {
-    const std::uint64_t k = c.msg.state_seq();
-    if (!answered.emplace(k, true).second) continue;  // a repeated answer
-    ++a.commands;
-    const auto st = status_of.find(k);
-    const auto state = states.find(k);
-    if (st == status_of.end() || state == states.end()) continue;
-    const double t = state->second->platform_time();
-    if (t > window_end) continue;
-    metrics.Add(t, Six(st->second->error()), Six(st->second->sliding()), Six(c.msg.leg_force()),
-                Six(state->second->leg_length()), st->second->saturated_mask() != 0);
-    a.tracking.fk_max_iterations =
-        std::max(a.tracking.fk_max_iterations, static_cast<int>(state->second->fk_iterations()));
-    a.tracking.fk_max_residual = std::max(a.tracking.fk_max_residual, state->second->fk_residual());
-    a.has_tracking = true;
-  }
-  a.tracking.summary = metrics.Summary();
-  for (const auto& [seq, s] : states) {
-    if (!answered.count(seq)) ++a.states_without_command;
-  }
-  return a;
+  PlatformAnalyser analyser(platform_id, window_start, window_end);
+  for (const auto& s : data.states) analyser.AddState(s.msg);
+  for (const auto& s : data.statuses) analyser.AddStatus(s.msg);
+  for (const auto& c : data.commands) analyser.AddCommand(c.msg);
+  return analyser.Finish();
 }
 
 std::vector<JoinedRow> JoinByState(const PlatformData& data) {

@@ -7,11 +7,18 @@
 // between two runs of the same input.
 
 #include <cstdint>
+#include <deque>
+#include <functional>
 #include <limits>
+#include <map>
+#include <memory>
+#include <set>
+#include <string>
 #include <vector>
 
 #include "common/math/types.h"
 #include "common/sim/closed_loop.h"
+#include "common/sim/tracking_metrics.h"
 #include "common/telemetry/recording.h"
 
 namespace stewart::telemetry {
@@ -38,6 +45,96 @@ struct PlatformAnalysis {
   std::vector<ModeChange> mode_changes;
   std::uint32_t final_fault_bits = 0;
   long long fk_failures = 0;  // times the forward-kinematics fault bit was raised
+  // Whose commands drove the legs (PlatformState.controller_guid, 32 hex digits): steps per
+  // controller, and the hand-overs between them, in the order the states were recorded.
+  std::map<std::string, long long> controller_steps;
+  long long controller_handovers = 0;
+};
+
+// The analysis in one pass over a platform's samples in the order they were recorded, in
+// bounded memory: states, controller statuses and commands are joined by state seq within
+// `window` states of the newest (a sample that arrives further out of order than that is
+// treated as missing, or as a repeat when its state has left the window). With an unbounded
+// window it is AnalysePlatform exactly.
+class PlatformAnalyser {
+ public:
+  static constexpr std::uint64_t kUnbounded = std::numeric_limits<std::uint64_t>::max();
+  PlatformAnalyser(std::uint32_t platform_id, double window_start, double window_end,
+                   std::uint64_t window = kUnbounded);
+  void AddState(const msg::PlatformState& s);
+  void AddStatus(const msg::ControllerStatus& s);
+  void AddCommand(const msg::ActuatorCommand& c);
+  PlatformAnalysis Finish();
+  // Samples held now (states + statuses + commands waiting for their partners).
+  std::size_t held() const { return states_.size() + statuses_.size() + commands_.size(); }
+
+ private:
+  struct State {
+    double t = 0.0;
+    Vector6d legs = Vector6d::Zero(), force = Vector6d::Zero();
+    int mode = 0;
+    std::uint32_t faults = 0;
+    int fk_iterations = 0;
+    double fk_residual = 0.0;
+  };
+  struct Status {
+    Vector6d error = Vector6d::Zero(), sliding = Vector6d::Zero();
+    bool saturated = false;
+  };
+  struct Command {
+    std::uint64_t k = 0;
+    Vector6d force = Vector6d::Zero();
+  };
+  void Advance(bool finishing);
+  void Flush(std::uint64_t seq, const State& s);  // a state leaving the window, in seq order
+  bool Old(std::uint64_t seq) const {
+    return window_ != kUnbounded && newest_ >= window_ && seq < newest_ - window_;
+  }
+
+  PlatformAnalysis a_;
+  TrackingMetrics metrics_;
+  std::uint64_t window_;
+  std::uint64_t newest_ = 0;      // the newest state seq seen
+  std::uint64_t flushed_to_ = 0;  // states below this have left the window
+  bool any_flushed_ = false;
+  std::map<std::uint64_t, State> states_;
+  std::map<std::uint64_t, Status> statuses_;  // by state_seq, the first
+  std::deque<Command> commands_;              // in the order recorded, waiting for partners
+  std::multiset<std::uint64_t> waiting_;      // their state seqs: what may not leave yet
+  std::map<std::uint64_t, bool> answered_;    // state seqs a command answered (in the window)
+  bool first_ = true;
+  int mode_ = -1;
+  std::uint32_t faults_ = 0;
+  std::string last_controller_;
+};
+
+// The analyses of a recording as its samples stream by (LoadRecording with this sink): one
+// PlatformAnalyser per platform, made at the platform's first sample with the tracking window
+// that window_of gives for the run's recorded config text (the stewart_run metadata, read
+// before any sample; "" when the recording has none).
+class AnalysisSink final : public SampleSink {
+ public:
+  using WindowOf = std::function<std::pair<double, double>(const std::string& config_toml)>;
+  // only_platform >= 0: the other platforms are skipped.
+  AnalysisSink(WindowOf window_of, long long only_platform,
+               std::uint64_t join_window = std::uint64_t{1} << 16);
+  void Metadata(const std::string& name,
+                const std::map<std::string, std::string>& entries) override;
+  void State(const msg::PlatformState& s) override;
+  void Status(const msg::ControllerStatus& s) override;
+  void Command(const msg::ActuatorCommand& c) override;
+  // By platform id.
+  std::vector<PlatformAnalysis> Finish();
+  std::size_t held() const;  // samples the analysers hold now
+
+ private:
+  PlatformAnalyser* Of(std::uint32_t platform_id);
+  WindowOf window_of_;
+  long long only_platform_;
+  std::uint64_t join_window_;
+  std::string config_toml_;
+  bool have_config_ = false;
+  std::map<std::uint32_t, std::unique_ptr<PlatformAnalyser>> analysers_;
 };
 
 // window_end = +inf: to the end of the run.

@@ -86,8 +86,25 @@ Recording LoadRecording(const std::string& path, const mcap::ReadOptions& option
   return LoadRecording(std::vector<std::string>{path}, options);
 }
 
-Recording LoadRecording(const std::vector<std::string>& paths, const mcap::ReadOptions& options) {
+namespace {
+
+Recording Load(const std::vector<std::string>& paths, const mcap::ReadOptions& options,
+               SampleSink* sink) {
   Recording rec;
+  // With a sink: one decoded message of each streamed type, reused.
+  msg::PlatformState state;
+  msg::ControllerStatus status;
+  msg::ActuatorCommand command;
+  msg::Reference reference;
+  msg::PoseDemand demand;
+  msg::VehicleMotion motion;
+  auto stream = [&](auto* m, const mcap::Message& raw, std::uint32_t* platform,
+                    std::uint64_t* seq) {
+    if (!m->ParseFromString(raw.data)) return false;
+    *platform = m->platform_id();
+    *seq = m->seq();
+    return true;
+  };
   rec.file.ok = true;
   rec.file.complete = !paths.empty();
   // Sequence numbers per writer: (topic, platform, channel); summed per (topic, platform).
@@ -122,7 +139,19 @@ Recording LoadRecording(const std::vector<std::string>& paths, const mcap::ReadO
           std::uint64_t seq = 0;
           bool ok = false;
           const std::string& t = ch.topic;
-          if (t == "stewart_platform_state") {
+          if (sink != nullptr && t == "stewart_platform_state") {
+            if ((ok = stream(&state, m, &platform, &seq))) sink->State(state);
+          } else if (sink != nullptr && t == "stewart_controller_status") {
+            if ((ok = stream(&status, m, &platform, &seq))) sink->Status(status);
+          } else if (sink != nullptr && t == "stewart_actuator_cmd") {
+            if ((ok = stream(&command, m, &platform, &seq))) sink->Command(command);
+          } else if (sink != nullptr && t == "stewart_reference") {
+            ok = stream(&reference, m, &platform, &seq);
+          } else if (sink != nullptr && t == "stewart_pose_demand") {
+            ok = stream(&demand, m, &platform, &seq);
+          } else if (sink != nullptr && t == "stewart_vehicle_motion") {
+            ok = stream(&motion, m, &platform, &seq);
+          } else if (t == "stewart_platform_state") {
             ok = Decode(m, &PlatformData::states, &rec, &platform, &seq);
           } else if (t == "stewart_reference") {
             ok = Decode(m, &PlatformData::references, &rec, &platform, &seq);
@@ -148,6 +177,7 @@ Recording LoadRecording(const std::vector<std::string>& paths, const mcap::ReadO
             ++rec.undecodable;
             return;
           }
+          rec.platforms[platform];  // a platform the recording holds, its samples streamed or not
           const auto key = std::make_pair(t, platform);
           trackers[std::make_tuple(t, platform, id)].Add(seq);
           TopicStream& s = rec.streams[key];
@@ -206,6 +236,21 @@ Recording LoadRecording(const std::vector<std::string>& paths, const mcap::ReadO
     rec.loop = get("loop");
   }
   return rec;
+}
+
+}  // namespace
+
+Recording LoadRecording(const std::vector<std::string>& paths, const mcap::ReadOptions& options) {
+  return Load(paths, options, nullptr);
+}
+
+Recording LoadRecording(const std::vector<std::string>& paths, SampleSink* sink) {
+  mcap::ReadOptions options;
+  options.on_metadata = [sink](const std::string& name,
+                               const std::map<std::string, std::string>& entries) {
+    sink->Metadata(name, entries);
+  };
+  return Load(paths, options, sink);
 }
 
 }  // namespace stewart::telemetry

@@ -99,4 +99,19 @@ Recording LoadRecording(const std::string& path, const mcap::ReadOptions& option
 Recording LoadRecording(const std::vector<std::string>& paths,
                         const mcap::ReadOptions& options = {});
 
+// Where the loop's high-rate samples go instead of Recording::platforms, as they are read:
+// a recording of any length in bounded memory (references, demands and vehicle motion are then
+// counted in the streams but not kept; modes, mode requests and safety events are kept).
+class SampleSink {
+ public:
+  virtual ~SampleSink() = default;
+  // The run's metadata records, as they are read (stewart_run comes before any sample).
+  virtual void Metadata(const std::string& name,
+                        const std::map<std::string, std::string>& entries) = 0;
+  virtual void State(const msg::PlatformState& s) = 0;
+  virtual void Status(const msg::ControllerStatus& s) = 0;
+  virtual void Command(const msg::ActuatorCommand& c) = 0;
+};
+Recording LoadRecording(const std::vector<std::string>& paths, SampleSink* sink);
+
 }  // namespace stewart::telemetry

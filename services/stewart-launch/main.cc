@@ -31,6 +31,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "common/mcap/file_set.h"
 #include "common/security/identity.h"
 #include "common/service/service.h"
 #include "common/util/json_reader.h"
@@ -272,6 +273,12 @@ int main(int argc, char** argv) {
       kid->netns = ns;
     }
     std::filesystem::create_directories(out_dir);
+    // A new run in this directory: the previous run's recording goes with its logs (the
+    // recorder would otherwise continue its set, and the set would be two runs).
+    for (const int index : stewart::mcap::FileSetIndices(d + "run.mcap")) {
+      std::error_code ec;
+      std::filesystem::remove(stewart::mcap::FileSetPath(d + "run.mcap", index), ec);
+    }
     // Controllers first, then cueing, recorder, plant (which waits for its peers).
     const double ready_timeout = c.service.startup_timeout;
     const int strength = c.controller.ownership_strength;

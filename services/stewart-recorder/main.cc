@@ -23,7 +23,10 @@ int main(int argc, char** argv) {
                  "scheduling niceness; > 0 lets the control loop go first under CPU contention "
                  "(the writers' 1000-deep history lets the recorder catch up within 1 s)")
       ->check(CLI::Range(-20, 19));
-  app.add_option("--output,-o", output, "MCAP file to write (default: recorder.path)");
+  app.add_option(
+      "--output,-o", output,
+      "the recording's first file, the base of its set (default: recorder.path); when the "
+      "set exists, the next free run-NNNN.mcap");
   app.add_option("--summary", summary_path, "write per-topic statistics (JSON) here at exit");
   int wait_for_controllers = 0;
   app.add_option("--wait-for-controllers", wait_for_controllers,

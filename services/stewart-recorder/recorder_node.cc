@@ -38,35 +38,43 @@ class RecordedTopicBase {
   virtual uint32_t MatchedWriters() const = 0;
 };
 
-// The channels of one topic, one per writer, each named by the topic and carrying the
-// writer's identity in its metadata: every message's writer is its channel's
-// `dds_writer_guid` (topics read directly) or `dds_participant_guid` (service outputs read
-// from telemetry batches, which the participant's own writer of the topic published).
 // What the files of the set before this recorder's hold: per channel (its topic and metadata,
 // i.e. the writer), the highest sequence number recorded (the MCAP Message sequence: the
-// sample's seq, below 2^32). A restarted recorder is sent the telemetry writers' history, part of
-// which its predecessor recorded; it skips those.
+// sample's seq, below 2^32). A restarted recorder is sent the telemetry writers' history (and
+// the platform mode's last sample), part of which its predecessor recorded; it skips those.
+// The files are scanned from the newest back until they cover `catch_up_ns` of log time before
+// the newest message (a writer missing from the last file may be in the one before).
 using RecordedUpTo = std::map<std::pair<std::string, std::map<std::string, std::string>>, int64_t>;
 
-RecordedUpTo ScanPreviousFiles(const std::string& base) {
+RecordedUpTo ScanPreviousFiles(const std::string& base, uint64_t catch_up_ns) {
   RecordedUpTo upto;
-  for (int i = mcap::NextFileIndex(base) - 1; i >= 0 && upto.empty(); --i) {
-    const std::string path = mcap::FileSetPath(base, i);
+  const std::vector<int> indices = mcap::FileSetIndices(base);
+  uint64_t newest = 0;
+  for (auto it = indices.rbegin(); it != indices.rend(); ++it) {
+    const std::string path = mcap::FileSetPath(base, *it);
+    uint64_t oldest = UINT64_MAX;
     const auto r = mcap::ReadMcapFile(path, [&](const mcap::Channel& ch, const mcap::Message& m) {
       int64_t& v = upto.try_emplace({ch.topic, ch.metadata}, -1).first->second;
       v = std::max(v, static_cast<int64_t>(m.sequence));
+      oldest = std::min(oldest, m.log_time);
+      newest = std::max(newest, m.log_time);
     });
     spdlog::info("continuing the set of {}: {} holds {} messages{}", base, path, r.message_count,
                  r.ok ? "" : " (" + r.error + ")");
+    if (oldest != UINT64_MAX && newest > catch_up_ns && oldest <= newest - catch_up_ns) break;
   }
   return upto;
 }
 
+// The channels of one topic, one per writer, each named by the topic and carrying the
+// writer's identity in its metadata: every message's writer is its channel's
+// `dds_writer_guid` (topics read directly) or `dds_participant_guid` (service outputs read
+// from telemetry batches, which the participant's own writer of the topic published).
 class TopicChannels {
  public:
   using MakeChannel = std::function<uint16_t(const std::map<std::string, std::string>&)>;
-  // previous: the set's earlier files (batched topics only: their writers' history is sent to
-  // a recorder that joins late); topic: the channels' topic.
+  // previous: what the set's earlier files hold (the writers' history is sent to a recorder
+  // that joins late); topic: the channels' topic.
   TopicChannels(MakeChannel make, bool batched, std::string topic, const RecordedUpTo* previous)
       : make_(std::move(make)), batched_(batched), topic_(std::move(topic)), previous_(previous) {}
 
@@ -75,7 +83,7 @@ class TopicChannels {
     uint16_t channel;
     int64_t recorded_up_to;  // -1: nothing of this writer recorded before
   };
-  const Entry& For(dds_entity_t reader, dds_instance_handle_t writer) {
+  Entry For(dds_entity_t reader, dds_instance_handle_t writer) {
     for (const auto& e : channels_) {
       if (e.writer == writer) return e;
     }
@@ -86,7 +94,8 @@ class TopicChannels {
     meta[batched_ ? "dds_batch_writer_guid" : "dds_writer_guid"] = id.writer_guid;
     const uint16_t channel = make_(meta);
     int64_t upto = -1;
-    if (batched_ && previous_ != nullptr) {
+    // A writer whose identity discovery did not give ("?") is never taken for another.
+    if (previous_ != nullptr && id.writer_guid != "?") {
       meta["dds_topic"] = topic_;  // as the channel's metadata says (channels_of)
       for (const auto& [key, v] : *previous_) {
         if (key.first != topic_) continue;
@@ -109,6 +118,11 @@ class TopicChannels {
   const RecordedUpTo* previous_;
   std::vector<Entry> channels_;
 };
+
+// A sample its channel's writer had already had recorded in the set's earlier files.
+bool AlreadyRecorded(uint64_t seq, const TopicChannels::Entry& channel) {
+  return channel.recorded_up_to >= 0 && seq <= static_cast<uint64_t>(channel.recorded_up_to);
+}
 
 template <typename Idl, typename Proto>
 class ChannelWriter {
@@ -151,8 +165,9 @@ template <typename Idl, typename Proto>
 class RecordedTopic final : public RecordedTopicBase {
  public:
   RecordedTopic(const dds::Participant& p, const dds::Topic& topic, TopicChannels::MakeChannel make,
-                TopicRecordStats* stats)
-      : channels_(std::move(make), /*batched=*/false, topic.name(), nullptr),
+                TopicRecordStats* stats, const RecordedUpTo* previous)
+      : channels_(std::move(make), /*batched=*/false, topic.name(), previous),
+        stats_(stats),
         out_(stats),
         reader_(p, topic, dds::TopicQos(topic.name(), dds::Role::kRecorder)) {}
 
@@ -165,11 +180,16 @@ class RecordedTopic final : public RecordedTopicBase {
       if (n < 0) break;
       const auto now = static_cast<uint64_t>(dds::WallClockNs());
       for (size_t i = 0; i < static_cast<size_t>(n); ++i) {
-        const uint16_t channel = channels_.For(reader_.get(), infos_[i].publication_handle).channel;
-        out_.Write(writer, channel, samples_[i], now,
+        const TopicChannels::Entry channel =
+            channels_.For(reader_.get(), infos_[i].publication_handle);
+        if (AlreadyRecorded(samples_[i].seq, channel)) {
+          ++stats_->already_recorded;  // the platform mode's last sample, sent again on joining
+          continue;
+        }
+        out_.Write(writer, channel.channel, samples_[i], now,
                    static_cast<uint64_t>(infos_[i].source_timestamp));
+        ++total;
       }
-      total += n;
       if (static_cast<size_t>(n) < kTake) break;
     }
     return total;
@@ -178,6 +198,7 @@ class RecordedTopic final : public RecordedTopicBase {
  private:
   static constexpr size_t kTake = 64;
   TopicChannels channels_;
+  TopicRecordStats* stats_;
   ChannelWriter<Idl, Proto> out_;
   std::vector<Idl> samples_;
   std::vector<dds_sample_info_t> infos_;
@@ -207,10 +228,10 @@ class RecordedBatchTopic final : public RecordedTopicBase {
     for (;;) {
       const auto now = static_cast<uint64_t>(dds::WallClockNs());
       const int n = reader_.TakeLoaned(kTake, [&](const Batch& b, const dds_sample_info_t& info) {
-        const TopicChannels::Entry& channel = channels_.For(reader_.get(), info.publication_handle);
+        const TopicChannels::Entry channel = channels_.For(reader_.get(), info.publication_handle);
         for (uint32_t i = 0; i < b.samples._length; ++i) {
           const Idl& s = b.samples._buffer[i];
-          if (static_cast<int64_t>(s.seq) <= channel.recorded_up_to) {
+          if (AlreadyRecorded(s.seq, channel)) {
             ++stats_->already_recorded;  // in the set's earlier files (the history's replay)
             continue;
           }
@@ -243,7 +264,8 @@ int RunRecorder(const StewartConfig& config, const std::string& path, StopSignal
   const StopWake stop_wake(stop, [&guard] { guard.Trigger(); });
 
   // A restarted recorder continues the set: what its predecessor recorded is not recorded again.
-  const RecordedUpTo previous = ScanPreviousFiles(path);
+  const RecordedUpTo previous =
+      ScanPreviousFiles(path, static_cast<uint64_t>(config.recorder.catch_up * 1e9));
   mcap::RotationLimits limits;
   limits.max_bytes = static_cast<uint64_t>(config.recorder.max_file_bytes);
   limits.max_duration_ns = static_cast<uint64_t>(config.recorder.max_file_seconds * 1e9);
@@ -282,7 +304,7 @@ int RunRecorder(const StewartConfig& config, const std::string& path, StopSignal
   };
   auto add = [&]<typename Idl, typename Proto>(const dds::Topic& t) {
     recorded.push_back(std::make_unique<RecordedTopic<Idl, Proto>>(
-        participant, t, channels_of(t, Proto::descriptor()), &stats->topics[t.name()]));
+        participant, t, channels_of(t, Proto::descriptor()), &stats->topics[t.name()], &previous));
   };
   auto add_batched = [&]<typename Idl, typename Proto>(const dds::Topic& t,
                                                        const dds::Topic& batch_topic) {

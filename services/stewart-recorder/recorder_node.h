@@ -1,11 +1,12 @@
 #pragma once
 
-// The telemetry recorder node: every topic of the domain, every platform id, to one MCAP file
-// of protobuf messages.
+// The telemetry recorder node: every topic of the domain, every platform id, to MCAP files of
+// protobuf messages (a set: common/mcap/file_set.h).
 //
 // Topics in: all eight service topics, reliable with keep-all history (the recorder must see
 // every sample): the reference, state, command and status as their telemetry batches
-// (<topic>_telemetry, common/dds/telemetry.h), the others directly. Out: nothing (the file).
+// (<topic>_telemetry, common/dds/telemetry.h, transient-local: a restarted recorder is sent
+// what it missed), the others directly. Out: nothing (the file).
 //
 // Each sample becomes one MCAP Message on the channel named after its DDS topic; log_time is
 // when the recorder took it (wall clock, ns), publish_time when it was published (the DDS

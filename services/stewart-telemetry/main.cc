@@ -17,6 +17,7 @@
 
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <limits>
 #include <string>
@@ -41,9 +42,10 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Loads a recording (a file, a set of files or a directory); false (with a message) when a file
 // is not MCAP or is corrupt.
-bool Load(const std::vector<std::string>& paths, Recording* rec) {
+// With a sink, the loop's samples go there instead of into rec (bounded memory).
+bool Load(const std::vector<std::string>& paths, Recording* rec, SampleSink* sink = nullptr) {
   const std::vector<std::string> files = stewart::mcap::ExpandFileSet(paths);
-  *rec = LoadRecording(files);
+  *rec = sink != nullptr ? LoadRecording(files, sink) : LoadRecording(files);
   const std::string name = files.size() == 1 ? files[0] + ": " : "";
   if (!rec->file.ok) {
     std::fprintf(stderr, "stewart-telemetry: %s%s\n", name.c_str(), rec->file.error.c_str());
@@ -164,11 +166,32 @@ int main(int argc, char** argv) {
     Recording rec;
     if (!files.empty()) file = files.front();  // names figures and messages
     if (*summary) {
-      if (!Load(files, &rec)) return 1;
+      // In one pass, in bounded memory: the loop's samples are analysed as they are read.
+      AnalysisSink sink(
+          [&](const std::string& toml) {
+            Recording config_only;
+            config_only.config_toml = toml;
+            std::string unused;
+            const double start = window_start >= 0
+                                     ? window_start
+                                     : RecordedScenario(config_only, &unused).metrics_start;
+            return std::make_pair(start, window_end);
+          },
+          platform);
+      if (!Load(files, &rec, &sink)) return 1;
       std::string note;
       const auto scenario = RecordedScenario(rec, &note);
       if (!note.empty()) std::fprintf(stderr, "stewart-telemetry: %s\n", note.c_str());
-      const auto platforms = AnalyseAll(rec, scenario, platform, window_start, window_end);
+      // Platforms with no state, status or command (a host's demands alone) too, as they were.
+      std::vector<PlatformAnalysis> platforms = sink.Finish();
+      for (const auto& a : AnalyseAll(rec, scenario, platform, window_start, window_end)) {
+        const bool have = std::any_of(platforms.begin(), platforms.end(), [&](const auto& p) {
+          return p.platform_id == a.platform_id;
+        });
+        if (!have) platforms.push_back(a);
+      }
+      std::sort(platforms.begin(), platforms.end(),
+                [](const auto& x, const auto& y) { return x.platform_id < y.platform_id; });
       const std::string text =
           json ? SummaryJson(rec, platforms, scenario) : SummaryText(rec, platforms);
       std::fwrite(text.data(), 1, text.size(), stdout);

@@ -99,26 +99,11 @@ void WritersText(const Recording& rec, std::ostream& os) {
 
 // Which controller's commands drove the legs (PlatformState.controller_guid, the controller's
 // participant GUID): steps per controller and the hand-overs between them.
-void ControllersText(const Recording& rec, std::uint32_t platform_id, std::ostream& os) {
-  const auto it = rec.platforms.find(platform_id);
-  if (it == rec.platforms.end()) return;
-  std::map<std::string, long long> steps;
-  std::string last;
-  long long handovers = 0;
-  for (const auto& s : it->second.states) {
-    if (s.msg.force_source() != msg::FORCE_CONTROLLER || s.msg.controller_guid_size() != 2)
-      continue;
-    const std::string g =
-        Format("%016llx%016llx", static_cast<unsigned long long>(s.msg.controller_guid(0)),
-               static_cast<unsigned long long>(s.msg.controller_guid(1)));
-    ++steps[g];
-    if (!last.empty() && g != last) ++handovers;
-    last = g;
-  }
-  if (steps.empty()) return;
+void ControllersText(const PlatformAnalysis& p, std::ostream& os) {
+  if (p.controller_steps.empty()) return;
   os << "  applied commands by controller (participant):";
-  for (const auto& [g, n] : steps) os << " [" << g << " " << n << " steps]";
-  os << Format(", %lld hand-overs\n", handovers);
+  for (const auto& [g, n] : p.controller_steps) os << " [" << g << " " << n << " steps]";
+  os << Format(", %lld hand-overs\n", p.controller_handovers);
 }
 
 // The plant's safety events (SafetyEvent, idl/stewart.idl): each kind of refusal with its
@@ -246,7 +231,7 @@ std::string SummaryText(const Recording& rec, const std::vector<PlatformAnalysis
       os << "]";
     }
     os << Format("\n  fault bits at the end: 0x%x\n", p.final_fault_bits);
-    ControllersText(rec, p.platform_id, os);
+    ControllersText(p, os);
     SafetyText(rec, p.platform_id, os);
   }
   return os.str();

@@ -32,3 +32,8 @@ stewart_set_warnings(follower_figure)
 add_executable(thread_trace thread_trace.cc)
 target_link_libraries(thread_trace PRIVATE stewart_util Threads::Threads)
 stewart_set_warnings(thread_trace)
+
+# A long recording without flying it, for the bounded-memory summary (deploy/bench-summary.sh).
+add_executable(synthetic_recording synthetic_recording.cc)
+target_link_libraries(synthetic_recording PRIVATE stewart_mcap stewart_proto)
+stewart_set_warnings(synthetic_recording)

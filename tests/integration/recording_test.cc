@@ -167,6 +167,17 @@ TEST(RecordingTest, ARecorderRestartedAfterTheCatchUpWindowReportsTheGapExactly)
   EXPECT_EQ((*states)["duplicates"].number(), 0);
   EXPECT_EQ(sj["files"].array().size(), 2u);
   EXPECT_GT(sj["files"].array()[1]["gap_before_s"].number(), 0.5);
+  // The window's worth was sent again: the second file's oldest states were published about
+  // catch_up (0.5 s) before the restarted recorder took them.
+  double replayed_age = 0.0;
+  mcap::ReadMcapFile(files[1], [&](const mcap::Channel& ch, const mcap::Message& m) {
+    if (ch.topic == "stewart_platform_state" && m.log_time > m.publish_time) {
+      replayed_age =
+          std::max(replayed_age, static_cast<double>(m.log_time - m.publish_time) * 1e-9);
+    }
+  });
+  EXPECT_GT(replayed_age, 0.3);
+  EXPECT_LT(replayed_age, 2.5);  // not the states of the silence: those are lost
 }
 
 // Must show: a real-time run recorded by a rotating recorder (2 s files) and, at the same time,

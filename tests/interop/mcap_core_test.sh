@@ -36,3 +36,23 @@ tool="$build/services/stewart-telemetry/stewart-telemetry"
 "$tool" export "$work/run/run.mcap" --out "$work/csv" --topic stewart_platform_state > /dev/null
 node "$npm_dir/mcap_core_check.mjs" "$work/run/run.mcap" "$work/summary.json" \
   "$work/csv/stewart_platform_state_p0.csv"
+
+# A recording cut short by a full disk (a 2 MB file-size limit on the deployment): the recorder
+# ends the file properly after its last complete chunk, and @mcap/core reads that file too.
+cat > "$work/full.toml" <<TOML
+[service]
+loop = "realtime"
+[modes]
+start_engaged = true
+[scenario]
+metrics_start = 1.0
+TOML
+(ulimit -f 2000 && exec "$build/services/stewart-launch/stewart-launch" --config "$work/full.toml" \
+  --domain "$domain" --out "$work/full" --duration 6 --log-level warn > "$work/full-launch.txt" 2>&1) || true
+grep -q "recording stopped: .*File too large" "$work/full/recorder.log" ||
+  { echo "mcap_core_test: the recorder did not stop on the file-size limit:" >&2; cat "$work/full/recorder.log" >&2; exit 1; }
+"$tool" summary --json "$work/full/run.mcap" > "$work/full-summary.json"
+"$tool" export "$work/full/run.mcap" --out "$work/full-csv" --topic stewart_platform_state > /dev/null
+node "$npm_dir/mcap_core_check.mjs" "$work/full/run.mcap" "$work/full-summary.json" \
+  "$work/full-csv/stewart_platform_state_p0.csv"
+echo "mcap_core_test: @mcap/core reads the full-disk recording ($(stat -c %s "$work/full/run.mcap") bytes)"

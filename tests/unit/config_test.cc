@@ -231,6 +231,31 @@ thermal_time_constant = 10
   EXPECT_FALSE(IsHostPort("::1:80"));
 }
 
+// Issue 17: rotation limits and the catch-up history of the telemetry writers.
+TEST(ConfigTest, RecorderSection) {
+  const StewartConfig d = ParseConfig("", "test.toml");
+  EXPECT_EQ(d.recorder.max_file_bytes, 0);
+  EXPECT_EQ(d.recorder.max_file_seconds, 0.0);
+  EXPECT_EQ(d.recorder.catch_up, 10.0);
+  // 10 s of batches every 2 ms, each of two 1 ms periods (one batch per interval).
+  EXPECT_EQ(TelemetryHistoryDepth(d), 5000);
+  const StewartConfig c = ParseConfig(
+      "[recorder]\nmax_file_bytes = 1000000\nmax_file_seconds = 5.0\ncatch_up = 0.5\n"
+      "[service]\ntelemetry_interval = 0.1\n",
+      "test.toml");
+  EXPECT_EQ(c.recorder.max_file_bytes, 1000000);
+  EXPECT_EQ(c.recorder.max_file_seconds, 5.0);
+  // 0.5 s of batches every 100 ms, each interval 100 periods: four batches of at most 32.
+  EXPECT_EQ(TelemetryHistoryDepth(c), 5 * 4);
+  EXPECT_EQ(TelemetryHistoryDepth(ParseConfig("[recorder]\ncatch_up = 0\n", "t")), 1);
+  EXPECT_EQ(ErrorOf("[recorder]\nmax_file_bytes = 4096\n"),
+            "test.toml:2: recorder.max_file_bytes: value 4096 is below 65536 (0: no rotation)");
+  EXPECT_EQ(ErrorOf("[recorder]\nmax_file_bytes = 1.5e9\n"),
+            "test.toml:2: recorder.max_file_bytes: expected an integer");
+  EXPECT_EQ(ErrorOf("[recorder]\ncatch_up = -1\n"),
+            "test.toml:2: recorder.catch_up: value -1 is outside [0, 600]");
+}
+
 TEST(ConfigTest, MissingFileIsAnError) {
   EXPECT_THROW(LoadConfigFile("/nonexistent/stewart.toml"), ConfigError);
 }

@@ -118,17 +118,19 @@ TEST(McapWriterDiskTest, AFileSizeLimitEndsWritingCleanlyAndEverythingWrittenRea
 // a Footer and the magic (complete, scanned without a summary).
 TEST(McapWriterDiskTest, WithoutRoomForTheSummaryTheFileStillEndsProperly) {
   const std::string path = std::string(::testing::TempDir()) + "/no_summary.mcap";
-  int complete = 0, tried = 0;
-  for (std::uint64_t limit = 20000; limit < 20600; limit += 7) {
+  int complete = 0, tried = 0, bare_footer = 0;
+  for (std::uint64_t limit = 20000; limit < 25000; limit += 37) {  // a chunk's span
     const ChildResult r = WriteUnderLimit(path, limit, 1500, 3);
     const ReadResult read = ReadMcapFile(path);
     ASSERT_TRUE(read.ok) << limit << ": " << read.error;
     ++tried;
     if (read.complete) ++complete;
+    if (read.complete && !read.has_statistics) ++bare_footer;
     EXPECT_EQ(read.message_count, r.in_file);
   }
   // A failed chunk gives its bytes back, so most limits leave room for the 50-byte ending.
   EXPECT_GT(complete, tried / 2);
+  EXPECT_GT(bare_footer, 0) << "no limit took the DataEnd + Footer ending";
 }
 
 TEST(McapWriterDiskTest, AFullDeviceOrAnUncreatablePathIsAClearError) {

@@ -2,6 +2,9 @@
 // rebuilt from status + command + state exactly as TrackingMetrics computes it, modes and
 // faults, the joined table and run comparison.
 
+#include <algorithm>
+#include <random>
+
 #include <gtest/gtest.h>
 
 #include "common/sim/tracking_metrics.h"
@@ -121,6 +124,115 @@ TEST(TelemetryAnalysisTest, JoinAndCompare) {
   const RunComparison cut = CompareRuns(a, shorter);
   EXPECT_EQ(cut.only_a, 10);
   EXPECT_FALSE(cut.identical);
+}
+
+}  // namespace
+}  // namespace stewart::telemetry
+
+namespace stewart::telemetry {
+namespace {
+
+// Must show (issue 17): the one-pass analyser in bounded memory gives AnalysePlatform's result
+// exactly when the samples arrive interleaved as a recorder writes them (each stream in its own
+// order, the streams lagging each other by up to a few hundred states, repeats, states no
+// command answered, statuses missing), and it holds at most a few windows of samples.
+TEST(PlatformAnalyserTest, OnePassInBoundedMemoryEqualsTheWholeRecordingAnalysis) {
+  std::mt19937 rng(23);
+  for (int trial = 0; trial < 20; ++trial) {
+    const int n = 3000 + static_cast<int>(rng() % 2000);
+    PlatformData d;
+    // In the order of a file: (key, kind, index) sorted by when each sample was "written".
+    struct Item {
+      double at;
+      int kind;  // 0 state, 1 status, 2 command
+      size_t index;
+    };
+    std::vector<Item> items;
+    std::uniform_real_distribution<double> lag(0.0, 300.0);
+    for (int k = 0; k < n; ++k) {
+      Stamped<msg::PlatformState> s;
+      s.msg.set_seq(static_cast<uint64_t>(k));
+      s.msg.set_platform_time(k * 1e-3);
+      Fill(s.msg.mutable_leg_length(), Axis(0.1, k % 97));
+      Fill(s.msg.mutable_leg_force(), Axis(100.0, (k * 7) % 113));
+      s.msg.set_fk_iterations(static_cast<uint32_t>(1 + rng() % 4));
+      s.msg.set_fk_residual(1e-12 * static_cast<double>(rng() % 1000));
+      s.msg.set_mode(k % 700 < 650 ? msg::MODE_ENGAGED : msg::MODE_PARKING);
+      s.msg.set_fault_bits(k % 1500 < 1400 ? 0u : 4u);
+      s.msg.set_force_source(msg::FORCE_CONTROLLER);
+      s.msg.add_controller_guid(k < n / 2 ? 1 : 2);
+      s.msg.add_controller_guid(7);
+      const int copies = rng() % 50 == 0 ? 2 : 1;  // lockstep re-publishes
+      for (int c = 0; c < copies; ++c) {
+        items.push_back({k + lag(rng), 0, d.states.size()});
+        d.states.push_back(s);
+      }
+      if (rng() % 40 != 0) {  // sometimes no status
+        Stamped<msg::ControllerStatus> st;
+        st.msg.set_state_seq(static_cast<uint64_t>(k));
+        Fill(st.msg.mutable_error(), Axis(1e-6 * static_cast<double>(1 + rng() % 5), k));
+        Fill(st.msg.mutable_sliding(), Axis(1e-5, k));
+        st.msg.set_saturated_mask(rng() % 100 == 0 ? 1 : 0);
+        items.push_back({k + lag(rng), 1, d.statuses.size()});
+        d.statuses.push_back(st);
+      }
+      if (rng() % 30 != 0) {  // sometimes unanswered
+        Stamped<msg::ActuatorCommand> c;
+        c.msg.set_state_seq(static_cast<uint64_t>(k));
+        Fill(c.msg.mutable_leg_force(), Axis(50.0, (k * 13) % 101));
+        const int answers = rng() % 60 == 0 ? 2 : 1;  // a repeated answer
+        for (int r = 0; r < answers; ++r) {
+          items.push_back({k + lag(rng) + r, 2, d.commands.size()});
+          d.commands.push_back(c);
+        }
+      }
+    }
+    std::stable_sort(items.begin(), items.end(),
+                     [](const Item& a, const Item& b) { return a.at < b.at; });
+    // The whole-recording analysis sees each stream in the order the file holds it.
+    PlatformData ordered;
+    for (const Item& it : items) {
+      if (it.kind == 0) ordered.states.push_back(d.states[it.index]);
+      if (it.kind == 1) ordered.statuses.push_back(d.statuses[it.index]);
+      if (it.kind == 2) ordered.commands.push_back(d.commands[it.index]);
+    }
+    const PlatformAnalysis want = AnalysePlatform(0, ordered, 0.5, 3.5);
+    PlatformAnalyser one_pass(0, 0.5, 3.5, /*window=*/1024);
+    std::size_t most_held = 0;
+    for (const Item& it : items) {
+      if (it.kind == 0) one_pass.AddState(d.states[it.index].msg);
+      if (it.kind == 1) one_pass.AddStatus(d.statuses[it.index].msg);
+      if (it.kind == 2) one_pass.AddCommand(d.commands[it.index].msg);
+      most_held = std::max(most_held, one_pass.held());
+    }
+    const PlatformAnalysis got = one_pass.Finish();
+    EXPECT_LT(most_held, 5u * 1024u) << trial;  // states, statuses, waiting commands
+    EXPECT_EQ(got.states, want.states) << trial;
+    EXPECT_EQ(got.commands, want.commands) << trial;
+    EXPECT_EQ(got.states_without_command, want.states_without_command) << trial;
+    EXPECT_EQ(got.tracking.summary.rms_error, want.tracking.summary.rms_error) << trial;
+    EXPECT_EQ(got.tracking.summary.max_error, want.tracking.summary.max_error) << trial;
+    EXPECT_EQ(got.tracking.summary.force_total_variation,
+              want.tracking.summary.force_total_variation)
+        << trial;
+    EXPECT_EQ(got.tracking.summary.window_samples, want.tracking.summary.window_samples) << trial;
+    EXPECT_EQ(got.tracking.summary.saturated_steps, want.tracking.summary.saturated_steps);
+    EXPECT_EQ(got.tracking.fk_max_iterations, want.tracking.fk_max_iterations) << trial;
+    EXPECT_EQ(got.tracking.fk_max_residual, want.tracking.fk_max_residual) << trial;
+    EXPECT_EQ(got.peak_leg_force, want.peak_leg_force) << trial;
+    EXPECT_EQ(got.leg_length_min, want.leg_length_min) << trial;
+    EXPECT_EQ(got.leg_length_max, want.leg_length_max) << trial;
+    EXPECT_EQ(got.fk_failures, want.fk_failures) << trial;
+    EXPECT_EQ(got.final_fault_bits, want.final_fault_bits) << trial;
+    ASSERT_EQ(got.mode_changes.size(), want.mode_changes.size()) << trial;
+    for (size_t i = 0; i < got.mode_changes.size(); ++i) {
+      EXPECT_EQ(got.mode_changes[i].platform_time, want.mode_changes[i].platform_time);
+      EXPECT_EQ(got.mode_changes[i].mode, want.mode_changes[i].mode);
+    }
+    EXPECT_EQ(got.controller_steps, want.controller_steps) << trial;
+    EXPECT_EQ(got.controller_handovers, want.controller_handovers) << trial;
+    EXPECT_GT(got.tracking.summary.window_samples, 2000) << trial;
+  }
 }
 
 }  // namespace
