@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
+#include <string_view>
 
 #include "common/mcap/crc32.h"
 #include "common/mcap/mcap_format.h"
@@ -25,7 +26,7 @@ McapWriter::McapWriter(const std::string& path, const std::string& profile,
   PutString(&header, profile);
   PutString(&header, library);
   AppendRecord(&start, kHeader, header);
-  if (!Commit(start)) {
+  if (!Commit({start})) {
     const std::string why = error_;
     ::close(fd_);
     fd_ = -1;
@@ -45,37 +46,45 @@ void McapWriter::Fail(const char* what, int err) {
   if (error_.empty()) error_ = path_ + ": " + what + ": " + std::strerror(err);
 }
 
-int McapWriter::WriteAll(const std::string& bytes) {
-  std::size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::write(fd_, bytes.data() + done, bytes.size() - done);
-    if (n > 0) {
-      done += static_cast<std::size_t>(n);
-    } else if (n < 0 && errno == EINTR) {
-      continue;
-    } else {
-      const int err = n < 0 ? errno : ENOSPC;
-      // No half record: back to the end of the last complete one (freeing what the partial
-      // write took), where the next write would have started.
-      if (done > 0 && (::ftruncate(fd_, static_cast<off_t>(offset_)) != 0 ||
-                       ::lseek(fd_, static_cast<off_t>(offset_), SEEK_SET) < 0)) {
-        Fail("cut back failed", errno);
-        broken_ = true;  // the file does not end where offset_ says: no ending may follow
+int McapWriter::WriteAll(std::initializer_list<std::string_view> pieces) {
+  std::uint64_t done = 0;
+  for (const std::string_view piece : pieces) {
+    std::size_t at = 0;
+    while (at < piece.size()) {
+      const ssize_t n = ::write(fd_, piece.data() + at, piece.size() - at);
+      if (n > 0) {
+        at += static_cast<std::size_t>(n);
+        done += static_cast<std::uint64_t>(n);
+      } else if (n < 0 && errno == EINTR) {
+        continue;
+      } else {
+        const int err = n < 0 ? errno : ENOSPC;
+        // No half record: back to the end of the last complete one (freeing what the partial
+        // write took), where the next write would have started.
+        if (done > 0 && (::ftruncate(fd_, static_cast<off_t>(offset_)) != 0 ||
+                         ::lseek(fd_, static_cast<off_t>(offset_), SEEK_SET) < 0)) {
+          Fail("cut back failed", errno);
+          broken_ = true;  // the file does not end where offset_ says: no ending may follow
+        }
+        return err;
       }
-      return err;
     }
   }
-  offset_ += bytes.size();
+  offset_ += done;
   return 0;
 }
 
-bool McapWriter::Commit(const std::string& bytes, bool data) {
+bool McapWriter::Commit(std::initializer_list<std::string_view> pieces, bool data) {
   if (fd_ < 0 || !ok()) return false;
-  if (const int err = WriteAll(bytes); err != 0) {
+  if (const int err = WriteAll(pieces); err != 0) {
     Fail("write failed", err);
     return false;
   }
-  if (data) data_crc_ = Crc32(bytes.data(), bytes.size(), data_crc_);
+  if (data) {
+    for (const std::string_view piece : pieces) {
+      data_crc_ = Crc32(piece.data(), piece.size(), data_crc_);
+    }
+  }
   return true;
 }
 
@@ -89,7 +98,7 @@ std::uint16_t McapWriter::AddSchema(const std::string& name, const std::string& 
   PutString(&c, data);  // uint32-prefixed bytes
   record_.clear();
   AppendRecord(&record_, kSchema, c);
-  if (Commit(record_)) schemas_.push_back({id, c});
+  if (Commit({record_})) schemas_.push_back({id, c});
   return id;
 }
 
@@ -111,7 +120,7 @@ std::uint16_t McapWriter::AddChannel(std::uint16_t schema_id, const std::string&
   c.append(map);
   record_.clear();
   AppendRecord(&record_, kChannel, c);
-  if (Commit(record_)) {
+  if (Commit({record_})) {
     channels_.push_back({id, c});
     channel_counts_[id] = 0;
   }
@@ -159,15 +168,15 @@ void McapWriter::CloseChunk() {
   PutU8(&out, kChunk);
   PutU64(&out, c.size() + chunk_records_.size());
   out.append(c);
-  out.append(chunk_records_);
-  const std::uint64_t chunk_length = out.size();
+  const std::uint64_t chunk_length = out.size() + chunk_records_.size();
 
   // One Message Index per channel in the chunk, in channel order.
   std::string offsets;  // map<channel id, offset of its message index>
-  const std::uint64_t indexes_start = chunk_start + out.size();
+  const std::uint64_t indexes_start = chunk_start + chunk_length;
+  index_records_.clear();
   for (const auto& [channel, entries] : chunk_index_) {
     PutU16(&offsets, channel);
-    PutU64(&offsets, chunk_start + out.size());
+    PutU64(&offsets, indexes_start + index_records_.size());
     std::string mi;
     PutU16(&mi, channel);
     PutU32(&mi, static_cast<std::uint32_t>(entries.size() * 16));
@@ -175,12 +184,13 @@ void McapWriter::CloseChunk() {
       PutU64(&mi, t);
       PutU64(&mi, at);
     }
-    AppendRecord(&out, kMessageIndex, mi);
+    AppendRecord(&index_records_, kMessageIndex, mi);
   }
-  const std::uint64_t indexes_length = chunk_start + out.size() - indexes_start;
+  const std::uint64_t indexes_length = index_records_.size();
   const std::uint64_t messages = chunk_messages_;
   chunk_messages_ = 0;
-  if (!Commit(out)) {
+  // The chunk's header, its records (not copied) and its indexes, as one unit.
+  if (!Commit({out, chunk_records_, index_records_})) {
     messages_unwritten_ += messages;
     chunk_records_.clear();
     chunk_index_.clear();
@@ -225,7 +235,7 @@ void McapWriter::WriteMetadata(const std::string& name,
   const std::uint64_t at = offset_;
   record_.clear();
   AppendRecord(&record_, kMetadata, c);
-  if (Commit(record_)) metadata_.push_back({at, offset_ - at, name});
+  if (Commit({record_})) metadata_.push_back({at, offset_ - at, name});
 }
 
 void McapWriter::Flush() {
@@ -250,7 +260,7 @@ bool McapWriter::Close() noexcept {
     } else {
       std::string ending = data_end();
       ending += Summary(offset_ + ending.size());
-      err = WriteAll(ending);
+      err = WriteAll({ending});
       if (err != 0 && !broken_) {
         Fail("write failed", err);
         // DataEnd and a Footer without a summary: a complete file that readers scan.
@@ -261,7 +271,7 @@ bool McapWriter::Close() noexcept {
         PutU32(&footer, 0);  // no summary CRC
         AppendRecord(&minimal, kFooter, footer);
         minimal.append(kMagic, sizeof kMagic);
-        err = WriteAll(minimal);
+        err = WriteAll({minimal});
       }
     }
     if (err != 0) Fail("closing failed", err);

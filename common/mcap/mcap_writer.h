@@ -20,8 +20,10 @@
 // leaves the file ending at its last complete record (readable, reported as truncated).
 
 #include <cstdint>
+#include <initializer_list>
 #include <map>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace stewart::mcap {
@@ -63,11 +65,12 @@ class McapWriter {
 
  private:
   static void AppendRecord(std::string* out, std::uint8_t opcode, const std::string& content);
-  // Writes `bytes` at the end: 0, or the errno with the file cut back to where it was.
-  int WriteAll(const std::string& bytes);
+  // Writes `pieces` at the end, in order: 0, or the errno with the file cut back to where it
+  // was.
+  int WriteAll(std::initializer_list<std::string_view> pieces);
   // WriteAll of whole records while the writer is ok: true, or false and the writer failed.
   // The data CRC counts them when `data` is set.
-  bool Commit(const std::string& bytes, bool data = true);
+  bool Commit(std::initializer_list<std::string_view> pieces, bool data = true);
   void Fail(const char* what, int err);
   void CloseChunk();
   std::string Summary(std::uint64_t summary_start) const;
@@ -100,6 +103,7 @@ class McapWriter {
   std::uint64_t message_count_ = 0;
   std::uint64_t start_time_ = 0, end_time_ = 0;
   std::string record_;
+  std::string index_records_;  // the open chunk's Message Index records, when it is closed
 
   // The open chunk: its records, time range, message counts and, per channel, (log_time,
   // offset in records). Counted in the file's statistics once the chunk is written.

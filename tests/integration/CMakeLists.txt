@@ -78,7 +78,7 @@ stewart_integration_test(drives_test LOCK TIMEOUT 300
   LIBS stewart_dds stewart_security stewart_drive stewart_mcap stewart_proto stewart_util
   SERVICES ${deployment_services} stewart-drive-sim)
 
-# Issue 17, a recording survives its recorder (domains 148-151): a killed recorder restarted
+# Issue 17, a recording survives its recorder (domains 148-152): a killed recorder restarted
 # within the catch-up window loses nothing; after it the gap is counted; rotation; a full disk.
 stewart_integration_test(recording_test LOCK TIMEOUT 240
   LIBS stewart_mcap stewart_proto stewart_util SERVICES ${deployment_services})

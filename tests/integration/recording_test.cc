@@ -1,5 +1,5 @@
 // Issue 17: a recording survives its recorder. Real processes over Cyclone DDS on 127.0.0.1
-// (domains 148-151), bounded in time, cleaned up: a recorder killed and restarted within the
+// (domains 148-152), bounded in time, cleaned up: a recorder killed and restarted within the
 // catch-up window loses nothing and records nothing twice; restarted after it, the gap is
 // counted exactly; rotated files are the same recording as an unrotated one; a full disk ends
 // the recorder cleanly while the platform flies on.
@@ -235,6 +235,38 @@ TEST(RecordingTest, RotatedFilesAreTheSameRecordingAsAnUnrotatedOne) {
       if (name == "stewart_file") index = entries.at("index");
     }
     EXPECT_EQ(index, std::to_string(i)) << files[i];
+  }
+}
+
+// Must show: the lockstep paper run recorded into 1 MiB files: 12+ complete files whose union
+// summarises as stewart-sim does (every state, reference, command and status once, none lost).
+TEST(RecordingTest, ARotatedRecordingOfTheLockstepPaperRunIsStewartSim) {
+  const std::string d = FreshDir("recorder_rotation_lockstep");
+  const std::string source = STEWART_SOURCE_DIR;
+  Process sim({Exe("stewart-sim"), "--quiet", "--config", source + "/deploy/config/paper.toml",
+               "--json", d + "/sim.json"},
+              d + "/sim.log");
+  ASSERT_EQ(sim.Wait(std::chrono::seconds(60)), 0) << ReadText(d + "/sim.log");
+  std::ofstream(d + "/lockstep.toml") << ReadText(source + "/deploy/config/paper-lockstep.toml")
+                                      << "\n[recorder]\nmax_file_bytes = 1048576\n";
+  Process launch({Exe("stewart-launch"), "--config", d + "/lockstep.toml", "--domain", "152",
+                  "--out", d + "/run"},
+                 d + "/launch.log");
+  ASSERT_EQ(launch.Wait(std::chrono::seconds(180)), 0) << ReadText(d + "/launch.log");
+  ExpectLockstepRunIsTheSim(d);
+  const auto files = mcap::ExpandFileSet({d + "/run"});
+  EXPECT_GE(files.size(), 12u);
+  const JsonValue sj = SummaryJsonOf(files, d + "/summary.json");
+  EXPECT_TRUE(sj["file"]["complete"].boolean());
+  ASSERT_EQ(sj["platforms"].array().size(), 1u);
+  const JsonValue& p0 = sj["platforms"].array()[0];
+  ExpectJsonNear(JsonValue::Parse(ReadText(d + "/sim.json")), p0["summary"], "summary");
+  EXPECT_EQ(p0["summary"]["steps"].number(), 20000);
+  EXPECT_EQ(p0["states_without_command"].number(), 0);
+  for (const char* topic : kLoopTopics) {
+    const JsonValue* t = Stream(sj, topic);
+    ASSERT_NE(t, nullptr) << topic;
+    EXPECT_EQ((*t)["lost"].number(), 0) << topic;
   }
 }
 
