@@ -19,6 +19,9 @@ RotatingWriter::RotatingWriter(std::string base, std::string profile, std::strin
 }
 
 void RotatingWriter::Open(std::uint64_t now_ns) {
+  // Never over a file of the set (another recorder still writing it, one made meanwhile).
+  std::error_code ec;
+  while (std::filesystem::exists(FileSetPath(base_, index_), ec)) ++index_;
   auto next =
       std::make_unique<McapWriter>(FileSetPath(base_, index_), profile_, library_, chunk_size_);
   if (writer_ != nullptr) {

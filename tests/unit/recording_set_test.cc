@@ -31,6 +31,11 @@ std::string FreshDir(const std::string& name) {
 
 void Touch(const std::string& path) { std::ofstream(path) << "x"; }
 
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
 TEST(FileSetTest, NamesIndicesAndTheOrderOfASet) {
   EXPECT_EQ(mcap::FileSetPath("/d/run.mcap", 0), "/d/run.mcap");
   EXPECT_EQ(mcap::FileSetPath("/d/run.mcap", 1), "/d/run-0001.mcap");
@@ -170,6 +175,22 @@ TEST(RotatingWriterTest, ARestartContinuesTheSetAndTheGapIsCountedExactly) {
     EXPECT_EQ(second.w.path(), mcap::FileSetPath(d + "/run.mcap", files_first));
     second.Write(1684 + 1000, 1316, t0);  // 1 684 states published while none ran
     EXPECT_TRUE(second.w.Close());
+  }
+  // A file of the set made meanwhile (another recorder on the same base) is never written over.
+  const int next = mcap::NextFileIndex(d + "/run.mcap");
+  EXPECT_GT(next, files_first);
+  {
+    // Constructed when `next` is still free; the file appears before it rotates.
+    SetWriter third(d + "/run.mcap", limits, t0);
+    EXPECT_EQ(third.w.path(), mcap::FileSetPath(d + "/run.mcap", next));
+    Touch(mcap::FileSetPath(d + "/run.mcap", next + 1));
+    third.Write(0, 600, t0);  // rotates at least once
+    EXPECT_TRUE(third.w.Close());
+    EXPECT_EQ(ReadText(mcap::FileSetPath(d + "/run.mcap", next + 1)), "x");
+    EXPECT_GT(mcap::NextFileIndex(d + "/run.mcap"), next + 2);
+  }
+  for (int i = next, end = mcap::NextFileIndex(d + "/run.mcap"); i < end; ++i) {
+    std::filesystem::remove(mcap::FileSetPath(d + "/run.mcap", i));
   }
   const auto files = mcap::ExpandFileSet({d});
   const telemetry::Recording rec = telemetry::LoadRecording(files);
