@@ -22,15 +22,15 @@ void RotatingWriter::Open(std::uint64_t now_ns) {
   // Never over a file of the set (another recorder still writing it, one made meanwhile).
   std::error_code ec;
   while (std::filesystem::exists(FileSetPath(base_, index_), ec)) ++index_;
-  auto next =
-      std::make_unique<McapWriter>(FileSetPath(base_, index_), profile_, library_, chunk_size_);
+  const std::string path = FileSetPath(base_, index_);
+  auto next = std::make_unique<McapWriter>(path, profile_, library_, chunk_size_);
   if (writer_ != nullptr) {
     done_messages_ += writer_->message_count();
     done_unwritten_ += writer_->messages_unwritten();
     done_bytes_ += writer_->bytes_written();
   }
   writer_ = std::move(next);
-  path_ = FileSetPath(base_, index_);
+  path_ = path;
   ++files_;
   opened_ns_ = now_ns;
   const std::string name = base_.substr(base_.find_last_of('/') + 1);

@@ -64,7 +64,7 @@ void PlatformAnalyser::AddStatus(const msg::ControllerStatus& s) {
 
 void PlatformAnalyser::AddCommand(const msg::ActuatorCommand& c) {
   const std::uint64_t k = c.state_seq();
-  if (Old(k) || !answered_.emplace(k, true).second) return;  // a repeated answer
+  if (Old(k) || !answered_.insert(k).second) return;  // a repeated answer
   ++a_.commands;
   commands_.push_back({k, Six(c.leg_force())});
   waiting_.insert(k);
@@ -104,7 +104,7 @@ void PlatformAnalyser::Advance(bool finishing) {
     statuses_.erase(statuses_.begin());
   }
   while (!answered_.empty() && !all && window_ != kUnbounded &&
-         answered_.begin()->first + 2 * window_ < newest_) {
+         *answered_.begin() + 2 * window_ < newest_) {
     answered_.erase(answered_.begin());
   }
 }

@@ -101,7 +101,7 @@ class PlatformAnalyser {
   std::map<std::uint64_t, Status> statuses_;  // by state_seq, the first
   std::deque<Command> commands_;              // in the order recorded, waiting for partners
   std::multiset<std::uint64_t> waiting_;      // their state seqs: what may not leave yet
-  std::map<std::uint64_t, bool> answered_;    // state seqs a command answered (in the window)
+  std::set<std::uint64_t> answered_;          // state seqs a command answered (in the window)
   bool first_ = true;
   int mode_ = -1;
   std::uint32_t faults_ = 0;

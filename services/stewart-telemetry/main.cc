@@ -70,18 +70,6 @@ bool MakeDir(const std::string& dir) {
   return false;
 }
 
-std::vector<PlatformAnalysis> AnalyseAll(const Recording& rec, const ScenarioConfig& scenario,
-                                         long long only_platform, double window_start,
-                                         double window_end) {
-  std::vector<PlatformAnalysis> out;
-  for (const auto& [id, data] : rec.platforms) {
-    if (only_platform >= 0 && id != static_cast<std::uint32_t>(only_platform)) continue;
-    out.push_back(AnalysePlatform(
-        id, data, window_start >= 0 ? window_start : scenario.metrics_start, window_end));
-  }
-  return out;
-}
-
 }  // namespace
 }  // namespace stewart::telemetry
 
@@ -184,11 +172,14 @@ int main(int argc, char** argv) {
       if (!note.empty()) std::fprintf(stderr, "stewart-telemetry: %s\n", note.c_str());
       // Platforms with no state, status or command (a host's demands alone) too, as they were.
       std::vector<PlatformAnalysis> platforms = sink.Finish();
-      for (const auto& a : AnalyseAll(rec, scenario, platform, window_start, window_end)) {
-        const bool have = std::any_of(platforms.begin(), platforms.end(), [&](const auto& p) {
-          return p.platform_id == a.platform_id;
-        });
-        if (!have) platforms.push_back(a);
+      for (const auto& [id, data] : rec.platforms) {
+        if (platform >= 0 && id != static_cast<std::uint32_t>(platform)) continue;
+        const bool have = std::any_of(platforms.begin(), platforms.end(),
+                                      [&](const auto& p) { return p.platform_id == id; });
+        if (!have) {
+          platforms.push_back(AnalysePlatform(
+              id, data, window_start >= 0 ? window_start : scenario.metrics_start, window_end));
+        }
       }
       std::sort(platforms.begin(), platforms.end(),
                 [](const auto& x, const auto& y) { return x.platform_id < y.platform_id; });

@@ -48,9 +48,7 @@ JsonValue SummaryJsonOf(const std::vector<std::string>& files, const std::string
   EXPECT_EQ(p.Wait(std::chrono::seconds(120)), 0) << ReadText(out);
   // The log holds stderr too: a truncated file's notice comes before the JSON line.
   const std::string text = ReadText(out);
-  const auto json = text.rfind("\n{", text.size()) != std::string::npos && text[0] != '{'
-                        ? text.rfind("\n{") + 1
-                        : 0;
+  const size_t json = text.empty() || text[0] == '{' ? 0 : text.find("\n{") + 1;
   return JsonValue::Parse(text.substr(json));
 }
 
