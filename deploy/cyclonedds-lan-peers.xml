@@ -17,7 +17,7 @@
       <Peers>
         <Peer address="${STEWART_DDS_PEERS:?set STEWART_DDS_PEERS to the platform machines' addresses, comma-separated}"/>
       </Peers>
-      <LeaseDuration>1 s</LeaseDuration>
+      <LeaseDuration>5 s</LeaseDuration>
     </Discovery>
   </Domain>
 </CycloneDDS>

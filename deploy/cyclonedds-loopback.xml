@@ -4,8 +4,11 @@
      - MaxAutoParticipantIndex: the default 9 allows ten participants per host and domain
        ("Failed to find a free participant index" after that); raised for hosts, tools and
        subscribers (several platforms on one domain).
-     - LeaseDuration: how long a killed peer stays "alive" (default 10 s); 1 s here, and the
-       control topics add AUTOMATIC liveliness with a 1 s lease and a command DEADLINE. -->
+     - LeaseDuration: how long a silent peer stays known (default 10 s). 5 s here: a paused
+       machine or a network outage shorter than that keeps every match (same DDS handles, no
+       re-discovery, no history sent again), and a killed peer is forgotten after 5 s. The
+       platform's safety does not wait for it: the plant's command deadline, the control
+       topics' AUTOMATIC liveliness (1 s) and the hot standby's own lease act first. -->
 <CycloneDDS xmlns="https://cdds.io/config">
   <Domain Id="any">
     <General>
@@ -20,7 +23,7 @@
       <Peers>
         <Peer address="127.0.0.1"/>
       </Peers>
-      <LeaseDuration>1 s</LeaseDuration>
+      <LeaseDuration>5 s</LeaseDuration>
     </Discovery>
   </Domain>
 </CycloneDDS>

@@ -580,6 +580,7 @@ SupervisorParams MakeSupervisorParams(const StewartConfig& config) {
   p.modes.startup_timeout = config.service.startup_timeout;
   p.local_law = MakeScenarioConfig(config).controller;
   p.command_deadline = config.service.command_deadline;
+  p.period = config.dt;
   p.reference_max_age = config.service.reference_max_age;
   p.leg_force_limit = config.gains.leg_force_limit;
   p.engage_answers = config.service.engage_answers;

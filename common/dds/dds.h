@@ -101,6 +101,12 @@ class Qos {
                                 DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
     return *this;
   }
+  // The durability kind set (volatile when none is).
+  dds_durability_kind_t Durability() const {
+    dds_durability_kind_t kind = DDS_DURABILITY_VOLATILE;
+    dds_qget_durability(qos_, &kind);
+    return kind;
+  }
   Qos& Deadline(std::chrono::nanoseconds period) {
     dds_qset_deadline(qos_, period.count());
     return *this;

@@ -83,6 +83,10 @@ void ValidateSupervisorParams(const SupervisorParams& p) {
     throw std::invalid_argument("command_deadline must be finite and > 0 s, got " +
                                 std::to_string(p.command_deadline));
   }
+  if (!positive(p.period) || p.period > p.command_deadline) {
+    throw std::invalid_argument("period must be finite, > 0 s and at most command_deadline, got " +
+                                std::to_string(p.period));
+  }
   if (!positive(p.reference_max_age)) {
     throw std::invalid_argument("reference_max_age must be finite and > 0 s, got " +
                                 std::to_string(p.reference_max_age));
@@ -138,7 +142,9 @@ int AnswerCandidates::Qualified(int n, std::int64_t newest,
 }
 
 SafetySupervisor::SafetySupervisor(const SupervisorParams& params)
-    : params_(params), mode_(InitialModeState(params.modes)) {
+    : params_(params),
+      mode_(InitialModeState(params.modes)),
+      clock_(params.command_deadline, params.period) {
   ValidateSupervisorParams(params_);
   braked_ = !params_.modes.start_engaged;
 }
@@ -233,7 +239,7 @@ bool SafetySupervisor::OfferCommand(WriterId writer, std::uint64_t state_seq,
   controller_ = writer;
   accepted_state_ = k;
   accepted_forces_ = leg_forces;
-  last_accept_time_ = now;
+  last_accept_time_ = clock_.Read(now);
   have_accepted_ = true;
   ++counters_.commands_accepted;
   return true;
@@ -242,6 +248,11 @@ bool SafetySupervisor::OfferCommand(WriterId writer, std::uint64_t state_seq,
 void SafetySupervisor::OfferReference(WriterId writer, std::uint64_t state_seq,
                                       double platform_time, const PoseReference& r,
                                       std::int64_t k) {
+  // Writer 0: the node could not tell who wrote it: nobody's reference.
+  if (writer == 0) {
+    RefuseReference(Refusal::kForeignWriter, writer, state_seq);
+    return;
+  }
   if (!std::isfinite(platform_time) || !r.pose.allFinite() || !r.pose_dot.allFinite() ||
       !r.pose_ddot.allFinite()) {
     RefuseReference(Refusal::kNonFinite, writer, state_seq);
@@ -374,14 +385,17 @@ SupervisorOutput SafetySupervisor::Tick(const SupervisorTick& in) {
   mi.sensing_ok = in.sensing_ok;
   mi.drives_ok = in.drives_ok;
   mi.command_received = HasCommandFor(in.k);
+  const double now = clock_.Read(in.now);
+  counters_.plant_stalls = clock_.stalls();
+  counters_.longest_plant_stall = clock_.longest_stall();
   mi.command_fresh = have_accepted_ && !in.command_timed_out &&
-                     in.now - last_accept_time_ <= params_.command_deadline;
+                     now - last_accept_time_ <= params_.command_deadline;
   mi.command_bad = bad_command_;
   mi.pose = in.pose;
   mi.pose_dot = in.pose_dot;
   mi.stop = stop_;
   bad_command_ = false;
-  out.command_age = have_accepted_ ? in.now - last_accept_time_ : -1.0;
+  out.command_age = have_accepted_ ? now - last_accept_time_ : -1.0;
 
   const PlatformMode before = mode_.mode;
   const ModeOutputs mo = StepModeMachine(params_.modes, mi, &mode_);

@@ -24,8 +24,11 @@
 //     k, the plant runs its own sliding-mode law (the controller's law, model and gains: the
 //     switch is bumpless) on the bound cueing's reference for step k, or the newest one
 //     extrapolated to t_k (ExtrapolateReference) when within reference_max_age, else holding
-//     the sensed pose; counted. The command deadline (time
-//     since the last accepted command) still faults.
+//     the sensed pose; counted. The command deadline (time since the last accepted command)
+//     still faults. That time is the plant's own (WatcherClock): a gap between two ticks
+//     longer than the deadline is the plant's stall, not the controller's silence, and counts
+//     as one period (a simulated platform did not move in it; real drives have their own
+//     setpoint watchdog); counted (plant_stalls, longest_plant_stall).
 //  4. Interlocks. ENGAGE only from IDLE with both bound and no stop under way; RESET only while
 //     the brakes hold; forward-kinematics failure or drive fault: brakes until RESET
 //     (mode_machine.h). A RESET of a drive fault first asks the drives to clear
@@ -40,6 +43,7 @@
 
 #include "common/control/sliding_mode_controller.h"
 #include "common/plant/mode_machine.h"
+#include "common/util/watcher_clock.h"
 
 namespace stewart {
 
@@ -83,6 +87,7 @@ struct SupervisorParams {
   ModeParams modes;
   ControllerModel local_law;        // the plant's own law: the nominal model, the same gains
   double command_deadline = 0.02;   // s since the last accepted command -> fault
+  double period = 0.001;            // s, the plant's tick (what a stall of its own is charged)
   double reference_max_age = 0.05;  // s of platform time a ride-through reference may be old
   double leg_force_limit = 5000.0;  // N, the actuators' limit
   int engage_answers = 50;          // consecutive answered states to be bound on ENGAGE
@@ -149,12 +154,14 @@ struct SupervisorCounters {
   std::uint64_t engaged_without_standby = 0;  // ENGAGEs bound to fewer than 1 + standbys
   std::uint64_t duplicate_answers = 0;     // a second bound controller answered an answered state
   std::uint64_t controller_handovers = 0;  // the applied command came from another bound controller
+  std::uint64_t plant_stalls = 0;          // gaps between ticks longer than the command deadline
+  double longest_plant_stall = 0.0;        // s, the longest of them
 };
 
 struct SupervisorTick {
   double t = 0.0;      // s, platform time of state k
   std::int64_t k = 0;  // the state published last: the one commands must answer
-  double now = 0.0;    // s, the node's monotonic clock (command ages)
+  double now = 0.0;    // s, the node's monotonic clock (command ages; never going back)
   ModeRequest request = ModeRequest::kNone;  // the highest-priority request this period
   bool sensing_ok = true;
   Vector6d pose = Vector6d::Zero();      // sensed P (m, rad)
@@ -245,7 +252,8 @@ class SafetySupervisor {
   // The accepted command for state accepted_state_ (-1: none).
   std::int64_t accepted_state_ = -1;
   Vector6d accepted_forces_ = Vector6d::Zero();
-  double last_accept_time_ = 0.0;
+  WatcherClock clock_;             // the plant's own time (command ages), from the ticks' now
+  double last_accept_time_ = 0.0;  // on clock_
   bool have_accepted_ = false;
   bool bad_command_ = false;  // the bound controller sent a non-finite force
   // The bound cueing's references by state_seq % kRing.

@@ -22,7 +22,7 @@
         <Peer address="cueing"/>
         <Peer address="recorder"/>
       </Peers>
-      <LeaseDuration>1 s</LeaseDuration>
+      <LeaseDuration>5 s</LeaseDuration>
     </Discovery>
   </Domain>
 </CycloneDDS>

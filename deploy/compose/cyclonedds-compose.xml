@@ -14,7 +14,7 @@
     <Discovery>
       <ParticipantIndex>auto</ParticipantIndex>
       <MaxAutoParticipantIndex>60</MaxAutoParticipantIndex>
-      <LeaseDuration>1 s</LeaseDuration>
+      <LeaseDuration>5 s</LeaseDuration>
     </Discovery>
   </Domain>
 </CycloneDDS>

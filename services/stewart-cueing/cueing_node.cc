@@ -18,6 +18,7 @@
 #include "common/plant/mode_machine.h"
 #include "common/security/identity.h"
 #include "common/trajectory/paper_trajectory.h"
+#include "common/util/watcher_clock.h"
 #include "common/util/writer_binding.h"
 
 namespace stewart {
@@ -241,6 +242,7 @@ class CueingNode {
     follower_.target = ClampDemand(follower_params_, FromIdl6(d.pose), follower_.target);
     demand_seq_ = static_cast<int64_t>(d.seq);
     last_demand_wall_ns_ = dds::WallClockNs();
+    last_demand_host_time_ = HostTime();
     demand_timed_out_ = false;
   }
 
@@ -263,6 +265,7 @@ class CueingNode {
     stats_->vehicle_motions += n;
     motion_ = sample;
     last_motion_wall_ns_ = dds::WallClockNs();
+    last_motion_host_time_ = HostTime();
     motion_timed_out_ = false;
   }
 
@@ -272,12 +275,12 @@ class CueingNode {
   // level flight (its filters wash out), never a jump.
   PoseReference HostCue(double t) {
     const double dt = have_time_ ? t - last_time_ : 0.0;
-    const int64_t now = dds::WallClockNs();
+    const double now = HostTime();
     const CueSource source = config_.cueing.source;
     const bool uses_demand = source == CueSource::kDemand || source == CueSource::kHost;
     const bool uses_washout = source == CueSource::kWashout || source == CueSource::kHost;
     if (uses_demand && last_demand_wall_ns_ != 0 && !demand_timed_out_ &&
-        static_cast<double>(now - last_demand_wall_ns_) * 1e-9 > config_.cueing.demand_timeout) {
+        now - last_demand_host_time_ > config_.cueing.demand_timeout) {
       demand_timed_out_ = true;
       ++stats_->demand_timeouts;
       follower_.target =
@@ -285,7 +288,7 @@ class CueingNode {
       spdlog::warn("no pose demand for {} s: fading to neutral", config_.cueing.demand_timeout);
     }
     if (uses_washout && last_motion_wall_ns_ != 0 && !motion_timed_out_ &&
-        static_cast<double>(now - last_motion_wall_ns_) * 1e-9 > config_.cueing.demand_timeout) {
+        now - last_motion_host_time_ > config_.cueing.demand_timeout) {
       motion_timed_out_ = true;
       ++stats_->motion_timeouts;
       motion_ = VehicleMotionSample{};  // level flight: the washout returns to neutral
@@ -368,7 +371,25 @@ class CueingNode {
   WriterBinding plant_;  // the state writer answered
   DemandFollowerParams follower_params_;
   DemandFollowerState follower_;
-  int64_t last_demand_wall_ns_ = 0;
+  // The host's silence is timed on the cueing's own clock: a stall of the cueing (or of the
+  // machine) longer than the timeout is not the host's (common/util/watcher_clock.h).
+  double HostTime() {
+    const double t = host_clock_.Read(static_cast<double>(dds::MonotonicNs()) * 1e-9);
+    if (host_clock_.stalls() != logged_stalls_) {
+      logged_stalls_ = host_clock_.stalls();
+      ++stats_->stalls;
+      spdlog::warn(
+          "the cueing stalled (longest so far {:.1f} ms, longer than the demand "
+          "timeout): not charged to the host",
+          host_clock_.longest_stall() * 1e3);
+    }
+    return t;
+  }
+  WatcherClock host_clock_{config_.cueing.demand_timeout, config_.dt};
+  std::uint64_t logged_stalls_ = 0;
+  int64_t last_demand_wall_ns_ = 0;     // when the last demand was taken (0: none yet)
+  double last_demand_host_time_ = 0.0;  // the same on host_clock_
+  double last_motion_host_time_ = 0.0;
   bool demand_timed_out_ = false;
   double last_time_ = 0.0;
   bool have_time_ = false;

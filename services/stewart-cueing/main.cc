@@ -47,6 +47,8 @@ int main(int argc, char** argv) {
           .Value(stats.follower_limit_overrides)
           .Key("demand_timeouts")
           .Value(stats.demand_timeouts)
+          .Key("stalls")
+          .Value(stats.stalls)
           .Key("vehicle_motions")
           .Value(stats.vehicle_motions)
           .Key("rejected_motions")

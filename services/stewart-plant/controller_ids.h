@@ -8,7 +8,9 @@
 // participant and a new id, so no binding passes to it). At most kMaxParticipants are kept:
 // when a new one comes to a full table, the entries of participants no longer matched by any
 // watched reader are dropped; when every entry is still on the domain the newcomer gets 0,
-// which means unknown and is refused as foreign, never applied.
+// which means unknown and is refused as foreign, never applied. The plant keeps a second table
+// for the cueings (the reference reader's writers), for the same reason: a participant
+// re-discovered after its lease expired has new DDS handles and is still the one bound.
 
 #include <dds/dds.h>
 

@@ -82,6 +82,7 @@ class PlantNode {
       controller_ids_.Watch(status_reader_->get());
     }
     controller_ids_.Watch(command_reader_.get());
+    cueing_ids_.Watch(reference_reader_.get());
     waitset_.Attach(command_reader_.condition(), 1);
     waitset_.Attach(guard_.get(), 2);
     telemetry_.Start(LoopPriority(config));
@@ -311,7 +312,9 @@ class PlantNode {
       ref.pose = FromIdl6(r.pose);
       ref.pose_dot = FromIdl6(r.pose_dot);
       ref.pose_ddot = FromIdl6(r.pose_ddot);
-      supervisor_.OfferReference(info.publication_handle, r.state_seq, r.platform_time, ref, k_);
+      supervisor_.OfferReference(
+          cueing_ids_.Of(reference_reader_.get(), info.publication_handle, true), r.state_seq,
+          r.platform_time, ref, k_);
     });
     DrainEvents();
   }
@@ -356,6 +359,13 @@ class PlantNode {
     }
     const PlatformMode before = supervisor_.mode().mode;
     const SupervisorOutput out = supervisor_.Tick(tick);
+    if (supervisor_.counters().plant_stalls != logged_stalls_) {
+      logged_stalls_ = supervisor_.counters().plant_stalls;
+      spdlog::warn(
+          "step {}: the plant's loop stalled (longest so far {:.1f} ms, longer than the command "
+          "deadline): not charged to the controller",
+          k, supervisor_.counters().longest_plant_stall * 1e3);
+    }
     if (out.acknowledge_drive_faults) backend_->AcknowledgeFaults();
     DrainEvents();
     if (out.mode_changed) OnModeChange(before, tick.t, k, out.command_age);
@@ -497,15 +507,12 @@ class PlantNode {
   }
 
   // The GUID (hex, and as halves) that names writer `w` of event `e`: controllers by their
-  // command writer (controller_ids_), the cueing by its reference writer's handle.
+  // command writer (controller_ids_), the cueing by its reference writer (cueing_ids_).
   std::string EventGuid(const SupervisorEvent& e, std::uint64_t halves[2]) const {
     const bool reference = e.kind == SupervisorEvent::Kind::kReferenceRefused ||
                            (e.kind == SupervisorEvent::Kind::kBound && e.state_seq == 1);
-    if (reference) {
-      dds::GuidHalvesOfMatchedWriter(reference_reader_.get(), e.writer, halves);
-      return dds::GuidOfMatchedWriter(reference_reader_.get(), e.writer);
-    }
-    const ControllerIds::Entry* c = controller_ids_.Find(e.writer);
+    const ControllerIds::Entry* c =
+        reference ? cueing_ids_.Find(e.writer) : controller_ids_.Find(e.writer);
     halves[0] = c != nullptr ? c->writer_halves[0] : 0;
     halves[1] = c != nullptr ? c->writer_halves[1] : 0;
     return c != nullptr ? c->writer_hex : "?";
@@ -624,6 +631,10 @@ class PlantNode {
   dds::Reader<stewart_msg_ModeRequest> request_reader_;
   std::optional<dds::Reader<stewart_msg_ControllerStatus>> status_reader_;  // hot standby only
   ControllerIds controller_ids_;
+  // The cueings, by participant like the controllers: a cueing re-discovered after its lease
+  // expired (a network outage, a paused machine) comes back under a new DDS handle, and stays
+  // the bound cueing.
+  ControllerIds cueing_ids_;
   dds::GuardCondition guard_;
   dds::WaitSet waitset_;
   StopWake stop_wake_;  // after guard_: removed before it is destroyed
@@ -641,6 +652,7 @@ class PlantNode {
   int64_t stop_started_ = 0;
   std::int64_t command_rx_step_ = 0;
   double previous_tick_command_age_ = -1.0;  // s, the newest accepted command's age last tick
+  std::uint64_t logged_stalls_ = 0;          // the supervisor's plant_stalls last logged
   uint64_t mode_seq_ = 0;
   uint64_t event_seq_ = 0;
   std::vector<EventKey> event_keys_;
@@ -699,6 +711,8 @@ std::string FormatPlantStatsJson(const PlantRunStats& s) {
   w.Key("ride_through_ticks").Value(static_cast<long long>(s.supervisor.ride_through_ticks));
   w.Key("controller_handovers").Value(static_cast<long long>(s.supervisor.controller_handovers));
   w.Key("duplicate_answers").Value(static_cast<long long>(s.supervisor.duplicate_answers));
+  w.Key("plant_stalls").Value(static_cast<long long>(s.supervisor.plant_stalls));
+  w.Key("longest_plant_stall").Value(s.supervisor.longest_plant_stall);
   auto by_reason = [&](const char* key, const auto& counts) {
     w.Key(key).BeginObject();
     for (int i = 0; i < static_cast<int>(Refusal::kCount); ++i) {

@@ -82,14 +82,32 @@ class TopicChannels {
     dds_instance_handle_t writer;
     uint16_t channel;
     int64_t recorded_up_to;  // -1: nothing of this writer recorded before
+    std::string writer_guid;
+    int64_t max_written = -1;  // the highest seq written in this run (history-keeping readers)
   };
-  Entry For(dds_entity_t reader, dds_instance_handle_t writer) {
-    for (const auto& e : channels_) {
+
+  // The reader keeps its writers' history (transient-local): a writer matched again (its
+  // lease expired in a network outage or a paused machine, then it was re-discovered: a new
+  // DDS handle) sends its history again, which is skipped up to what this run recorded of it.
+  void set_replays_history(bool replays) { replays_history_ = replays; }
+
+  // The entry of `writer` (valid until the next call).
+  Entry& For(dds_entity_t reader, dds_instance_handle_t writer) {
+    for (auto& e : channels_) {
       if (e.writer == writer) return e;
     }
     dds::WriterIdentity id;
     if (!dds::MatchedWriterIdentity(reader, writer, &id))
       id.writer_guid = id.participant_guid = "?";
+    if (replays_history_ && id.writer_guid != "?") {
+      for (const auto& e : channels_) {
+        if (e.writer_guid != id.writer_guid) continue;
+        const Entry again{writer, e.channel, std::max(e.recorded_up_to, e.max_written),
+                          e.writer_guid, e.max_written};
+        channels_.push_back(again);
+        return channels_.back();
+      }
+    }
     std::map<std::string, std::string> meta{{"dds_participant_guid", id.participant_guid}};
     meta[batched_ ? "dds_batch_writer_guid" : "dds_writer_guid"] = id.writer_guid;
     const uint16_t channel = make_(meta);
@@ -107,21 +125,27 @@ class TopicChannels {
         if (same) upto = v;
       }
     }
-    channels_.push_back({writer, channel, upto});
+    channels_.push_back({writer, channel, upto, id.writer_guid, -1});
     return channels_.back();
   }
 
  private:
   MakeChannel make_;
   bool batched_;
+  bool replays_history_ = false;
   std::string topic_;
   const RecordedUpTo* previous_;
   std::vector<Entry> channels_;
 };
 
-// A sample its channel's writer had already had recorded in the set's earlier files.
-bool AlreadyRecorded(uint64_t seq, const TopicChannels::Entry& channel) {
-  return channel.recorded_up_to >= 0 && seq <= static_cast<uint64_t>(channel.recorded_up_to);
+// A sample its channel's writer had already had recorded in the set's earlier files (or, matched
+// again, earlier in this run). Otherwise notes it as written.
+bool AlreadyRecorded(uint64_t seq, TopicChannels::Entry* channel) {
+  if (channel->recorded_up_to >= 0 && seq <= static_cast<uint64_t>(channel->recorded_up_to)) {
+    return true;
+  }
+  channel->max_written = std::max(channel->max_written, static_cast<int64_t>(seq));
+  return false;
 }
 
 template <typename Idl, typename Proto>
@@ -169,7 +193,10 @@ class RecordedTopic final : public RecordedTopicBase {
       : channels_(std::move(make), /*batched=*/false, topic.name(), previous),
         stats_(stats),
         out_(stats),
-        reader_(p, topic, dds::TopicQos(topic.name(), dds::Role::kRecorder)) {}
+        reader_(p, topic, dds::TopicQos(topic.name(), dds::Role::kRecorder)) {
+    channels_.set_replays_history(dds::TopicQos(topic.name(), dds::Role::kRecorder).Durability() !=
+                                  DDS_DURABILITY_VOLATILE);
+  }
 
   uint32_t MatchedWriters() const override { return reader_.MatchedWriters(); }
 
@@ -180,9 +207,8 @@ class RecordedTopic final : public RecordedTopicBase {
       if (n < 0) break;
       const auto now = static_cast<uint64_t>(dds::WallClockNs());
       for (size_t i = 0; i < static_cast<size_t>(n); ++i) {
-        const TopicChannels::Entry channel =
-            channels_.For(reader_.get(), infos_[i].publication_handle);
-        if (AlreadyRecorded(samples_[i].seq, channel)) {
+        TopicChannels::Entry& channel = channels_.For(reader_.get(), infos_[i].publication_handle);
+        if (AlreadyRecorded(samples_[i].seq, &channel)) {
           ++stats_->already_recorded;  // the platform mode's last sample, sent again on joining
           continue;
         }
@@ -219,7 +245,9 @@ class RecordedBatchTopic final : public RecordedTopicBase {
       : channels_(std::move(make), /*batched=*/true, topic.name(), previous),
         stats_(stats),
         out_(stats),
-        reader_(p, batch_topic, dds::TelemetryReaderQos()) {}
+        reader_(p, batch_topic, dds::TelemetryReaderQos()) {
+    channels_.set_replays_history(true);  // transient-local (TelemetryReaderQos)
+  }
 
   uint32_t MatchedWriters() const override { return reader_.MatchedWriters(); }
 
@@ -228,11 +256,11 @@ class RecordedBatchTopic final : public RecordedTopicBase {
     for (;;) {
       const auto now = static_cast<uint64_t>(dds::WallClockNs());
       const int n = reader_.TakeLoaned(kTake, [&](const Batch& b, const dds_sample_info_t& info) {
-        const TopicChannels::Entry channel = channels_.For(reader_.get(), info.publication_handle);
+        TopicChannels::Entry& channel = channels_.For(reader_.get(), info.publication_handle);
         for (uint32_t i = 0; i < b.samples._length; ++i) {
           const Idl& s = b.samples._buffer[i];
-          if (AlreadyRecorded(s.seq, channel)) {
-            ++stats_->already_recorded;  // in the set's earlier files (the history's replay)
+          if (AlreadyRecorded(s.seq, &channel)) {
+            ++stats_->already_recorded;  // the history's replay (a restart, a re-discovery)
             continue;
           }
           out_.Write(writer, channel.channel, s, now, static_cast<uint64_t>(s.stamp_ns));

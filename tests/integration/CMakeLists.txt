@@ -51,7 +51,8 @@ stewart_integration_test(xplane_bridge_test TIMEOUT 120
 stewart_integration_test(safety_test LOCK TIMEOUT 300
   LIBS stewart_dds stewart_security stewart_mcap stewart_proto stewart_util SERVICES ${deployment_services})
 
-# The real-time loop under stalls (SIGSTOP) and kills of each process (domains 125-130).
+# The real-time loop under stalls (SIGSTOP) and kills of each process, and the whole deployment
+# paused (domains 125-133, 153-154).
 stewart_integration_test(availability_test LOCK TIMEOUT 300
   LIBS stewart_mcap stewart_proto stewart_util SERVICES ${deployment_services})
 

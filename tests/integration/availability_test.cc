@@ -3,10 +3,14 @@
 // killed. A late controller or cueing is ridden through on the plant's own law and the
 // extrapolated reference, with no fault and the platform within 5 mm of its reference; a
 // stalled plant or recorder costs nothing; a silence longer than command_deadline faults and
-// parks; a hot-standby controller takes over from a killed primary. Real processes over
-// Cyclone DDS on 127.0.0.1, domains 125-133, bounded in time.
+// parks; a hot-standby controller takes over from a killed primary; the whole deployment
+// paused at once (a paused machine) for longer than the deadline and the liveliness lease
+// resumes without a fault, and past the participants' lease it loses its matches and finds
+// them again without a duplicate in the recording or a cueing taken for a stranger. Real
+// processes over Cyclone DDS on 127.0.0.1, domains 125-133 and 153-154, bounded in time.
 
 #include <signal.h>
+#include <stdlib.h>
 
 #include <chrono>
 #include <cmath>
@@ -14,6 +18,8 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <optional>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -38,14 +44,17 @@ struct StallRun {
   std::string mcap;
 };
 
-// A 9 s engaged real-time paper run on `domain` with `standbys` hot-standby controllers;
-// 2.5 s after the plant runs, act(run directory) (stalls, kills).
+// A 9 s engaged real-time paper run on `domain` with `standbys` hot-standby controllers (and
+// `extra_toml` added to its configuration); 2.5 s after the plant runs, act(run directory)
+// (stalls, kills).
 StallRun RunAndAct(const std::string& name, int domain, int standbys, bool keep_going,
-                   const std::function<void(const std::string&)>& act) {
+                   const std::function<void(const std::string&)>& act,
+                   const std::string& extra_toml = "") {
   const std::string d = FreshDir(name);
   const std::string config = d + "/run.toml";
   std::ofstream(config) << "[service]\nloop = \"realtime\"\n"
-                           "[modes]\nstart_engaged = true\n[scenario]\nmetrics_start = 1.0\n";
+                           "[modes]\nstart_engaged = true\n[scenario]\nmetrics_start = 1.0\n"
+                        << extra_toml;
   std::vector<std::string> argv = {Exe("stewart-launch"),
                                    "--config",
                                    config,
@@ -89,6 +98,53 @@ StallRun RunWithStalls(const std::string& name, int domain, const std::string& s
       std::this_thread::sleep_for(std::chrono::milliseconds(1500));
     }
   });
+}
+
+// The four services stopped at once for `pause` (the machine paused), then continued. With
+// `host`, the cueing follows pose demands from a stewart-host-demo started 1 s before the
+// pause (and paused with them), which outlives the run.
+StallRun RunWithPause(const std::string& name, int domain, std::chrono::milliseconds pause,
+                      std::optional<Process>* host = nullptr) {
+  return RunAndAct(
+      name, domain, 0, false,
+      [&](const std::string& run) {
+        std::vector<pid_t> pids;
+        for (const char* service :
+             {"stewart-plant", "stewart-controller", "stewart-cueing", "stewart-recorder"}) {
+          pids.push_back(PidOf(run, service));
+          ASSERT_GT(pids.back(), 0) << service;
+        }
+        if (host != nullptr) {
+          host->emplace(
+              std::vector<std::string>{Exe("stewart-host-demo"), "--config", run + "/../run.toml",
+                                       "--domain", std::to_string(domain), "--profile", "sine",
+                                       "--rate", "50", "--duration", "60"},
+              run + "/../host.log");
+          pids.push_back((*host)->pid());
+          std::this_thread::sleep_for(std::chrono::seconds(1));
+        }
+        for (const pid_t pid : pids) kill(pid, SIGSTOP);
+        std::this_thread::sleep_for(pause);
+        for (const pid_t pid : pids) kill(pid, SIGCONT);
+      },
+      host != nullptr ? "[cueing]\nsource = \"demand\"\n" : "");
+}
+
+// Every platform state, reference and command recorded once: (seq, writer) pairs are unique
+// (a history sent again after a re-discovery is not written twice).
+void ExpectNoDuplicates(const std::string& mcap) {
+  auto unique = [](const auto& messages) {
+    std::set<uint64_t> seqs;
+    for (const auto& [t, m] : messages) seqs.insert(m.seq());
+    return seqs.size();
+  };
+  const auto states = Messages<msg::PlatformState>(mcap, "stewart_platform_state");
+  const auto refs = Messages<msg::Reference>(mcap, "stewart_reference");
+  const auto cmds = Messages<msg::ActuatorCommand>(mcap, "stewart_actuator_cmd");
+  EXPECT_EQ(unique(states), states.size());
+  EXPECT_EQ(unique(refs), refs.size());
+  EXPECT_EQ(unique(cmds), cmds.size());
+  EXPECT_GT(states.size(), 5000u);
 }
 
 // With one hot-standby controller, the `victims` (names in pids.txt) SIGKILLed.
@@ -210,6 +266,64 @@ TEST(AvailabilityTest, AKilledCueingFadesThenFaultsAndParks) {
   const StallRun r = RunWithStalls("kill_cueing", 130, "cueing", std::chrono::milliseconds(0),
                                    /*kill_it=*/true);
   ExpectFaultedAndBraked(r);
+}
+
+// Must show: the whole deployment paused at once for 1.5 s (a paused machine: past the command
+// deadline, 0.1 s, and the control topics' liveliness lease, 1 s; within the participants'
+// lease, 5 s) resumes as if nothing happened: the plant counts its own stall and does not
+// charge it to the controller, no fault, the platform within 5 mm of its reference, the
+// recording whole (nothing lost, nothing twice), no reference refused; the flight-sim host,
+// paused with them, is not taken for silent: the cueing counts its own stall, no demand
+// timeout, no fade to neutral.
+TEST(AvailabilityTest, TheWholeDeploymentPausedFor1500msResumesWithoutAFault) {
+  std::optional<Process> host;
+  const StallRun r = RunWithPause("pause_all", 153, std::chrono::milliseconds(1500), &host);
+  EXPECT_GE(r.plant["plant_stalls"].number(), 1);
+  EXPECT_GT(r.plant["longest_plant_stall"].number(), 1.4);
+  ExpectRiddenThrough(r, 0.005);
+  for (const auto& [reason, n] : r.plant["refused_references"].object()) {
+    EXPECT_EQ(n.number(), 0) << reason;
+  }
+  ExpectNoDuplicates(r.mcap);
+  const std::string run = std::string(STEWART_TEST_WORK_DIR) + "/pause_all/run";
+  const JsonValue cueing = JsonValue::Parse(ReadText(run + "/cueing.json"));
+  EXPECT_GT(cueing["demands"].number(), 200);
+  EXPECT_GE(cueing["stalls"].number(), 1);
+  EXPECT_EQ(cueing["demand_timeouts"].number(), 0);
+  const JsonValue rec = JsonValue::Parse(ReadText(run + "/recorder.json"));
+  for (const char* topic :
+       {"stewart_platform_state", "stewart_actuator_cmd", "stewart_reference"}) {
+    EXPECT_EQ(rec["topics"][topic]["lost"].number(), 0) << topic;
+    EXPECT_EQ(rec["topics"][topic]["duplicates"].number(), 0) << topic;
+  }
+}
+
+// Must show: paused past the participants' lease (1 s here, a Cyclone configuration of the
+// test's own), every process forgets the others and discovers them again under new DDS handles:
+// the plant may fault meanwhile (no command reaches it until then), but the cueing is still
+// the bound one (no reference refused as a stranger's), the transient-local telemetry history
+// sent again is not recorded twice, and the plant parks and brakes.
+TEST(AvailabilityTest, APausePastTheLeaseRediscoversWithoutDuplicatesOrStrangers) {
+  const char* uri = std::getenv("CYCLONEDDS_URI");
+  ASSERT_NE(uri, nullptr);
+  std::string xml = ReadText(std::string(uri).substr(std::string("file://").size()));
+  const std::string lease = "<LeaseDuration>5 s</LeaseDuration>";
+  const size_t at = xml.find(lease);
+  ASSERT_NE(at, std::string::npos) << uri;
+  xml.replace(at, lease.size(), "<LeaseDuration>1 s</LeaseDuration>");
+  const std::string dir = FreshDir("pause_past_lease_config");
+  std::ofstream(dir + "/cyclonedds.xml") << xml;
+  setenv("CYCLONEDDS_URI", ("file://" + dir + "/cyclonedds.xml").c_str(), 1);
+  const StallRun r = RunWithPause("pause_past_lease", 154, std::chrono::milliseconds(1500));
+  EXPECT_EQ(r.plant["refused_references"]["foreign writer"].number(), 0);
+  EXPECT_GE(r.plant["plant_stalls"].number(), 1);
+  EXPECT_TRUE(r.plant["braked_at_exit"].boolean());
+  ExpectNoDuplicates(r.mcap);
+  const JsonValue rec = JsonValue::Parse(
+      ReadText(std::string(STEWART_TEST_WORK_DIR) + "/pause_past_lease/run/recorder.json"));
+  EXPECT_GT(rec["topics"]["stewart_platform_state"]["already_recorded"].number(), 0)
+      << "the history was not sent again: the lease did not expire";
+  EXPECT_EQ(rec["topics"]["stewart_platform_state"]["lost"].number(), 0);
 }
 
 std::string GuidText(const msg::PlatformState& s) {

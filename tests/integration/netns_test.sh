@@ -82,7 +82,7 @@ echo "controller link down"
 sleep 4
 ip -n "$tag-sw" link set p-ctrl up
 echo "controller link up"
-sleep 3  # the lease (1 s) expired: rediscovery
+sleep 3  # the link back: the peers heard again (within their 5 s lease)
 check "link: RESET sent" operator reset $((domain + 1)) "$cfg"
 sleep 0.5
 check "link: ENGAGE sent" operator engage $((domain + 1)) "$cfg"

@@ -252,7 +252,8 @@ int main(int argc, char** argv) {
   std::vector<std::string> modes;
   std::vector<Heave> heave;  // while ENGAGED, before the PARK
   long long states = 0, demands_sent = 0, engage_sent = 0, park_sent = 0, seq = 0;
-  double heave_min = 1e9, heave_max = -1e9;
+  double heave_min = 1e9, heave_max = -1e9, max_demand_gap_s = 0.0;
+  auto last_demand = Clock::now();
   uint32_t fault_bits_seen = 0;
   int64_t origin_ns = 0;  // the demand's t = 0 (CLOCK_REALTIME, like the plant's stamps)
   auto engaged_since = Clock::now(), done_at = Clock::now();
@@ -323,6 +324,11 @@ int main(int argc, char** argv) {
       d.pose({0.0, 0.0, kCentre + kAmplitude * std::sin(kOmega * t), 0.0, 0.0, 0.0});
       d.has_rates(false);
       if (demand_writer->write(&d)) ++demands_sent;
+      // The host's own longest silence between two demands (its scheduling, not the platform's).
+      if (demands_sent > 1)
+        max_demand_gap_s =
+            std::max(max_demand_gap_s, std::chrono::duration<double>(now - last_demand).count());
+      last_demand = now;
       next_demand += std::chrono::milliseconds(20);
       if (next_demand < now) next_demand = now + std::chrono::milliseconds(20);
     }
@@ -347,14 +353,14 @@ int main(int argc, char** argv) {
       "{\"ok\":%s,\"error\":\"%s\",\"platform_id\":%u,\"domain\":%d,\"states\":%lld,"
       "\"modes\":[%s],\"heave_min\":%s,\"heave_max\":%s,\"amplitude\":%s,\"lag_s\":%s,"
       "\"fit\":{\"offset\":%s,\"rms_residual\":%s,\"window_s\":[%.3f,%.3f],\"samples\":%zu},"
-      "\"demands_sent\":%lld,\"requests_sent\":{\"engage\":%lld,\"park\":%lld},"
-      "\"fault_bits_seen\":%u}\n",
+      "\"demands_sent\":%lld,\"max_demand_gap_s\":%s,\"requests_sent\":{\"engage\":%lld,"
+      "\"park\":%lld},\"fault_bits_seen\":%u}\n",
       error.empty() && fit.ok ? "true" : "false", error.c_str(), opt.platform_id, opt.domain,
       states, mode_list.c_str(), seen ? Num(heave_min).c_str() : "null",
       seen ? Num(heave_max).c_str() : "null", Num(fit.amplitude).c_str(), Num(fit.lag_s).c_str(),
       Num(fit.offset).c_str(), Num(fit.rms_residual).c_str(),
       heave.empty() ? 0.0 : heave.front().t_s, heave.empty() ? 0.0 : heave.back().t_s, heave.size(),
-      demands_sent, engage_sent, park_sent, fault_bits_seen);
+      demands_sent, Num(max_demand_gap_s).c_str(), engage_sent, park_sent, fault_bits_seen);
   participant->delete_contained_entities();
   DomainParticipantFactory::get_instance()->delete_participant(participant);
   return error.empty() && fit.ok ? 0 : 1;

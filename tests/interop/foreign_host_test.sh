@@ -212,8 +212,12 @@ check "heave amplitude within 20 % of 0.05 m" \
 # The phase: the platform follows the demand (a lag of about 0.09 s through the 25 rad/s
 # follower), not the opposite phase nor a different frequency; a generous bound, not a timing.
 check "heave in phase with the demand (lag in [0, 0.5) s)" '[h.lag_s >= 0 && h.lag_s < 0.5, "(" + h.lag_s + " s)"]'
+# The range holds for an unbroken demand stream. A host that itself went silent past the
+# cueing's demand timeout (0.5 s; its own scheduling: it runs at normal priority beside the
+# SCHED_FIFO services) is faded toward neutral and caught up again by the jerk-limited follower,
+# which is not the demand's range: then the check is that the cueing did fade.
 check "heave range while engaged (steady part, after 1 s)" \
-  '[h.heave_min > 0.45 && h.heave_max < 0.65 && h.heave_max - h.heave_min > 0.08, "(" + h.heave_min + " .. " + h.heave_max + " m)"]'
+  '(h.max_demand_gap_s || 0) >= 0.5 ? [c.demand_timeouts >= 1, "(not judged: the host itself was silent " + h.max_demand_gap_s + " s, past the demand timeout; the cueing faded: " + c.demand_timeouts + " timeouts; " + h.heave_min + " .. " + h.heave_max + " m)"] : [h.heave_min > 0.45 && h.heave_max < 0.65 && h.heave_max - h.heave_min > 0.08, "(" + h.heave_min + " .. " + h.heave_max + " m, the host longest silent " + h.max_demand_gap_s + " s)"]'
 
 # What the platform side saw.
 check "recording: PoseDemand written by the $vendor participant" \

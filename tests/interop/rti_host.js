@@ -237,6 +237,7 @@ async function main () {
         : null,
       demand: { amplitude: HEAVE_AMPLITUDE, centre: HEAVE_CENTRE, frequency_hz: HEAVE_FREQUENCY },
       demands_sent: seen.demands,
+      max_demand_gap_s: seen.maxDemandGap || 0,
       requests_sent: seen.requests,
       fault_bits_seen: seen.faultBits,
       states_decoded: seen.decoded,
@@ -311,6 +312,9 @@ async function main () {
     // An int64 beyond 2^53 goes in as a string (the Connector refuses it as a number).
     inst.set('stamp_ns', wallNsString(now))
     demandOut.write()
+    // The host's own longest silence between two demands (its scheduling, not the platform's).
+    if (seen.lastDemandAt !== undefined) seen.maxDemandGap = Math.max(seen.maxDemandGap || 0, (now - seen.lastDemandAt) / 1000)
+    seen.lastDemandAt = now
     seen.demands++
   }
 

@@ -94,7 +94,9 @@ class Harness {
     sup_.OfferControllerStatus(writer, static_cast<std::uint64_t>(k_), ok, k_);
   }
 
-  double now() const { return static_cast<double>(k_) * kDt; }
+  double now() const { return static_cast<double>(k_) * kDt + stalled_; }
+  // The plant's loop does not run for `seconds` before the next period (its own stall).
+  void Stall(double seconds) { stalled_ += seconds; }
   SafetySupervisor& sup() { return sup_; }
   std::int64_t k() const { return k_; }
   Vector6d& pose() { return pose_; }
@@ -112,6 +114,7 @@ class Harness {
   Vector6d pose_dot_ = Vector6d::Zero();
   bool accepted_ = false;
   bool drives_ok_ = true;
+  double stalled_ = 0.0;  // s of the plant's own stalls so far
   std::vector<SupervisorEvent> events_;
 };
 
@@ -237,6 +240,77 @@ TEST(SafetySupervisorTest, ALateAnswerRidesThroughOnTheLocalLawAndTheDeadlineSti
   EXPECT_FALSE(h.sup().OfferCommand(kController, static_cast<std::uint64_t>(h.k() - 3), Forces(1.0),
                                     h.k(), h.now()));
   EXPECT_EQ(Refused(h.sup(), Refusal::kLate), 1u);
+}
+
+// Must show: a stall of the plant's own loop longer than the command deadline (the plant was
+// descheduled, the machine paused) is not charged to the controller: the first tick after it
+// rides through if the answer is not there yet, the controller's next answer is applied, no
+// fault; the stall is counted. A controller that then stays silent still faults at the
+// deadline of the plant's own running time.
+TEST(SafetySupervisorTest, APlantStallIsNotChargedToTheControllerButASilenceStillFaults) {
+  Harness h(Params());
+  h.Engage();
+  for (int i = 0; i < 600; ++i) h.Step();
+  ASSERT_EQ(h.sup().mode().mode, PlatformMode::kEngaged);
+  h.Stall(1.5);  // the whole machine paused: the answer to this state comes a tick late
+  EXPECT_EQ(h.Step(ModeRequest::kNone, /*controller=*/false).source, AppliedSource::kRideThrough);
+  EXPECT_EQ(h.Step().source, AppliedSource::kController);
+  h.Stall(0.3);  // the plant alone: the answer was waiting
+  EXPECT_EQ(h.Step().source, AppliedSource::kController);
+  EXPECT_EQ(h.sup().mode().mode, PlatformMode::kEngaged);
+  EXPECT_EQ(h.sup().counters().plant_stalls, 2u);
+  EXPECT_NEAR(h.sup().counters().longest_plant_stall, 1.501, 1e-9);
+  // A stall inside a silence: 5 silent ticks, a stall, then silent on; the fault comes once
+  // the silent ticks' own time passes the deadline (20 ms), the stall counting one period.
+  int silent = 0;
+  for (; silent < 100 && h.sup().mode().mode != PlatformMode::kFault; ++silent) {
+    if (silent == 5) h.Stall(0.5);
+    h.Step(ModeRequest::kNone, /*controller=*/false);
+  }
+  EXPECT_EQ(h.sup().mode().mode, PlatformMode::kFault);
+  EXPECT_TRUE(h.sup().mode().faults & kFaultCommandTimeout);
+  EXPECT_GE(silent, 20);
+  EXPECT_LE(silent, 22);
+}
+
+// Property: over random, jittery, hostile tick times (periods of 0.2-3 dt, stalls of the plant
+// up to 2 s, several in a row), a controller that answers every state is never faulted, and
+// one that goes silent at a random tick always is, within deadline / min(gap, dt) + 1 ticks of
+// its last answer however the ticks are spaced; never a non-finite or over-limit force.
+TEST(SafetySupervisorTest, RandomTickTimesNeverFaultALiveControllerAndAlwaysFaultADeadOne) {
+  std::mt19937_64 rng(1218);
+  for (int trial = 0; trial < 60; ++trial) {
+    Harness h(Params());
+    h.Engage();
+    for (int i = 0; i < 600; ++i) h.Step();
+    ASSERT_EQ(h.sup().mode().mode, PlatformMode::kEngaged);
+    const int dies_at = static_cast<int>(rng() % 400);
+    double min_gap = kDt;
+    int silent = -1;
+    for (int i = 0; i < 2000 && h.sup().mode().mode != PlatformMode::kFault; ++i) {
+      // The harness steps dt per tick; the extra (or less, down to 0.2 dt) is a stall.
+      double gap = kDt;
+      const auto kind = rng() % 10;
+      if (kind < 6) {
+        gap = kDt * std::uniform_real_distribution<double>(0.2, 3.0)(rng);
+      } else if (kind == 9) {
+        gap = std::uniform_real_distribution<double>(0.0, 2.0)(rng);
+      }
+      h.Stall(gap - kDt);
+      if (gap <= 0.02) min_gap = std::min(min_gap, gap);
+      const bool alive = i < dies_at;
+      if (!alive) ++silent;
+      h.Step(ModeRequest::kNone, alive);
+      if (alive) {
+        ASSERT_EQ(h.sup().mode().mode, PlatformMode::kEngaged)
+            << "trial " << trial << " tick " << i;
+      }
+    }
+    ASSERT_EQ(h.sup().mode().mode, PlatformMode::kFault) << "trial " << trial;
+    EXPECT_TRUE(h.sup().mode().faults & kFaultCommandTimeout);
+    EXPECT_LE(silent, static_cast<int>(std::ceil(0.02 / std::min(min_gap, kDt))) + 1)
+        << "trial " << trial;
+  }
 }
 
 // Controller and cueing both late: the ride-through runs the local law on the newest
