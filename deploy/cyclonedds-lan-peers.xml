@@ -18,6 +18,7 @@
         <Peer address="${STEWART_DDS_PEERS:?set STEWART_DDS_PEERS to the platform machines' addresses, comma-separated}"/>
       </Peers>
       <LeaseDuration>5 s</LeaseDuration>
+      <SPDPInterval>1 s</SPDPInterval>
     </Discovery>
   </Domain>
 </CycloneDDS>

@@ -24,6 +24,7 @@
         <Peer address="127.0.0.1"/>
       </Peers>
       <LeaseDuration>5 s</LeaseDuration>
+      <SPDPInterval>1 s</SPDPInterval>
     </Discovery>
   </Domain>
 </CycloneDDS>

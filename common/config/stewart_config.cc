@@ -534,6 +534,11 @@ int TelemetryHistoryDepth(const StewartConfig& config) {
   return static_cast<int>(std::clamp(depth, 1.0, 1e7));
 }
 
+int HostHistoryDepth(const StewartConfig& config, double rate_hz) {
+  const double depth = std::ceil(config.recorder.catch_up * std::max(rate_hz, 1.0) - 1e-9);
+  return static_cast<int>(std::clamp(depth, 1.0, 1e6));
+}
+
 bool IsHostPort(std::string_view text) {
   const size_t colon = text.rfind(':');
   if (colon == std::string_view::npos || colon == 0) return false;
@@ -581,6 +586,12 @@ SupervisorParams MakeSupervisorParams(const StewartConfig& config) {
   p.local_law = MakeScenarioConfig(config).controller;
   p.command_deadline = config.service.command_deadline;
   p.period = config.dt;
+  // The plant's own stalls are excused only where the platform's physics pauses with its loop:
+  // the simulated platform in real time (threshold well below the deadline, so that a pause
+  // just under it is excused too). Lockstep has its own timeout; real drives do not pause.
+  if (config.service.loop == LoopMode::kRealTime && config.plant_backend != PlantBackend::kUdp) {
+    p.own_stall_threshold = std::min(config.service.command_deadline / 2.0, 10.0 * config.dt);
+  }
   p.reference_max_age = config.service.reference_max_age;
   p.leg_force_limit = config.gains.leg_force_limit;
   p.engage_answers = config.service.engage_answers;

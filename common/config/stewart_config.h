@@ -199,6 +199,9 @@ bool IsHostPort(std::string_view text);
 // real-time run (a batch every service.telemetry_interval, at most 32 samples of one period
 // dt each), at least 1. Lockstep runs faster, so the same depth covers less time.
 int TelemetryHistoryDepth(const StewartConfig& config);
+// Samples a host's writer publishing at `rate_hz` keeps for a recorder that joins late
+// (HostWriterQos): recorder.catch_up seconds of them, 1 .. 1 000 000.
+int HostHistoryDepth(const StewartConfig& config, double rate_hz);
 
 // A security identity's name: 1-64 letters, digits, '-' and '_'.
 bool IsIdentityName(std::string_view name);

@@ -184,6 +184,9 @@ WriterIdentity IdentityOf(const dds_builtintopic_endpoint_t& ep) {
   id.participant_guid = GuidHex(ep.participant_key);
   id.topic = ep.topic_name != nullptr ? ep.topic_name : "";
   id.type_name = ep.type_name != nullptr ? ep.type_name : "";
+  dds_durability_kind_t durability = DDS_DURABILITY_VOLATILE;
+  id.keeps_history = ep.qos != nullptr && dds_qget_durability(ep.qos, &durability) &&
+                     durability != DDS_DURABILITY_VOLATILE;
   return id;
 }
 

@@ -101,12 +101,6 @@ class Qos {
                                 DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
     return *this;
   }
-  // The durability kind set (volatile when none is).
-  dds_durability_kind_t Durability() const {
-    dds_durability_kind_t kind = DDS_DURABILITY_VOLATILE;
-    dds_qget_durability(qos_, &kind);
-    return kind;
-  }
   Qos& Deadline(std::chrono::nanoseconds period) {
     dds_qset_deadline(qos_, period.count());
     return *this;
@@ -152,6 +146,7 @@ bool MatchedWriterGuids(dds_entity_t reader, dds_instance_handle_t writer, dds_g
 struct WriterIdentity {
   std::string writer_guid, participant_guid, topic, type_name;
   std::string participant_user_data;  // its participant's USER_DATA (PublicationWatch only)
+  bool keeps_history = false;         // it offers TRANSIENT_LOCAL (or stronger) durability
 };
 // The identity of writer `writer` matched by `reader`; false when it is not (or no longer)
 // matched.

@@ -1,5 +1,7 @@
 #include "common/dds/topics.h"
 
+#include <algorithm>
+
 namespace stewart::dds {
 
 Qos TopicQos(const std::string& topic, Role role, std::chrono::nanoseconds command_deadline) {
@@ -38,8 +40,14 @@ Qos TopicQos(const std::string& topic, Role role, std::chrono::nanoseconds comma
       q.KeepAll();
       break;
   }
-  if (control_loop) q.AutomaticLiveliness(seconds(1));
+  if (control_loop) q.AutomaticLiveliness(kLoopLivelinessLease);
   if (topic == kActuatorCommandTopic && role != Role::kRecorder) q.Deadline(command_deadline);
+  return q;
+}
+
+Qos HostWriterQos(const std::string& topic, int32_t history_depth) {
+  Qos q = TopicQos(topic, Role::kWriter);
+  q.TransientLocal(std::max(history_depth, 1));
   return q;
 }
 

@@ -87,6 +87,12 @@ void ValidateSupervisorParams(const SupervisorParams& p) {
     throw std::invalid_argument("period must be finite, > 0 s and at most command_deadline, got " +
                                 std::to_string(p.period));
   }
+  if (!(std::isfinite(p.own_stall_threshold) && p.own_stall_threshold >= 0.0 &&
+        p.own_stall_threshold <= p.command_deadline)) {
+    throw std::invalid_argument(
+        "own_stall_threshold must be finite, >= 0 s and at most command_deadline, got " +
+        std::to_string(p.own_stall_threshold));
+  }
   if (!positive(p.reference_max_age)) {
     throw std::invalid_argument("reference_max_age must be finite and > 0 s, got " +
                                 std::to_string(p.reference_max_age));
@@ -144,7 +150,9 @@ int AnswerCandidates::Qualified(int n, std::int64_t newest,
 SafetySupervisor::SafetySupervisor(const SupervisorParams& params)
     : params_(params),
       mode_(InitialModeState(params.modes)),
-      clock_(params.command_deadline, params.period) {
+      clock_(params.own_stall_threshold > 0.0 ? params.own_stall_threshold
+                                              : std::numeric_limits<double>::infinity(),
+             params.period) {
   ValidateSupervisorParams(params_);
   braked_ = !params_.modes.start_engaged;
 }
@@ -387,6 +395,7 @@ SupervisorOutput SafetySupervisor::Tick(const SupervisorTick& in) {
   mi.command_received = HasCommandFor(in.k);
   const double now = clock_.Read(in.now);
   counters_.plant_stalls = clock_.stalls();
+  counters_.last_plant_stall = clock_.last_stall();
   counters_.longest_plant_stall = clock_.longest_stall();
   mi.command_fresh = have_accepted_ && !in.command_timed_out &&
                      now - last_accept_time_ <= params_.command_deadline;

@@ -25,10 +25,12 @@
 //     switch is bumpless) on the bound cueing's reference for step k, or the newest one
 //     extrapolated to t_k (ExtrapolateReference) when within reference_max_age, else holding
 //     the sensed pose; counted. The command deadline (time since the last accepted command)
-//     still faults. That time is the plant's own (WatcherClock): a gap between two ticks
-//     longer than the deadline is the plant's stall, not the controller's silence, and counts
-//     as one period (a simulated platform did not move in it; real drives have their own
-//     setpoint watchdog); counted (plant_stalls, longest_plant_stall).
+//     still faults. With own_stall_threshold > 0 that time is the plant's own (WatcherClock):
+//     a gap between two ticks longer than the threshold is the plant's stall, not the
+//     controller's silence, and counts as one period; counted (plant_stalls,
+//     longest_plant_stall). Only for the simulated platform in real time, whose physics steps
+//     per tick and so did not move in the gap; real drives went on holding their force through
+//     it, so there every gap counts (own_stall_threshold 0, as in lockstep).
 //  4. Interlocks. ENGAGE only from IDLE with both bound and no stop under way; RESET only while
 //     the brakes hold; forward-kinematics failure or drive fault: brakes until RESET
 //     (mode_machine.h). A RESET of a drive fault first asks the drives to clear
@@ -85,14 +87,16 @@ const char* ToString(RequestRefusal refusal);
 
 struct SupervisorParams {
   ModeParams modes;
-  ControllerModel local_law;        // the plant's own law: the nominal model, the same gains
-  double command_deadline = 0.02;   // s since the last accepted command -> fault
-  double period = 0.001;            // s, the plant's tick (what a stall of its own is charged)
-  double reference_max_age = 0.05;  // s of platform time a ride-through reference may be old
-  double leg_force_limit = 5000.0;  // N, the actuators' limit
-  int engage_answers = 50;          // consecutive answered states to be bound on ENGAGE
-  int standby_controllers = 0;      // hot standbys ENGAGE may bind beside the primary (0..3)
-  int drive_reset_ticks = 200;      // periods a RESET of a drive fault waits for the drives
+  ControllerModel local_law;         // the plant's own law: the nominal model, the same gains
+  double command_deadline = 0.02;    // s since the last accepted command -> fault
+  double period = 0.001;             // s, the plant's tick (what a stall of its own is charged)
+  double own_stall_threshold = 0.0;  // s: a longer gap between ticks is the plant's own stall;
+                                     // 0: none is (every gap counts toward the deadline)
+  double reference_max_age = 0.05;   // s of platform time a ride-through reference may be old
+  double leg_force_limit = 5000.0;   // N, the actuators' limit
+  int engage_answers = 50;           // consecutive answered states to be bound on ENGAGE
+  int standby_controllers = 0;       // hot standbys ENGAGE may bind beside the primary (0..3)
+  int drive_reset_ticks = 200;       // periods a RESET of a drive fault waits for the drives
 };
 
 // Throws std::invalid_argument naming the bad value.
@@ -154,7 +158,8 @@ struct SupervisorCounters {
   std::uint64_t engaged_without_standby = 0;  // ENGAGEs bound to fewer than 1 + standbys
   std::uint64_t duplicate_answers = 0;     // a second bound controller answered an answered state
   std::uint64_t controller_handovers = 0;  // the applied command came from another bound controller
-  std::uint64_t plant_stalls = 0;          // gaps between ticks longer than the command deadline
+  std::uint64_t plant_stalls = 0;          // gaps between ticks over own_stall_threshold
+  double last_plant_stall = 0.0;           // s, the last of them
   double longest_plant_stall = 0.0;        // s, the longest of them
 };
 

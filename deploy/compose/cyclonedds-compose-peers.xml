@@ -23,6 +23,7 @@
         <Peer address="recorder"/>
       </Peers>
       <LeaseDuration>5 s</LeaseDuration>
+      <SPDPInterval>1 s</SPDPInterval>
     </Discovery>
   </Domain>
 </CycloneDDS>

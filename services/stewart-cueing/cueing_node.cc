@@ -275,10 +275,11 @@ class CueingNode {
   // level flight (its filters wash out), never a jump.
   PoseReference HostCue(double t) {
     const double dt = have_time_ ? t - last_time_ : 0.0;
-    const double now = HostTime();
     const CueSource source = config_.cueing.source;
     const bool uses_demand = source == CueSource::kDemand || source == CueSource::kHost;
     const bool uses_washout = source == CueSource::kWashout || source == CueSource::kHost;
+    // Once per state (a lockstep host's demands are timed by platform time, never here).
+    const double now = config_.cueing.host_lockstep ? 0.0 : HostTime();
     if (uses_demand && last_demand_wall_ns_ != 0 && !demand_timed_out_ &&
         now - last_demand_host_time_ > config_.cueing.demand_timeout) {
       demand_timed_out_ = true;
@@ -371,21 +372,26 @@ class CueingNode {
   WriterBinding plant_;  // the state writer answered
   DemandFollowerParams follower_params_;
   DemandFollowerState follower_;
-  // The host's silence is timed on the cueing's own clock: a stall of the cueing (or of the
-  // machine) longer than the timeout is not the host's (common/util/watcher_clock.h).
+  // The host's silence is timed on the cueing's own clock (common/util/watcher_clock.h): a gap
+  // of the cueing's own (descheduled, the machine paused, or no platform state to answer)
+  // longer than min(timeout / 2, 10 periods) counts one period; the host is judged by the
+  // time the cueing ran. Read when a sample is taken and once per state while watching.
   double HostTime() {
     const double t = host_clock_.Read(static_cast<double>(dds::MonotonicNs()) * 1e-9);
     if (host_clock_.stalls() != logged_stalls_) {
       logged_stalls_ = host_clock_.stalls();
       ++stats_->stalls;
-      spdlog::warn(
-          "the cueing stalled (longest so far {:.1f} ms, longer than the demand "
-          "timeout): not charged to the host",
-          host_clock_.longest_stall() * 1e3);
+      if (host_clock_.last_stall() >= config_.cueing.demand_timeout) {
+        spdlog::warn(
+            "the cueing stalled {:.1f} ms (past the demand timeout): not charged to "
+            "the host",
+            host_clock_.last_stall() * 1e3);
+      }
     }
     return t;
   }
-  WatcherClock host_clock_{config_.cueing.demand_timeout, config_.dt};
+  WatcherClock host_clock_{std::min(config_.cueing.demand_timeout / 2.0, 10.0 * config_.dt),
+                           config_.dt};
   std::uint64_t logged_stalls_ = 0;
   int64_t last_demand_wall_ns_ = 0;     // when the last demand was taken (0: none yet)
   double last_demand_host_time_ = 0.0;  // the same on host_clock_

@@ -25,7 +25,7 @@ struct CueingRunStats {
   long long rejected_demands = 0;        // a non-finite field anywhere in the sample
   long long other_platform_demands = 0;  // for another platform: not ours, ignored
   long long demand_timeouts = 0;
-  long long stalls = 0;  // the cueing's own gaps longer than demand_timeout (not the host's)
+  long long stalls = 0;  // the cueing's own gaps past min(demand_timeout / 2, 10 periods)
   long long vehicle_motions = 0;
   long long rejected_motions = 0;          // a non-finite field anywhere in the sample
   long long foreign_states = 0;            // states of another writer than the bound plant: refused

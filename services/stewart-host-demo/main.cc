@@ -19,6 +19,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "common/config/stewart_config.h"
 #include "common/cueing/manoeuvres.h"
 #include "common/dds/topics.h"
 #include "common/dds/translate.h"
@@ -60,7 +61,8 @@ Vector6d SineProfile(const stewart::StewartConfig& c, double t) {
 
 // Sends a mode request and repeats it every 100 ms until the platform's published mode shows
 // it was taken (a request written before the plant's reader is discovered is lost: mode
-// requests are volatile on purpose). Returns 0 when acknowledged, 1 on timeout.
+// requests are read volatile on purpose: the history this writer keeps goes to a recorder that
+// joins late, never to a plant). Returns 0 when acknowledged, 1 on timeout.
 int Request(const stewart::StewartConfig& c, const std::string& what, stewart::StopSignal* stop) {
   using stewart::dds::Role;
   // Mode requests are the operator's (docs/security.md): a host identity may not publish them,
@@ -70,7 +72,8 @@ int Request(const stewart::StewartConfig& c, const std::string& what, stewart::S
   stewart::dds::Topics topics(participant);
   stewart::dds::Writer<stewart_msg_ModeRequest> w(
       participant, topics.mode_request,
-      stewart::dds::TopicQos(stewart::dds::kModeRequestTopic, Role::kWriter));
+      stewart::dds::HostWriterQos(stewart::dds::kModeRequestTopic,
+                                  stewart::HostHistoryDepth(c, 10.0)));  // every 100 ms
   stewart::dds::Reader<stewart_msg_PlatformMode> modes(
       participant, topics.platform_mode,
       stewart::dds::TopicQos(stewart::dds::kPlatformModeTopic, Role::kControl));
@@ -120,7 +123,8 @@ int PublishManoeuvre(const stewart::StewartConfig& c, const stewart::dds::Partic
                      double jitter, double duration, std::mt19937* rng, stewart::StopSignal* stop) {
   stewart::dds::Writer<stewart_msg_VehicleMotion> writer(
       participant, topics.vehicle_motion,
-      stewart::dds::TopicQos(stewart::dds::kVehicleMotionTopic, stewart::dds::Role::kWriter));
+      stewart::dds::HostWriterQos(stewart::dds::kVehicleMotionTopic,
+                                  stewart::HostHistoryDepth(c, rate)));
   stewart::NotifyReady();
   for (int i = 0; i < 500 && writer.MatchedReaders() == 0 && !stop->stop_requested(); ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -191,7 +195,8 @@ int main(int argc, char** argv) {
     stewart::dds::Topics topics(participant);
     stewart::dds::Writer<stewart_msg_PoseDemand> writer(
         participant, topics.pose_demand,
-        stewart::dds::TopicQos(stewart::dds::kPoseDemandTopic, stewart::dds::Role::kWriter));
+        stewart::dds::HostWriterQos(stewart::dds::kPoseDemandTopic,
+                                    stewart::HostHistoryDepth(c, rate)));
     stewart::NotifyReady();
     for (int i = 0; i < 500 && writer.MatchedReaders() == 0 && !stop.stop_requested(); ++i) {
       std::this_thread::sleep_for(std::chrono::milliseconds(10));

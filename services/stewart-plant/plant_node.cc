@@ -360,11 +360,15 @@ class PlantNode {
     const PlatformMode before = supervisor_.mode().mode;
     const SupervisorOutput out = supervisor_.Tick(tick);
     if (supervisor_.counters().plant_stalls != logged_stalls_) {
+      // Counted always (plant_stalls), logged when it reached the deadline: without the
+      // excuse that one would have faulted the platform.
       logged_stalls_ = supervisor_.counters().plant_stalls;
-      spdlog::warn(
-          "step {}: the plant's loop stalled (longest so far {:.1f} ms, longer than the command "
-          "deadline): not charged to the controller",
-          k, supervisor_.counters().longest_plant_stall * 1e3);
+      if (supervisor_.counters().last_plant_stall >= config_.service.command_deadline) {
+        spdlog::warn(
+            "step {}: the plant's loop stalled {:.1f} ms (past the command deadline): not "
+            "charged to the controller",
+            k, supervisor_.counters().last_plant_stall * 1e3);
+      }
     }
     if (out.acknowledge_drive_faults) backend_->AcknowledgeFaults();
     DrainEvents();

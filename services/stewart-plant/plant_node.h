@@ -55,7 +55,8 @@ struct PlantRunStats {
   bool braked_at_exit = false;            // parked (or stopped) and braked when the plant exited
   double stop_park_time = -1.0;           // s from the stop request to parked and braked, -1: none
   bool stop_immediate = false;            // brakes set without the park (second signal, timeout)
-  double fault_detect_latency = -1.0;     // s from the last command to the fault, -1: none
+  double fault_detect_latency = -1.0;     // s from the last command to the fault on the plant's
+                                          // own clock (its stalls excused), -1: none
   long long fault_detect_ticks = -1;      // ticks from the last command to the fault
   double fault_previous_tick_age = -1.0;  // s, the command age one tick before the fault
   double peak_applied_force = 0.0;

@@ -52,7 +52,8 @@ int main(int argc, char** argv) {
       for (const auto& [name, t] : stats.topics) {
         w.Key(name).BeginObject().Key("samples").Value(t.samples).Key("lost").Value(t.lost);
         w.Key("duplicates").Value(t.duplicates).Key("restarts").Value(t.restarts);
-        w.Key("already_recorded").Value(t.already_recorded).EndObject();
+        w.Key("already_recorded").Value(t.already_recorded);
+        w.Key("second_copies").Value(t.second_copies).EndObject();
       }
       w.EndObject().EndObject();
       if (!stewart::WriteSummaryFile(summary_path, w.str())) return 1;

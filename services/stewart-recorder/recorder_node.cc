@@ -3,6 +3,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -16,6 +17,7 @@
 #include "common/mcap/mcap_reader.h"
 #include "common/mcap/rotating_writer.h"
 #include "common/security/identity.h"
+#include "common/util/seq_window.h"
 #include "common/util/sequence_tracker.h"
 #include "services/stewart-recorder/proto_translate.h"
 
@@ -79,17 +81,17 @@ class TopicChannels {
       : make_(std::move(make)), batched_(batched), topic_(std::move(topic)), previous_(previous) {}
 
   struct Entry {
-    dds_instance_handle_t writer;
+    dds_instance_handle_t writer;  // the matched writer's handle (one per writer, any reader)
     uint16_t channel;
     int64_t recorded_up_to;  // -1: nothing of this writer recorded before
     std::string writer_guid;
-    int64_t max_written = -1;  // the highest seq written in this run (history-keeping readers)
+    // A writer that keeps a history (transient-local) can deliver a sample twice: on both of
+    // a host topic's readers, or its history again once re-discovered (its lease expired in a
+    // network outage or a paused machine: a new DDS handle). Its sequence numbers taken so far
+    // (shared by its entries); nullptr: a volatile writer, every sample kept (a foreign host's
+    // seq need not even count up).
+    std::shared_ptr<SeqWindow> seen;
   };
-
-  // The reader keeps its writers' history (transient-local): a writer matched again (its
-  // lease expired in a network outage or a paused machine, then it was re-discovered: a new
-  // DDS handle) sends its history again, which is skipped up to what this run recorded of it.
-  void set_replays_history(bool replays) { replays_history_ = replays; }
 
   // The entry of `writer` (valid until the next call).
   Entry& For(dds_entity_t reader, dds_instance_handle_t writer) {
@@ -99,11 +101,10 @@ class TopicChannels {
     dds::WriterIdentity id;
     if (!dds::MatchedWriterIdentity(reader, writer, &id))
       id.writer_guid = id.participant_guid = "?";
-    if (replays_history_ && id.writer_guid != "?") {
+    if (id.writer_guid != "?") {
       for (const auto& e : channels_) {
         if (e.writer_guid != id.writer_guid) continue;
-        const Entry again{writer, e.channel, std::max(e.recorded_up_to, e.max_written),
-                          e.writer_guid, e.max_written};
+        const Entry again{writer, e.channel, e.recorded_up_to, e.writer_guid, e.seen};
         channels_.push_back(again);
         return channels_.back();
       }
@@ -125,27 +126,31 @@ class TopicChannels {
         if (same) upto = v;
       }
     }
-    channels_.push_back({writer, channel, upto, id.writer_guid, -1});
+    channels_.push_back({writer, channel, upto, id.writer_guid,
+                         id.keeps_history ? std::make_shared<SeqWindow>() : nullptr});
     return channels_.back();
   }
 
  private:
   MakeChannel make_;
   bool batched_;
-  bool replays_history_ = false;
   std::string topic_;
   const RecordedUpTo* previous_;
   std::vector<Entry> channels_;
 };
 
-// A sample its channel's writer had already had recorded in the set's earlier files (or, matched
-// again, earlier in this run). Otherwise notes it as written.
-bool AlreadyRecorded(uint64_t seq, TopicChannels::Entry* channel) {
+// Whether to write sample `seq` of `channel`'s writer: not when the set's earlier files hold
+// it (counted as already_recorded), nor when this run took it already (second_copies).
+bool ShouldWrite(uint64_t seq, TopicChannels::Entry* channel, TopicRecordStats* stats) {
   if (channel->recorded_up_to >= 0 && seq <= static_cast<uint64_t>(channel->recorded_up_to)) {
-    return true;
+    ++stats->already_recorded;
+    return false;
   }
-  channel->max_written = std::max(channel->max_written, static_cast<int64_t>(seq));
-  return false;
+  if (channel->seen != nullptr && !channel->seen->Insert(seq)) {
+    ++stats->second_copies;
+    return false;
+  }
+  return true;
 }
 
 template <typename Idl, typename Proto>
@@ -184,34 +189,52 @@ class ChannelWriter {
 };
 
 // A topic published sample by sample (hosts' inputs, mode requests, the platform mode, safety
-// events): publish_time is the sample's DDS source timestamp.
+// events): publish_time is the sample's DDS source timestamp. With `history`, a second reader,
+// transient-local, takes the history that hosts' writers keep for late joiners (HostWriterQos:
+// a restarted recorder is sent what it missed); the volatile one matches every writer (a
+// transient-local reader does not match a foreign host's volatile writer). A writer that keeps
+// a history is recorded from the history reader only, in its order (the history, then live);
+// what the volatile reader takes of it is a second copy.
 template <typename Idl, typename Proto>
 class RecordedTopic final : public RecordedTopicBase {
  public:
   RecordedTopic(const dds::Participant& p, const dds::Topic& topic, TopicChannels::MakeChannel make,
-                TopicRecordStats* stats, const RecordedUpTo* previous)
+                TopicRecordStats* stats, const RecordedUpTo* previous, bool history)
       : channels_(std::move(make), /*batched=*/false, topic.name(), previous),
         stats_(stats),
         out_(stats),
         reader_(p, topic, dds::TopicQos(topic.name(), dds::Role::kRecorder)) {
-    channels_.set_replays_history(dds::TopicQos(topic.name(), dds::Role::kRecorder).Durability() !=
-                                  DDS_DURABILITY_VOLATILE);
+    if (history) {
+      dds::Qos q = dds::TopicQos(topic.name(), dds::Role::kRecorder);
+      q.TransientLocal();
+      history_reader_.emplace(p, topic, q);
+    }
   }
 
   uint32_t MatchedWriters() const override { return reader_.MatchedWriters(); }
 
   long long Drain(mcap::RotatingWriter* writer) override {
+    long long total = Drain(writer, &reader_, history_reader_.has_value());
+    if (history_reader_) total += Drain(writer, &*history_reader_, false);
+    return total;
+  }
+
+ private:
+  // other_reader_keeps_history: the writers that keep a history are the other reader's.
+  long long Drain(mcap::RotatingWriter* writer, dds::Reader<Idl>* reader,
+                  bool other_reader_keeps_history) {
     long long total = 0;
     for (;;) {
-      const int n = reader_.Take(&samples_, &infos_, kTake);
+      const int n = reader->Take(&samples_, &infos_, kTake);
       if (n < 0) break;
       const auto now = static_cast<uint64_t>(dds::WallClockNs());
       for (size_t i = 0; i < static_cast<size_t>(n); ++i) {
-        TopicChannels::Entry& channel = channels_.For(reader_.get(), infos_[i].publication_handle);
-        if (AlreadyRecorded(samples_[i].seq, &channel)) {
-          ++stats_->already_recorded;  // the platform mode's last sample, sent again on joining
+        TopicChannels::Entry& channel = channels_.For(reader->get(), infos_[i].publication_handle);
+        if (other_reader_keeps_history && channel.seen != nullptr) {
+          ++stats_->second_copies;
           continue;
         }
+        if (!ShouldWrite(samples_[i].seq, &channel, stats_)) continue;
         out_.Write(writer, channel.channel, samples_[i], now,
                    static_cast<uint64_t>(infos_[i].source_timestamp));
         ++total;
@@ -221,7 +244,6 @@ class RecordedTopic final : public RecordedTopicBase {
     return total;
   }
 
- private:
   static constexpr size_t kTake = 64;
   TopicChannels channels_;
   TopicRecordStats* stats_;
@@ -229,6 +251,7 @@ class RecordedTopic final : public RecordedTopicBase {
   std::vector<Idl> samples_;
   std::vector<dds_sample_info_t> infos_;
   dds::Reader<Idl> reader_;
+  std::optional<dds::Reader<Idl>> history_reader_;
 };
 
 // A service output, recorded from its telemetry batches (common/dds/telemetry.h) on the
@@ -245,9 +268,7 @@ class RecordedBatchTopic final : public RecordedTopicBase {
       : channels_(std::move(make), /*batched=*/true, topic.name(), previous),
         stats_(stats),
         out_(stats),
-        reader_(p, batch_topic, dds::TelemetryReaderQos()) {
-    channels_.set_replays_history(true);  // transient-local (TelemetryReaderQos)
-  }
+        reader_(p, batch_topic, dds::TelemetryReaderQos()) {}
 
   uint32_t MatchedWriters() const override { return reader_.MatchedWriters(); }
 
@@ -259,10 +280,7 @@ class RecordedBatchTopic final : public RecordedTopicBase {
         TopicChannels::Entry& channel = channels_.For(reader_.get(), info.publication_handle);
         for (uint32_t i = 0; i < b.samples._length; ++i) {
           const Idl& s = b.samples._buffer[i];
-          if (AlreadyRecorded(s.seq, &channel)) {
-            ++stats_->already_recorded;  // the history's replay (a restart, a re-discovery)
-            continue;
-          }
+          if (!ShouldWrite(s.seq, &channel, stats_)) continue;
           out_.Write(writer, channel.channel, s, now, static_cast<uint64_t>(s.stamp_ns));
           ++total;
         }
@@ -330,9 +348,10 @@ int RunRecorder(const StewartConfig& config, const std::string& path, StopSignal
       return writer.AddChannel(schema, topic, "protobuf", meta);
     };
   };
-  auto add = [&]<typename Idl, typename Proto>(const dds::Topic& t) {
+  auto add = [&]<typename Idl, typename Proto>(const dds::Topic& t, bool history = false) {
     recorded.push_back(std::make_unique<RecordedTopic<Idl, Proto>>(
-        participant, t, channels_of(t, Proto::descriptor()), &stats->topics[t.name()], &previous));
+        participant, t, channels_of(t, Proto::descriptor()), &stats->topics[t.name()], &previous,
+        history));
   };
   auto add_batched = [&]<typename Idl, typename Proto>(const dds::Topic& t,
                                                        const dds::Topic& batch_topic) {
@@ -341,8 +360,9 @@ int RunRecorder(const StewartConfig& config, const std::string& path, StopSignal
         &previous));
     return recorded.back().get();
   };
-  add.operator()<stewart_msg_PoseDemand, msg::PoseDemand>(topics.pose_demand);
-  add.operator()<stewart_msg_VehicleMotion, msg::VehicleMotion>(topics.vehicle_motion);
+  // The hosts' inputs: with the history their writers keep (HostWriterQos).
+  add.operator()<stewart_msg_PoseDemand, msg::PoseDemand>(topics.pose_demand, true);
+  add.operator()<stewart_msg_VehicleMotion, msg::VehicleMotion>(topics.vehicle_motion, true);
   const RecordedTopicBase* reference_batches =
       add_batched.operator()<stewart_msg_Reference, msg::Reference>(topics.reference,
                                                                     topics.reference_telemetry);
@@ -354,7 +374,7 @@ int RunRecorder(const StewartConfig& config, const std::string& path, StopSignal
   const RecordedTopicBase* status_batches =
       add_batched.operator()<stewart_msg_ControllerStatus, msg::ControllerStatus>(
           topics.controller_status, topics.controller_status_telemetry);
-  add.operator()<stewart_msg_ModeRequest, msg::ModeRequest>(topics.mode_request);
+  add.operator()<stewart_msg_ModeRequest, msg::ModeRequest>(topics.mode_request, true);
   add.operator()<stewart_msg_PlatformMode, msg::PlatformMode>(topics.platform_mode);
   add.operator()<stewart_msg_SafetyEvent, msg::SafetyEvent>(topics.safety_event);
   // Every writer of a stewart_ topic that discovery reports, as one "dds_writer" metadata

@@ -30,6 +30,7 @@ struct TopicRecordStats {
   long long duplicates = 0;        // a sequence number seen before (lockstep re-publishes)
   long long restarts = 0;          // the sequence went back by 64 or more (a publisher restarted)
   long long already_recorded = 0;  // in the set's earlier files: not recorded again (restart)
+  long long second_copies = 0;     // taken once already in this run (two readers, a re-discovery)
 };
 
 struct RecorderRunStats {

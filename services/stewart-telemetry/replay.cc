@@ -11,6 +11,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "common/config/stewart_config.h"
 #include "common/dds/topics.h"
 #include "common/security/identity.h"
 
@@ -180,13 +181,18 @@ int RunReplay(const Recording& rec, const ReplayOptions& o) {
   }
   dds::Participant participant(static_cast<uint32_t>(o.domain), participant_options);
   dds::Topics topics(participant);
+  // A host's history for a recorder that joins late: recorder.catch_up (default) seconds of
+  // a 1 kHz stream, of a request every 100 ms.
+  const StewartConfig defaults;
   dds::Writer<stewart_msg_PoseDemand> demand_writer(
-      participant, topics.pose_demand, dds::TopicQos(dds::kPoseDemandTopic, dds::Role::kWriter));
+      participant, topics.pose_demand,
+      dds::HostWriterQos(dds::kPoseDemandTopic, HostHistoryDepth(defaults, 1000.0)));
   dds::Writer<stewart_msg_VehicleMotion> motion_writer(
       participant, topics.vehicle_motion,
-      dds::TopicQos(dds::kVehicleMotionTopic, dds::Role::kWriter));
+      dds::HostWriterQos(dds::kVehicleMotionTopic, HostHistoryDepth(defaults, 1000.0)));
   dds::Writer<stewart_msg_ModeRequest> request_writer(
-      participant, topics.mode_request, dds::TopicQos(dds::kModeRequestTopic, dds::Role::kWriter));
+      participant, topics.mode_request,
+      dds::HostWriterQos(dds::kModeRequestTopic, HostHistoryDepth(defaults, 10.0)));
   dds::Reader<stewart_msg_PlatformState> state_reader(
       participant, topics.platform_state,
       dds::TopicQos(dds::kPlatformStateTopic, dds::Role::kControl));

@@ -17,6 +17,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "common/config/stewart_config.h"
 #include "common/dds/topics.h"
 #include "common/dds/translate.h"
 #include "common/security/identity.h"
@@ -40,7 +41,9 @@ int RunBridge(const stewart::StewartConfig& c, const std::string& address, int p
   stewart::dds::Topics topics(participant);
   stewart::dds::Writer<stewart_msg_VehicleMotion> writer(
       participant, topics.vehicle_motion,
-      stewart::dds::TopicQos(stewart::dds::kVehicleMotionTopic, stewart::dds::Role::kWriter));
+      // X-Plane sends DATA once per frame: at most ~1 kHz of history for a late recorder.
+      stewart::dds::HostWriterQos(stewart::dds::kVehicleMotionTopic,
+                                  stewart::HostHistoryDepth(c, 1000.0)));
   spdlog::info(
       "listening for X-Plane DATA on udp {}:{}, publishing VehicleMotion (platform {}, "
       "domain {})",

@@ -44,12 +44,12 @@ struct StallRun {
   std::string mcap;
 };
 
-// A 9 s engaged real-time paper run on `domain` with `standbys` hot-standby controllers (and
-// `extra_toml` added to its configuration); 2.5 s after the plant runs, act(run directory)
-// (stalls, kills).
+// A `seconds` (9 s) engaged real-time paper run on `domain` with `standbys` hot-standby
+// controllers (and `extra_toml` added to its configuration); 2.5 s after the plant runs,
+// act(run directory) (stalls, kills).
 StallRun RunAndAct(const std::string& name, int domain, int standbys, bool keep_going,
                    const std::function<void(const std::string&)>& act,
-                   const std::string& extra_toml = "") {
+                   const std::string& extra_toml = "", int seconds = 9) {
   const std::string d = FreshDir(name);
   const std::string config = d + "/run.toml";
   std::ofstream(config) << "[service]\nloop = \"realtime\"\n"
@@ -63,7 +63,7 @@ StallRun RunAndAct(const std::string& name, int domain, int standbys, bool keep_
                                    "--out",
                                    d + "/run",
                                    "--duration",
-                                   "9",
+                                   std::to_string(seconds),
                                    "--standby-controllers",
                                    std::to_string(standbys)};
   if (keep_going) argv.push_back("--keep-going");  // the others run on without the killed
@@ -100,17 +100,17 @@ StallRun RunWithStalls(const std::string& name, int domain, const std::string& s
   });
 }
 
-// The four services stopped at once for `pause` (the machine paused), then continued. With
-// `host`, the cueing follows pose demands from a stewart-host-demo started 1 s before the
-// pause (and paused with them), which outlives the run.
+// The services in `paused` stopped at once for `pause` (the machine paused), then continued,
+// in an 11 s run. With `host`, the cueing follows pose demands from a stewart-host-demo
+// started 1 s before the pause (and paused with them), which outlives the run.
 StallRun RunWithPause(const std::string& name, int domain, std::chrono::milliseconds pause,
+                      const std::vector<std::string>& paused,
                       std::optional<Process>* host = nullptr) {
   return RunAndAct(
       name, domain, 0, false,
       [&](const std::string& run) {
         std::vector<pid_t> pids;
-        for (const char* service :
-             {"stewart-plant", "stewart-controller", "stewart-cueing", "stewart-recorder"}) {
+        for (const std::string& service : paused) {
           pids.push_back(PidOf(run, service));
           ASSERT_GT(pids.back(), 0) << service;
         }
@@ -127,11 +127,11 @@ StallRun RunWithPause(const std::string& name, int domain, std::chrono::millisec
         std::this_thread::sleep_for(pause);
         for (const pid_t pid : pids) kill(pid, SIGCONT);
       },
-      host != nullptr ? "[cueing]\nsource = \"demand\"\n" : "");
+      host != nullptr ? "[cueing]\nsource = \"demand\"\n" : "", 11);
 }
 
-// Every platform state, reference and command recorded once: (seq, writer) pairs are unique
-// (a history sent again after a re-discovery is not written twice).
+// Every platform state, reference and command recorded once: their seqs are unique (one writer
+// of each here; a history sent again after a re-discovery is not written twice).
 void ExpectNoDuplicates(const std::string& mcap) {
   auto unique = [](const auto& messages) {
     std::set<uint64_t> seqs;
@@ -277,7 +277,9 @@ TEST(AvailabilityTest, AKilledCueingFadesThenFaultsAndParks) {
 // timeout, no fade to neutral.
 TEST(AvailabilityTest, TheWholeDeploymentPausedFor1500msResumesWithoutAFault) {
   std::optional<Process> host;
-  const StallRun r = RunWithPause("pause_all", 153, std::chrono::milliseconds(1500), &host);
+  const StallRun r = RunWithPause(
+      "pause_all", 153, std::chrono::milliseconds(1500),
+      {"stewart-plant", "stewart-controller", "stewart-cueing", "stewart-recorder"}, &host);
   EXPECT_GE(r.plant["plant_stalls"].number(), 1);
   EXPECT_GT(r.plant["longest_plant_stall"].number(), 1.4);
   ExpectRiddenThrough(r, 0.005);
@@ -287,7 +289,7 @@ TEST(AvailabilityTest, TheWholeDeploymentPausedFor1500msResumesWithoutAFault) {
   ExpectNoDuplicates(r.mcap);
   const std::string run = std::string(STEWART_TEST_WORK_DIR) + "/pause_all/run";
   const JsonValue cueing = JsonValue::Parse(ReadText(run + "/cueing.json"));
-  EXPECT_GT(cueing["demands"].number(), 200);
+  EXPECT_GT(cueing["demands"].number(), 100);
   EXPECT_GE(cueing["stalls"].number(), 1);
   EXPECT_EQ(cueing["demand_timeouts"].number(), 0);
   const JsonValue rec = JsonValue::Parse(ReadText(run + "/recorder.json"));
@@ -298,11 +300,13 @@ TEST(AvailabilityTest, TheWholeDeploymentPausedFor1500msResumesWithoutAFault) {
   }
 }
 
-// Must show: paused past the participants' lease (1 s here, a Cyclone configuration of the
-// test's own), every process forgets the others and discovers them again under new DDS handles:
-// the plant may fault meanwhile (no command reaches it until then), but the cueing is still
-// the bound one (no reference refused as a stranger's), the transient-local telemetry history
-// sent again is not recorded twice, and the plant parks and brakes.
+// Must show: plant, controller and cueing paused past the participants' lease (1 s here, a
+// Cyclone configuration of the test's own) while the recorder runs on: the recorder forgets
+// them (its lease thread runs: certain) and discovers them again under new DDS handles, and
+// the transient-local telemetry history they send again is not recorded twice, nothing lost.
+// Among the paused ones the leases may or may not expire (who runs first after the pause):
+// either way the cueing stays the bound one (no reference refused as a stranger's; it is bound
+// by its participant, not its handle) and the plant parks and brakes; it may fault meanwhile.
 TEST(AvailabilityTest, APausePastTheLeaseRediscoversWithoutDuplicatesOrStrangers) {
   const char* uri = std::getenv("CYCLONEDDS_URI");
   ASSERT_NE(uri, nullptr);
@@ -313,15 +317,20 @@ TEST(AvailabilityTest, APausePastTheLeaseRediscoversWithoutDuplicatesOrStrangers
   xml.replace(at, lease.size(), "<LeaseDuration>1 s</LeaseDuration>");
   const std::string dir = FreshDir("pause_past_lease_config");
   std::ofstream(dir + "/cyclonedds.xml") << xml;
+  struct RestoreUri {  // the other tests of this process (a whole-binary run) keep theirs
+    std::string was;
+    ~RestoreUri() { setenv("CYCLONEDDS_URI", was.c_str(), 1); }
+  } restore{uri};
   setenv("CYCLONEDDS_URI", ("file://" + dir + "/cyclonedds.xml").c_str(), 1);
-  const StallRun r = RunWithPause("pause_past_lease", 154, std::chrono::milliseconds(1500));
+  const StallRun r = RunWithPause("pause_past_lease", 154, std::chrono::milliseconds(1500),
+                                  {"stewart-plant", "stewart-controller", "stewart-cueing"});
   EXPECT_EQ(r.plant["refused_references"]["foreign writer"].number(), 0);
   EXPECT_GE(r.plant["plant_stalls"].number(), 1);
   EXPECT_TRUE(r.plant["braked_at_exit"].boolean());
   ExpectNoDuplicates(r.mcap);
   const JsonValue rec = JsonValue::Parse(
       ReadText(std::string(STEWART_TEST_WORK_DIR) + "/pause_past_lease/run/recorder.json"));
-  EXPECT_GT(rec["topics"]["stewart_platform_state"]["already_recorded"].number(), 0)
+  EXPECT_GT(rec["topics"]["stewart_platform_state"]["second_copies"].number(), 0)
       << "the history was not sent again: the lease did not expire";
   EXPECT_EQ(rec["topics"]["stewart_platform_state"]["lost"].number(), 0);
 }

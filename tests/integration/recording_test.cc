@@ -94,14 +94,33 @@ std::unique_ptr<Process> RestartRecorder(const std::string& run, int domain,
       run + "/recorder2.log");
 }
 
+// A stewart-host-demo of the run in `run` (its own arguments after the common ones).
+std::unique_ptr<Process> StartHost(const std::string& run, int domain, const std::string& config,
+                                   const std::string& name, std::vector<std::string> args) {
+  std::vector<std::string> argv = {Exe("stewart-host-demo"),
+                                   "--config",
+                                   config,
+                                   "--domain",
+                                   std::to_string(domain),
+                                   "--rate",
+                                   "100",
+                                   "--duration",
+                                   "60"};
+  argv.insert(argv.end(), args.begin(), args.end());
+  return std::make_unique<Process>(argv, run + "/" + name + ".log");
+}
+
 // Must show: SIGKILL of the recorder mid-run, restarted 1.5 s later: across the two files every
-// state, command, reference and status of the run is present exactly once (0 lost, 0
-// duplicates), the second recorder skipped what the first had recorded, and the platform flew
-// on without a fault.
+// state, command, reference and status of the run, and every pose demand and vehicle motion of
+// two hosts publishing at 100 Hz, is present exactly once (0 lost, 0 duplicates), the second
+// recorder skipped what the first had recorded, and the platform flew on without a fault.
 TEST(RecordingTest, ARecorderKilledAndRestartedWithinTheCatchUpWindowLosesNothing) {
   const std::string d = FreshDir("recorder_restart");
-  std::unique_ptr<Process> second;
+  std::unique_ptr<Process> second, demands, motion;
   const int rc = RunWith(d, 148, 8.0, "", [&](const std::string& run) {
+    demands = StartHost(run, 148, d + "/run.toml", "host-demands", {"--profile", "sine"});
+    motion = StartHost(run, 148, d + "/run.toml", "host-motion", {"--manoeuvre", "turbulence"});
+    std::this_thread::sleep_for(std::chrono::milliseconds(1000));
     ASSERT_EQ(kill(PidOf(run, "stewart-recorder"), SIGKILL), 0);
     std::this_thread::sleep_for(std::chrono::milliseconds(1500));
     second = RestartRecorder(run, 148, d + "/run.toml");
@@ -136,6 +155,22 @@ TEST(RecordingTest, ARecorderKilledAndRestartedWithinTheCatchUpWindowLosesNothin
   EXPECT_EQ(lo1, hi0 + 1);
   const JsonValue rec2 = JsonValue::Parse(ReadText(d + "/run/recorder2.json"));
   EXPECT_GT(rec2["topics"]["stewart_platform_state"]["already_recorded"].number(), 0);
+  // The hosts' inputs: the history their writers keep (HostWriterQos) filled the gap, and what
+  // the second recorder's two readers both took is written once.
+  for (const char* topic : {"stewart_pose_demand", "stewart_vehicle_motion"}) {
+    const JsonValue* s = Stream(sj, topic);
+    ASSERT_NE(s, nullptr) << topic;
+    EXPECT_EQ((*s)["lost"].number(), 0) << topic;
+    EXPECT_EQ((*s)["duplicates"].number(), 0) << topic;
+    EXPECT_GT((*s)["samples"].number(), 400) << topic;  // 100 Hz from 2 s to the end
+    EXPECT_GT(rec2["topics"][topic]["already_recorded"].number(), 0) << topic;
+    EXPECT_GT(rec2["topics"][topic]["second_copies"].number(), 0) << topic;
+    const auto [first0, last0] = SeqRange(files[0], topic);
+    const auto [first1, last1] = SeqRange(files[1], topic);
+    EXPECT_EQ(first0, 0u) << topic;
+    EXPECT_EQ(first1, last0 + 1) << topic;   // the second file starts where the first ended
+    EXPECT_GT(last1, last0 + 100) << topic;  // 1.5 s of silence at 100 Hz, then on
+  }
 }
 
 // Must show: restarted after the catch-up window (0.5 s here, 2.5 s of silence), the states in

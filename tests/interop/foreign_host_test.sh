@@ -114,9 +114,12 @@ realtime_priority = 0   # below: SCHED_FIFO 60 as shipped when root, normal sche
 [cueing]
 source = "demand"
 # The demand follower's natural frequency (default 6 rad/s, critically damped) passes a 1 Hz
-# demand at 48 % amplitude with a 0.26 s lag; at 25 rad/s it passes 94 % with 0.08 s, so that
-# the platform's heave shows the host's demand, not the follower's filtering.
-bandwidth = 25.0
+# demand at 48 % amplitude with a 0.26 s lag; at 15 rad/s it passes 85 % with 0.13 s, so that
+# the platform's heave shows the host's demand, not the follower's filtering. Not higher: the
+# follower is linear only while its error stays under max_acceleration / bandwidth^2 (18 mm
+# here), and a 50 Hz sine arriving with jitter steps its target by 6-13 mm; at 25 rad/s (6 mm)
+# it saturated against the jerk limit and overshot the demand by 5 cm now and then.
+bandwidth = 15.0
 TOML
 # As shipped (SCHED_FIFO 60) when this runs as root (CI): the loop is not this test's variable.
 [ "$(id -u)" = 0 ] && sed -i 's/^realtime_priority = 0 .*/realtime_priority = 60/' "$work/run.toml"
@@ -209,15 +212,17 @@ check "host saw ENGAGED, then PARKING or IDLE" \
   '(() => { const m = h.modes, e = m.indexOf("ENGAGED"); return [e >= 0 && m.slice(e + 1).some((x) => x === "PARKING" || x === "IDLE"), "(" + m.join(" > ") + ")"] })()'
 check "heave amplitude within 20 % of 0.05 m" \
   '[Math.abs(h.amplitude - 0.05) <= 0.01, "(" + h.amplitude + " m, fit over " + h.fit.window_s.join("..") + " s, " + h.fit.samples + " states)"]'
-# The phase: the platform follows the demand (a lag of about 0.09 s through the 25 rad/s
+# The phase: the platform follows the demand (a lag of about 0.13 s through the 15 rad/s
 # follower), not the opposite phase nor a different frequency; a generous bound, not a timing.
 check "heave in phase with the demand (lag in [0, 0.5) s)" '[h.lag_s >= 0 && h.lag_s < 0.5, "(" + h.lag_s + " s)"]'
-# The range holds for an unbroken demand stream. A host that itself went silent past the
+# The range (0.55 +- 0.05 m demanded, 85 % of it passed: a span over 0.07 m) holds for an
+# unbroken demand stream. A host that itself went silent past the
 # cueing's demand timeout (0.5 s; its own scheduling: it runs at normal priority beside the
 # SCHED_FIFO services) is faded toward neutral and caught up again by the jerk-limited follower,
-# which is not the demand's range: then the check is that the cueing did fade.
+# which is not the demand's range; the whole machine paused that long is excused by the cueing
+# (its own stall). Then the check is that the cueing saw one or the other.
 check "heave range while engaged (steady part, after 1 s)" \
-  '(h.max_demand_gap_s || 0) >= 0.5 ? [c.demand_timeouts >= 1, "(not judged: the host itself was silent " + h.max_demand_gap_s + " s, past the demand timeout; the cueing faded: " + c.demand_timeouts + " timeouts; " + h.heave_min + " .. " + h.heave_max + " m)"] : [h.heave_min > 0.45 && h.heave_max < 0.65 && h.heave_max - h.heave_min > 0.08, "(" + h.heave_min + " .. " + h.heave_max + " m, the host longest silent " + h.max_demand_gap_s + " s)"]'
+  '(h.max_demand_gap_s || 0) >= 0.5 ? [c.demand_timeouts >= 1 || c.stalls >= 1, "(not judged: the host itself was silent " + h.max_demand_gap_s + " s, past the demand timeout; the cueing: " + c.demand_timeouts + " timeouts, " + c.stalls + " stalls of its own; " + h.heave_min + " .. " + h.heave_max + " m)"] : [h.heave_min > 0.45 && h.heave_max < 0.65 && h.heave_max - h.heave_min > 0.07, "(" + h.heave_min + " .. " + h.heave_max + " m, the host longest silent " + h.max_demand_gap_s + " s)"]'
 
 # What the platform side saw.
 check "recording: PoseDemand written by the $vendor participant" \

@@ -214,7 +214,7 @@
         </discovery>
         <discovery_config>
           <!-- How long the Cyclone peers keep this participant after it disappears without
-               saying goodbye (RTI's default is 100 s; the services use 1 s among themselves).
+               saying goodbye (RTI's default is 100 s; the services use 5 s among themselves, as here).
                A killed host then stops counting as a state reader in seconds. -->
           <participant_liveliness_lease_duration>
             <sec>5</sec><nanosec>0</nanosec>

@@ -211,6 +211,8 @@ thermal_time_constant = 10
   EXPECT_EQ(c.drives.continuous_force, 3000.0);
   EXPECT_EQ(c.drives.thermal_time_constant, 10.0);
   EXPECT_EQ(MakeSupervisorParams(c).drive_reset_ticks, 500);
+  // Real drives hold their force through a stall of the plant: none is excused.
+  EXPECT_EQ(MakeSupervisorParams(c).own_stall_threshold, 0.0);
   EXPECT_EQ(ErrorOf("[plant]\nbackend = \"can\"\n"),
             "test.toml:2: plant.backend: \"can\" is not one of \"sim\", \"udp\"");
   EXPECT_EQ(ErrorOf("[drives]\naddress = \"localhost:1\"\n"),
@@ -231,6 +233,21 @@ thermal_time_constant = 10
   EXPECT_FALSE(IsHostPort("::1:80"));
 }
 
+// The plant's own stalls are excused (own_stall_threshold) only for the simulated platform in
+// real time: min(command_deadline / 2, 10 periods).
+TEST(ConfigTest, OwnStallThresholdOnlyForTheSimulatedPlatformInRealTime) {
+  EXPECT_EQ(MakeSupervisorParams(ParseConfig("[service]\nloop = \"realtime\"\n", "t"))
+                .own_stall_threshold,
+            0.01);
+  EXPECT_EQ(MakeSupervisorParams(
+                ParseConfig("[service]\nloop = \"realtime\"\ncommand_deadline = 0.012\n", "t"))
+                .own_stall_threshold,
+            0.006);
+  EXPECT_EQ(MakeSupervisorParams(ParseConfig("[service]\nloop = \"lockstep\"\n", "t"))
+                .own_stall_threshold,
+            0.0);
+}
+
 // Issue 17: rotation limits and the catch-up history of the telemetry writers.
 TEST(ConfigTest, RecorderSection) {
   const StewartConfig d = ParseConfig("", "test.toml");
@@ -248,6 +265,10 @@ TEST(ConfigTest, RecorderSection) {
   // 0.5 s of batches every 100 ms, each interval 100 periods: four batches of at most 32.
   EXPECT_EQ(TelemetryHistoryDepth(c), 5 * 4);
   EXPECT_EQ(TelemetryHistoryDepth(ParseConfig("[recorder]\ncatch_up = 0\n", "t")), 1);
+  // A host's history: catch_up seconds at its rate, at least one sample.
+  EXPECT_EQ(HostHistoryDepth(d, 100.0), 1000);
+  EXPECT_EQ(HostHistoryDepth(c, 50.0), 25);
+  EXPECT_EQ(HostHistoryDepth(ParseConfig("[recorder]\ncatch_up = 0\n", "t"), 1000.0), 1);
   EXPECT_EQ(ErrorOf("[recorder]\nmax_file_bytes = 4096\n"),
             "test.toml:2: recorder.max_file_bytes: value 4096 is below 65536 (0: no rotation)");
   EXPECT_EQ(ErrorOf("[recorder]\nmax_file_bytes = 1.5e9\n"),

@@ -242,13 +242,15 @@ TEST(SafetySupervisorTest, ALateAnswerRidesThroughOnTheLocalLawAndTheDeadlineSti
   EXPECT_EQ(Refused(h.sup(), Refusal::kLate), 1u);
 }
 
-// Must show: a stall of the plant's own loop longer than the command deadline (the plant was
+// Must show: a stall of the plant's own loop (longer than own_stall_threshold; the plant was
 // descheduled, the machine paused) is not charged to the controller: the first tick after it
 // rides through if the answer is not there yet, the controller's next answer is applied, no
 // fault; the stall is counted. A controller that then stays silent still faults at the
 // deadline of the plant's own running time.
 TEST(SafetySupervisorTest, APlantStallIsNotChargedToTheControllerButASilenceStillFaults) {
-  Harness h(Params());
+  SupervisorParams p = Params();
+  p.own_stall_threshold = 0.01;  // as the real-time simulated platform's: min(deadline / 2, 10 dt)
+  Harness h(p);
   h.Engage();
   for (int i = 0; i < 600; ++i) h.Step();
   ASSERT_EQ(h.sup().mode().mode, PlatformMode::kEngaged);
@@ -274,19 +276,23 @@ TEST(SafetySupervisorTest, APlantStallIsNotChargedToTheControllerButASilenceStil
 }
 
 // Property: over random, jittery, hostile tick times (periods of 0.2-3 dt, stalls of the plant
-// up to 2 s, several in a row), a controller that answers every state is never faulted, and
-// one that goes silent at a random tick always is, within deadline / min(gap, dt) + 1 ticks of
-// its last answer however the ticks are spaced; never a non-finite or over-limit force.
+// up to 2 s, several in a row, each with the controller's answer arriving a tick late as when
+// the whole machine paused), a controller that answers is never faulted, and one that goes
+// silent at a random tick always is, within deadline / min(charged gap) + 1 ticks of its last
+// answer however the ticks are spaced; never a non-finite or over-limit force (the harness).
 TEST(SafetySupervisorTest, RandomTickTimesNeverFaultALiveControllerAndAlwaysFaultADeadOne) {
   std::mt19937_64 rng(1218);
   for (int trial = 0; trial < 60; ++trial) {
-    Harness h(Params());
+    SupervisorParams p = Params();
+    p.own_stall_threshold = 0.01;
+    Harness h(p);
     h.Engage();
     for (int i = 0; i < 600; ++i) h.Step();
     ASSERT_EQ(h.sup().mode().mode, PlatformMode::kEngaged);
     const int dies_at = static_cast<int>(rng() % 400);
-    double min_gap = kDt;
+    double min_charged = kDt;  // the least time one silent tick added to the command's age
     int silent = -1;
+    std::uint64_t stalls = 0;
     for (int i = 0; i < 2000 && h.sup().mode().mode != PlatformMode::kFault; ++i) {
       // The harness steps dt per tick; the extra (or less, down to 0.2 dt) is a stall.
       double gap = kDt;
@@ -297,20 +303,38 @@ TEST(SafetySupervisorTest, RandomTickTimesNeverFaultALiveControllerAndAlwaysFaul
         gap = std::uniform_real_distribution<double>(0.0, 2.0)(rng);
       }
       h.Stall(gap - kDt);
-      if (gap <= 0.02) min_gap = std::min(min_gap, gap);
+      const bool stall = gap > p.own_stall_threshold;
+      stalls += stall ? 1 : 0;
       const bool alive = i < dies_at;
-      if (!alive) ++silent;
-      h.Step(ModeRequest::kNone, alive);
+      if (!alive) {
+        ++silent;
+        min_charged = std::min(min_charged, stall ? kDt : gap);
+      }
+      h.Step(ModeRequest::kNone, alive && !stall);  // after a stall the answer comes a tick late
       if (alive) {
         ASSERT_EQ(h.sup().mode().mode, PlatformMode::kEngaged)
-            << "trial " << trial << " tick " << i;
+            << "trial " << trial << " tick " << i << " gap " << gap;
       }
     }
     ASSERT_EQ(h.sup().mode().mode, PlatformMode::kFault) << "trial " << trial;
     EXPECT_TRUE(h.sup().mode().faults & kFaultCommandTimeout);
-    EXPECT_LE(silent, static_cast<int>(std::ceil(0.02 / std::min(min_gap, kDt))) + 1)
+    EXPECT_LE(silent, static_cast<int>(std::ceil(p.command_deadline / min_charged)) + 1)
         << "trial " << trial;
+    EXPECT_EQ(h.sup().counters().plant_stalls, stalls);
   }
+}
+
+// Must show: where the plant's stalls are not excused (real drives, lockstep:
+// own_stall_threshold 0), a stall past the deadline with the answer a tick late faults.
+TEST(SafetySupervisorTest, WithoutTheExcuseAStallPastTheDeadlineFaults) {
+  Harness h(Params());  // own_stall_threshold 0
+  h.Engage();
+  for (int i = 0; i < 600; ++i) h.Step();
+  h.Stall(0.05);
+  h.Step(ModeRequest::kNone, /*controller=*/false);
+  EXPECT_EQ(h.sup().mode().mode, PlatformMode::kFault);
+  EXPECT_TRUE(h.sup().mode().faults & kFaultCommandTimeout);
+  EXPECT_EQ(h.sup().counters().plant_stalls, 0u);
 }
 
 // Controller and cueing both late: the ride-through runs the local law on the newest

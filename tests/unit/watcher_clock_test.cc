@@ -23,6 +23,7 @@ TEST(WatcherClockTest, ShortGapsPassAsTheyAreAndALongOneCountsOnePeriod) {
   EXPECT_EQ(c.stalls(), 0u);
   EXPECT_EQ(c.Read(51.6875), 0.1884765625);  // 1.5 s stalled: one period
   EXPECT_EQ(c.stalls(), 1u);
+  EXPECT_EQ(c.last_stall(), 1.5);
   EXPECT_EQ(c.longest_stall(), 1.5);
   EXPECT_EQ(c.Read(51.75), 0.2509765625);  // and on as before
 }
@@ -34,8 +35,14 @@ TEST(WatcherClockTest, AReadBackInTimeOrNotANumberPassesNoTime) {
   EXPECT_EQ(c.Read(9.0), 0.0625);    // back in time: nothing
   EXPECT_EQ(c.Read(10.125), 0.125);  // measured from the latest read, not from 9.0
   EXPECT_EQ(c.Read(std::numeric_limits<double>::quiet_NaN()), 0.125);
+  EXPECT_EQ(c.Read(std::numeric_limits<double>::infinity()), 0.125);
   EXPECT_EQ(c.Read(10.25), 0.25);
   EXPECT_EQ(c.stalls(), 0u);
+  // A non-finite first read does not start it (nor freeze it).
+  WatcherClock d(0.125, 0.0009765625);
+  EXPECT_EQ(d.Read(std::numeric_limits<double>::infinity()), 0.0);
+  EXPECT_EQ(d.Read(3.0), 0.0);
+  EXPECT_EQ(d.Read(3.0625), 0.0625);
 }
 
 // Property: over random read times (jitter, bursts of reads at one instant, stalls of up to
