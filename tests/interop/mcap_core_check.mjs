@@ -8,7 +8,10 @@
 import { McapIndexedReader, McapStreamReader } from "@mcap/core";
 import { open, readFile } from "node:fs/promises";
 
-const [file, summaryPath, csvPath] = process.argv.slice(2);
+// unindexed-ok: the file may end without a summary (a recording cut short by a full disk,
+// where the summary did not fit: DataEnd and a bare footer); then the indexed reader's checks
+// are made on what the streaming reader reads.
+const [file, summaryPath, csvPath, mode] = process.argv.slice(2);
 const fail = (msg) => {
   console.error(`mcap_core_check: ${msg}`);
   process.exit(1);
@@ -62,39 +65,75 @@ const readable = {
   },
 };
 
-// 1. The indexed reader: footer, summary, chunk indexes and message indexes.
-const reader = await McapIndexedReader.Initialize({ readable });
-expectEq("chunk indexes", reader.chunkIndexes.length, summary.file.chunks);
-expectEq("statistics.messageCount", reader.statistics?.messageCount, BigInt(summary.file.messages));
-expectEq("channels", reader.channelsById.size, summary.channels.length);
+// The streaming reader over the whole file (data section and chunk CRCs checked): what every
+// file must give.
+const stream = new McapStreamReader({ validateCrcs: true });
+stream.append(await readFile(file));
+let streamed = 0, sawFooter = false, summaryStart = 0n;
+const streamChannels = new Map(), streamSchemas = new Map(), streamCounts = new Map();
+let streamState, streamStates = 0, streamMetadata;
+for (let r; (r = stream.nextRecord()); ) {
+  if (r.type === "Channel") streamChannels.set(r.id, r);
+  if (r.type === "Schema") streamSchemas.set(r.id, r);
+  if (r.type === "Message") {
+    ++streamed;
+    streamCounts.set(r.channelId, (streamCounts.get(r.channelId) ?? 0) + 1);
+    if (streamChannels.get(r.channelId)?.topic === "stewart_platform_state" && streamStates++ === 100)
+      streamState = r;
+  }
+  if (r.type === "Metadata" && r.name === "stewart_run") streamMetadata = r;
+  if (r.type === "Footer") {
+    sawFooter = true;
+    summaryStart = r.summaryStart;
+  }
+}
+expectEq("messages streamed", streamed, summary.file.messages);
+if (!sawFooter || !stream.done()) fail("the streaming reader did not reach the footer");
+
+// 1. The indexed reader: footer, summary, chunk indexes and message indexes (or, for a file
+// without a summary where that is allowed, the same from the stream).
+const indexed = summaryStart !== 0n || mode !== "unindexed-ok";
+let reader;
+const counts = new Map();
+let state, statesSeen = 0;  // the 101st state: early ones hold many proto3 defaults
+let metadata;
+if (indexed) {
+  reader = await McapIndexedReader.Initialize({ readable });
+  expectEq("chunk indexes", reader.chunkIndexes.length, summary.file.chunks);
+  expectEq("statistics.messageCount", reader.statistics?.messageCount, BigInt(summary.file.messages));
+  expectEq("channels", reader.channelsById.size, summary.channels.length);
+  for await (const m of reader.readMessages({ validateCrcs: true })) {
+    counts.set(m.channelId, (counts.get(m.channelId) ?? 0) + 1);
+    const topic = reader.channelsById.get(m.channelId).topic;
+    if (topic === "stewart_platform_state" && statesSeen++ === 100) state = m;
+  }
+  for await (const m of reader.readMetadata({ name: "stewart_run" })) metadata = m;
+} else {
+  console.log(`mcap_core_check: ${file}: no summary (cut short); checked from the stream`);
+  expectEq("channels", streamChannels.size, summary.channels.length);
+  for (const [id, n] of streamCounts) counts.set(id, n);
+  state = streamState;
+  metadata = streamMetadata;
+}
+const channelsById = indexed ? reader.channelsById : streamChannels;
+const schemasById = indexed ? reader.schemasById : streamSchemas;
 for (const ch of summary.channels) {
-  const c = reader.channelsById.get(ch.id);
+  const c = channelsById.get(ch.id);
   if (!c) fail(`channel ${ch.id} (${ch.topic}) missing`);
   expectEq(`channel ${ch.id} topic`, c.topic, ch.topic);
   expectEq(`channel ${ch.id} encoding`, c.messageEncoding, ch.message_encoding);
-  const s = reader.schemasById.get(c.schemaId);
-  if (!s) fail(`schema ${c.schemaId} missing`);
-  expectEq(`schema of ${ch.topic}`, s.name, ch.schema_name);
-  expectEq(`schema encoding of ${ch.topic}`, s.encoding, ch.schema_encoding);
+  const sc = schemasById.get(c.schemaId);
+  if (!sc) fail(`schema ${c.schemaId} missing`);
+  expectEq(`schema of ${ch.topic}`, sc.name, ch.schema_name);
+  expectEq(`schema encoding of ${ch.topic}`, sc.encoding, ch.schema_encoding);
   // The schema is a FileDescriptorSet: file { name = "stewart.proto", package = "stewart.msg" }.
-  const fileDesc = [...fields(s.data)].find((f) => f.number === 1);
-  if (!fileDesc) fail(`schema ${s.name} holds no FileDescriptorProto`);
+  const fileDesc = [...fields(sc.data)].find((f) => f.number === 1);
+  if (!fileDesc) fail(`schema ${sc.name} holds no FileDescriptorProto`);
   const props = Object.fromEntries([...fields(fileDesc.value)].filter((f) => f.wire === 2 && f.number <= 2).map((f) => [f.number, text(f.value)]));
-  expectEq(`schema ${s.name} file`, props[1], "stewart.proto");
-  expectEq(`schema ${s.name} package`, props[2], "stewart.msg");
-}
-const counts = new Map();
-let state, statesSeen = 0;  // the 101st state: early ones hold many proto3 defaults
-for await (const m of reader.readMessages({ validateCrcs: true })) {
-  counts.set(m.channelId, (counts.get(m.channelId) ?? 0) + 1);
-  const topic = reader.channelsById.get(m.channelId).topic;
-  if (topic === "stewart_platform_state" && statesSeen++ === 100) state = m;
-}
-for (const ch of summary.channels) {
+  expectEq(`schema ${sc.name} file`, props[1], "stewart.proto");
+  expectEq(`schema ${sc.name} package`, props[2], "stewart.msg");
   expectEq(`messages on ${ch.topic}`, counts.get(ch.id) ?? 0, ch.messages);
 }
-let metadata;
-for await (const m of reader.readMetadata({ name: "stewart_run" })) metadata = m;
 if (!metadata || !metadata.metadata.get("config_toml")) fail("no stewart_run metadata with config_toml");
 
 // 2. One PlatformState decoded, against the CSV export of that topic (the row of its seq).
@@ -119,16 +158,7 @@ if (decoded.pose.length !== 6) fail(`state pose has ${decoded.pose.length} value
 ["x", "y", "z", "roll", "pitch", "yaw"].forEach((a, k) =>
   expectEq(`state pose_${a}`, decoded.pose[k], Number(col[`pose_${a}`])));
 
-// 3. The streaming reader over the whole file (data section and chunk CRCs checked).
-const stream = new McapStreamReader({ validateCrcs: true });
-stream.append(await readFile(file));
-let streamed = 0, sawFooter = false;
-for (let r; (r = stream.nextRecord()); ) {
-  if (r.type === "Message") ++streamed;
-  if (r.type === "Footer") sawFooter = true;
-}
-expectEq("messages streamed", streamed, summary.file.messages);
-if (!sawFooter || !stream.done()) fail("the streaming reader did not reach the footer");
 await handle.close();
-console.log(`mcap_core_check: ${file}: ${streamed} messages in ${reader.chunkIndexes.length} chunks on ` +
-            `${reader.channelsById.size} channels agree with stewart-telemetry (@mcap/core)`);
+console.log(`mcap_core_check: ${file}: ${streamed} messages` +
+            (indexed ? ` in ${reader.chunkIndexes.length} chunks` : "") +
+            ` on ${streamChannels.size} channels agree with stewart-telemetry (@mcap/core)`);

@@ -38,7 +38,8 @@ node "$npm_dir/mcap_core_check.mjs" "$work/run/run.mcap" "$work/summary.json" \
   "$work/csv/stewart_platform_state_p0.csv"
 
 # A recording cut short by a full disk (a 2 MB file-size limit on the deployment): the recorder
-# ends the file properly after its last complete chunk, and @mcap/core reads that file too.
+# ends the file after its last complete chunk (with its summary when there is room, else with
+# DataEnd and a bare footer: unindexed-ok), and @mcap/core reads that file too.
 cat > "$work/full.toml" <<TOML
 [service]
 loop = "realtime"
@@ -54,5 +55,5 @@ grep -q "recording stopped: .*File too large" "$work/full/recorder.log" ||
 "$tool" summary --json "$work/full/run.mcap" > "$work/full-summary.json"
 "$tool" export "$work/full/run.mcap" --out "$work/full-csv" --topic stewart_platform_state > /dev/null
 node "$npm_dir/mcap_core_check.mjs" "$work/full/run.mcap" "$work/full-summary.json" \
-  "$work/full-csv/stewart_platform_state_p0.csv"
+  "$work/full-csv/stewart_platform_state_p0.csv" unindexed-ok
 echo "mcap_core_test: @mcap/core reads the full-disk recording ($(stat -c %s "$work/full/run.mcap") bytes)"
