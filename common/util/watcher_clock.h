@@ -23,8 +23,9 @@ namespace stewart {
 
 class WatcherClock {
  public:
-  // max_gap: s, the longest gap charged as it is (the deadline the watcher enforces);
-  // period: s, what a longer gap is charged.
+  // max_gap: s, the longest gap charged as it is (a threshold below the deadline the watcher
+  // enforces; infinity: every gap is charged as it is); period: s, what a longer gap is
+  // charged.
   WatcherClock(double max_gap, double period) : max_gap_(max_gap), period_(period) {}
 
   // The watcher's time (s) at monotonic time `now` (s). Reads must not go back in time; one

@@ -375,7 +375,7 @@ class CueingNode {
   // The host's silence is timed on the cueing's own clock (common/util/watcher_clock.h): a gap
   // of the cueing's own (descheduled, the machine paused, or no platform state to answer)
   // longer than min(timeout / 2, 10 periods) counts one period; the host is judged by the
-  // time the cueing ran. Read when a sample is taken and once per state while watching.
+  // time the cueing ran. Read when a sample is taken and once per state (HostCue).
   double HostTime() {
     const double t = host_clock_.Read(static_cast<double>(dds::MonotonicNs()) * 1e-9);
     if (host_clock_.stalls() != logged_stalls_) {
