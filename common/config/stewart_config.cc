@@ -210,6 +210,9 @@ void ValidateConfig(const StewartConfig& c, std::string_view origin) {
     ValidateInertia(c.nominal_inertia);
     ValidateGains(c.gains);
     ValidateWashoutParams(c.washout);
+    ValidateLegFriction(c.friction);
+    ValidatePayload(c.payload);
+    ValidatePlatformEffects(c.effects);
   } catch (const std::invalid_argument& e) {
     throw ConfigError(std::string(origin) + ": " + e.what());
   }
@@ -219,6 +222,20 @@ void ValidateConfig(const StewartConfig& c, std::string_view origin) {
     fail("plant mass_scale and inertia_scale must be finite and > 0");
   }
   if (!(c.dt > 0.0 && c.dt <= 0.01)) fail("plant.dt must be in (0, 0.01] s");
+  {
+    // Friction's slope near rest, F_c/v_s + b, acts as a damper on each leg's share of the
+    // moving mass (about a sixth of it, or more); RK4 is stable while dt·slope/m_leg < 2.8.
+    const double slope = c.friction.coulomb / c.friction.velocity_scale + c.friction.viscous;
+    const double m_leg = (c.nominal_inertia.mass * c.scaling.mass_scale + c.payload.mass) / 6.0;
+    const double limit = 2.8 * m_leg / c.dt;
+    if (slope > limit) {
+      std::ostringstream os;
+      os << "plant.friction_coulomb / friction_velocity + friction_viscous = " << slope
+         << " N·s/m would make the " << c.dt << " s RK4 step unstable; keep it below " << limit
+         << " N·s/m (2.8 × a leg's share of the moving mass / dt)";
+      fail(os.str());
+    }
+  }
   if (!(c.duration > 0.0 && std::isfinite(c.duration))) fail("scenario.duration must be > 0 s");
   if (!(c.metrics_start >= 0.0 && c.metrics_start < c.duration)) {
     std::ostringstream os;
@@ -333,6 +350,23 @@ StewartConfig ParseConfig(std::string_view toml_text, std::string_view source_na
                                  {"sat", SwitchingFunction::kSaturation},
                                  {"smooth", SwitchingFunction::kSmooth}},
                                 &c.gains.switching);
+    r.Choice<ControlLaw>("law",
+                         {{"paper", ControlLaw::kPaper},
+                          {"integral", ControlLaw::kIntegral},
+                          {"super_twisting", ControlLaw::kSuperTwisting},
+                          {"adaptive", ControlLaw::kAdaptive},
+                          {"computed_torque", ControlLaw::kComputedTorque}},
+                         &c.gains.law);
+    r.Vector6("integral_rate", &c.gains.integral_rate, 0.0, 1e6, true);
+    r.Vector6("integral_limit", &c.gains.integral_limit, 0.0, 1e3, true);
+    r.Vector6("twisting_k1", &c.gains.twisting_k1, 0.0, 1e4, true);
+    r.Vector6("twisting_k2", &c.gains.twisting_k2, 0.0, 1e6, true);
+    r.Vector6("twisting_w_limit", &c.gains.twisting_w_limit, 0.0, 1e4, true);
+    r.Vector6("adaptive_rate", &c.gains.adaptive_rate, 0.0, 1e6, true);
+    r.Vector6("adaptive_decay", &c.gains.adaptive_decay, 0.0, 1e4, true);
+    r.Vector6("adaptive_k_max", &c.gains.adaptive_k_max, 0.0, 1e4, false);
+    r.Vector6("kp", &c.gains.kp, 0.0, 1e6, true);
+    r.Vector6("kd", &c.gains.kd, 0.0, 1e4, true);
     r.Integer("ownership_strength", &c.controller.ownership_strength, 0, 1000000000);
     r.Number("liveliness_lease", &c.controller.liveliness_lease, 0.001, kMaxCommandDeadline);
     r.RejectUnknownKeys();
@@ -369,6 +403,18 @@ StewartConfig ParseConfig(std::string_view toml_text, std::string_view source_na
     r.Vector3("disturbance_torque", &c.disturbance.torque_B, -1e6, 1e6);
     r.Number("end_stop_stiffness", &c.end_stop_stiffness, 0.0, 1e9);
     r.Number("end_stop_damping", &c.end_stop_damping, 0.0, 1e8);
+    r.Number("friction_coulomb", &c.friction.coulomb, 0.0, 1e5);
+    r.Number("friction_viscous", &c.friction.viscous, 0.0, 1e6);
+    r.Number("friction_velocity", &c.friction.velocity_scale, 0.0, 1.0, true);
+    r.Number("payload_mass", &c.payload.mass, 0.0, 1e4);
+    r.Vector3("payload_com", &c.payload.p_PoPc_P, -10.0, 10.0);
+    r.Vector3("payload_inertia", &c.payload.inertia_Pc, 0.0, 1e5);
+    r.Number("actuator_bandwidth", &c.effects.actuator_bandwidth, 0.0, 1e4);
+    r.Integer("delay_periods", &c.effects.delay_periods, 0, kMaxDelayPeriods);
+    r.Number("encoder_resolution", &c.effects.encoder_resolution, 0.0, 1e-2);
+    r.Number("encoder_noise", &c.effects.encoder_noise, 0.0, 1e-2);
+    r.Number("encoder_rate_noise", &c.effects.encoder_rate_noise, 0.0, 1.0);
+    r.Integer("noise_seed", &c.effects.noise_seed, 0, std::numeric_limits<long long>::max());
     r.Choice<PlantBackend>("backend", {{"sim", PlantBackend::kSim}, {"udp", PlantBackend::kUdp}},
                            &c.plant_backend);
     r.RejectUnknownKeys();
@@ -617,6 +663,9 @@ ScenarioConfig MakeScenarioConfig(const StewartConfig& c) {
   s.plant.leg_force_limit = c.gains.leg_force_limit;
   s.plant.end_stop_stiffness = c.end_stop_stiffness;
   s.plant.end_stop_damping = c.end_stop_damping;
+  s.plant.friction = c.friction;
+  s.plant.payload = c.payload;
+  s.effects = c.effects;
   s.trajectory = c.trajectory;
   s.disturbance = c.disturbance;
   s.dt = c.dt;

@@ -11,11 +11,20 @@
 //   [envelope]    min / max = [x y z roll pitch yaw] (m, rad)
 //   [inertia]     mass, ixx, iyy, izz, gravity            the controller's nominal model
 //   [controller]  lambda, k, phi (scalar or 6 values), switching, smooth_delta,
+//                 law ("paper" | "integral" | "super_twisting" | "adaptive" | "computed_torque"),
+//                 integral_rate, integral_limit, twisting_k1, twisting_k2, twisting_w_limit,
+//                 adaptive_rate, adaptive_decay, adaptive_k_max, kp, kd (docs/control.md),
 //                 ownership_strength, liveliness_lease (hot standby)
 //   [limits]      leg_force (N), applied by the controller and by the actuators
 //   [actuator]    rated_force (N): what the actuators are rated for; leg_force may not exceed it
 //   [plant]       dt, mass_scale, inertia_scale, disturbance_force, disturbance_torque,
-//                 end_stop_stiffness, end_stop_damping
+//                 end_stop_stiffness, end_stop_damping; the true plant's effects (all off by
+//                 default, common/plant/platform_plant.h and platform_effects.h):
+//                 friction_coulomb (N), friction_viscous (N·s/m), friction_velocity (m/s),
+//                 payload_mass (kg), payload_com ([x, y, z] m in P), payload_inertia
+//                 ([ixx, iyy, izz] kg·m² about its CoM), actuator_bandwidth (Hz),
+//                 delay_periods, encoder_resolution (m), encoder_noise (m),
+//                 encoder_rate_noise (m/s), noise_seed
 //   [scenario]    duration, omega, metrics_start, radius, centre_height, heave_amplitude
 //   [service]     platform_id, domain, loop ("realtime" | "lockstep"), command_deadline,
 //                 state_max_age, reference_max_age, startup_timeout, lockstep_timeout,
@@ -44,6 +53,8 @@
 #include "common/cueing/cueing.h"
 #include "common/cueing/washout.h"
 #include "common/plant/mode_machine.h"
+#include "common/plant/platform_effects.h"
+#include "common/plant/platform_plant.h"
 #include "common/plant/safety_supervisor.h"
 #include "common/sim/closed_loop.h"
 
@@ -170,6 +181,10 @@ struct StewartConfig {
   PlantScaling scaling;
   double end_stop_stiffness = 2.0e6;  // N/m
   double end_stop_damping = 2.0e4;    // N·s/m
+  LegFriction friction;               // [plant] friction_*: the true legs' friction (off)
+  Payload payload;                    // [plant] payload_*: on the true platform (none); not
+                                      // scaled by mass_scale / inertia_scale
+  PlatformEffectsParams effects;      // [plant] actuator, delay and encoder effects (off)
   ExternalWrench disturbance;
   double dt = 0.001;           // s
   double duration = 20.0;      // s

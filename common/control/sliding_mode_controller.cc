@@ -5,8 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "common/kinematics/kinematics.h"
-#include "common/math/lu6.h"
+#include "common/control/computed_torque.h"
 
 namespace stewart {
 
@@ -27,6 +26,33 @@ bool ParseSwitchingFunction(const char* text, SwitchingFunction* sw) {
        {SwitchingFunction::kSign, SwitchingFunction::kSaturation, SwitchingFunction::kSmooth}) {
     if (std::strcmp(text, ToString(candidate)) == 0) {
       *sw = candidate;
+      return true;
+    }
+  }
+  return false;
+}
+
+const char* ToString(ControlLaw law) {
+  switch (law) {
+    case ControlLaw::kPaper:
+      return "paper";
+    case ControlLaw::kIntegral:
+      return "integral";
+    case ControlLaw::kSuperTwisting:
+      return "super_twisting";
+    case ControlLaw::kAdaptive:
+      return "adaptive";
+    case ControlLaw::kComputedTorque:
+      return "computed_torque";
+  }
+  return "unknown";
+}
+
+bool ParseControlLaw(const char* text, ControlLaw* law) {
+  for (auto candidate : {ControlLaw::kPaper, ControlLaw::kIntegral, ControlLaw::kSuperTwisting,
+                         ControlLaw::kAdaptive, ControlLaw::kComputedTorque}) {
+    if (std::strcmp(text, ToString(candidate)) == 0) {
+      *law = candidate;
       return true;
     }
   }
@@ -63,44 +89,19 @@ Vector6d CalcSwitching(const SmcGains& gains, const Vector6d& s) {
   return sw;
 }
 
-SmcOutput CalcSlidingModeControl(const ControllerModel& model, const SmcInput& in) {
-  SmcOutput out;
-  if (!in.pose.allFinite() || !in.pose_dot.allFinite() || !in.pose_ref.allFinite() ||
-      !in.pose_dot_ref.allFinite() || !in.pose_ddot_ref.allFinite()) {
-    out.status = SmcStatus::kNonFiniteInput;
-    return out;
-  }
+SmcOutput internal::CalcSlidingModeControlAt(const ControllerModel& model, const SmcInput& in,
+                                             const PoseKinematics* at_pose) {
   const SmcGains& g = model.gains;
-  out.error = in.pose - in.pose_ref;
-  const Vector6d e_dot = in.pose_dot - in.pose_dot_ref;
-  out.sliding = g.lambda.cwiseProduct(out.error) + e_dot;
+  return internal::CalcComputedTorque(
+      model, in, at_pose, PaperSurface{g},
+      [&](const Vector6d&, const Vector6d& e_dot, const Vector6d& s) -> Vector6d {
+        return in.pose_ddot_ref - g.lambda.cwiseProduct(e_dot) -
+               g.k.cwiseProduct(CalcSwitching(g, s));
+      });
+}
 
-  LegKinematics legs;
-  CalcLegKinematics(model.geometry, in.pose, &legs);
-  Lu6 lu_t;
-  if (!(lu_t.Factor(CalcPoseJacobian(legs).transpose()) >= kSingularPivotRatio)) {
-    out.status = SmcStatus::kSingularJacobian;
-    return out;
-  }
-
-  const Vector6d acc_cmd = in.pose_ddot_ref - g.lambda.cwiseProduct(e_dot) -
-                           g.k.cwiseProduct(CalcSwitching(g, out.sliding));
-  // M̂·acc_cmd + Ĉ·Ṗ + Ĝ, then Γ = J⁻ᵀ·(that).
-  const Vector6d wrench = CalcInverseDynamics(model.nominal, legs.trig, in.pose_dot, acc_cmd);
-  const Vector6d forces = lu_t.Solve(wrench);
-  if (!forces.allFinite()) {
-    out.status = SmcStatus::kNonFiniteOutput;
-    return out;
-  }
-  for (int i = 0; i < kNumLegs; ++i) {
-    if (std::abs(forces[i]) > g.leg_force_limit) {
-      out.leg_forces[i] = std::copysign(g.leg_force_limit, forces[i]);
-      out.saturated_mask = static_cast<std::uint8_t>(out.saturated_mask | (1u << i));
-    } else {
-      out.leg_forces[i] = forces[i];
-    }
-  }
-  return out;
+SmcOutput CalcSlidingModeControl(const ControllerModel& model, const SmcInput& in) {
+  return internal::CalcSlidingModeControlAt(model, in, nullptr);
 }
 
 void ValidateGains(const SmcGains& g) {
@@ -116,6 +117,21 @@ void ValidateGains(const SmcGains& g) {
     os << "smooth_delta " << g.smooth_delta << " must be finite and > 0";
   } else if (!(std::isfinite(g.leg_force_limit) && g.leg_force_limit > 0.0)) {
     os << "leg_force_limit " << g.leg_force_limit << " N must be finite and > 0";
+  } else if (!positive(g.integral_rate) || !positive(g.integral_limit)) {
+    os << "integral_rate [" << g.integral_rate.transpose() << "] and integral_limit ["
+       << g.integral_limit.transpose() << "] must be finite and > 0 on every axis";
+  } else if (!positive(g.twisting_k1) || !positive(g.twisting_k2) ||
+             !positive(g.twisting_w_limit)) {
+    os << "twisting_k1 [" << g.twisting_k1.transpose() << "], twisting_k2 ["
+       << g.twisting_k2.transpose() << "] and twisting_w_limit [" << g.twisting_w_limit.transpose()
+       << "] must be finite and > 0 on every axis";
+  } else if (!positive(g.adaptive_rate) || !positive(g.adaptive_decay) ||
+             !(g.adaptive_k_max.allFinite() && (g.adaptive_k_max.array() >= g.k.array()).all())) {
+    os << "adaptive_rate and adaptive_decay must be finite and > 0, adaptive_k_max ["
+       << g.adaptive_k_max.transpose() << "] finite and >= k on every axis";
+  } else if (!positive(g.kp) || !positive(g.kd)) {
+    os << "kp [" << g.kp.transpose() << "] and kd [" << g.kd.transpose()
+       << "] must be finite and > 0 on every axis";
   } else {
     return;
   }

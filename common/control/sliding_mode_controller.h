@@ -40,6 +40,13 @@ const char* ToString(SwitchingFunction sw);
 // Parses "sign", "sat" or "smooth"; returns false otherwise.
 bool ParseSwitchingFunction(const char* text, SwitchingFunction* sw);
 
+// The task-space laws (control_laws.h): the paper's, and four beyond it.
+enum class ControlLaw { kPaper, kIntegral, kSuperTwisting, kAdaptive, kComputedTorque };
+
+const char* ToString(ControlLaw law);
+// Parses "paper", "integral", "super_twisting", "adaptive" or "computed_torque".
+bool ParseControlLaw(const char* text, ControlLaw* law);
+
 struct SmcGains {
   Vector6d lambda = Vector6d::Constant(20.0);  // Λ (1/s)
   Vector6d k = Vector6d::Constant(10.0);       // K (m/s², rad/s²)
@@ -47,6 +54,19 @@ struct SmcGains {
   SwitchingFunction switching = SwitchingFunction::kSaturation;
   double smooth_delta = 0.05;       // δ of the smooth form (same units as s)
   double leg_force_limit = 5000.0;  // N, symmetric
+
+  // The law and its own gains (control_laws.h; the paper's law uses none of them).
+  ControlLaw law = ControlLaw::kPaper;
+  Vector6d integral_rate = Vector6d::Constant(50.0);     // μ (1/s): the second error pole
+  Vector6d integral_limit = Vector6d::Constant(0.01);    // |z| bound (m·s, rad·s)
+  Vector6d twisting_k1 = Vector6d::Constant(6.0);        // k₁ (m^½/s^{3/2}, rad^½/s^{3/2})
+  Vector6d twisting_k2 = Vector6d::Constant(20.0);       // k₂ (m/s³, rad/s³)
+  Vector6d twisting_w_limit = Vector6d::Constant(20.0);  // |w| bound (m/s², rad/s²)
+  Vector6d adaptive_rate = Vector6d::Constant(200.0);    // γ (1/s²): K̂̇ = γ·|s|
+  Vector6d adaptive_decay = Vector6d::Constant(1.0);     // σ (1/s), inside the layer
+  Vector6d adaptive_k_max = Vector6d::Constant(25.0);    // K̂ bound (m/s², rad/s²)
+  Vector6d kp = Vector6d::Constant(400.0);               // K_p (1/s²), computed torque
+  Vector6d kd = Vector6d::Constant(40.0);                // K_d (1/s)
 };
 
 struct ControllerModel {

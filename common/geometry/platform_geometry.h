@@ -5,7 +5,8 @@
 //   B  base frame: origin Bo at the centre of the base-joint plane, z up.
 //   P  platform frame: origin Po at the centre of the platform-joint plane, which is also the
 //      platform's centre of mass. A payload whose centre of mass is elsewhere is modelled by
-//      placing Po at the centre of mass and giving the joints a z offset in p_PoPi_P.
+//      placing Po at the centre of mass and giving the joints a z offset in p_PoPi_P, or, in
+//      the true plant, by PlantModel::payload (common/plant/platform_plant.h).
 // Leg i runs from B_i to P_i; its platform joint is P_{i/2} for the 6-3 layout.
 
 #include <array>

@@ -26,6 +26,16 @@ void CalcLegKinematics(const PlatformGeometry& geometry, const Vector6d& pose,
   }
 }
 
+void CalcPoseKinematics(const PlatformGeometry& geometry, const Vector6d& pose,
+                        PoseKinematics* kinematics) {
+  CalcLegKinematics(geometry, pose, &kinematics->legs);
+  FactorPoseJacobian(kinematics);
+}
+
+void FactorPoseJacobian(PoseKinematics* kinematics) {
+  kinematics->pivot_ratio = kinematics->lu_J.Factor(CalcPoseJacobian(kinematics->legs));
+}
+
 Matrix6d CalcTwistJacobian(const LegKinematics& legs) {
   Matrix6d J_w;
   for (int i = 0; i < kNumLegs; ++i) {

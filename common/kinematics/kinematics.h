@@ -15,6 +15,7 @@
 #include <Eigen/Core>
 
 #include "common/geometry/platform_geometry.h"
+#include "common/math/lu6.h"
 #include "common/math/rotation.h"
 #include "common/math/types.h"
 
@@ -46,6 +47,21 @@ Vector6d CalcLegWrench(const LegKinematics& legs, const Vector6d& leg_forces);
 // J counts as singular when the pivot ratio min|U_kk|/max|U_kk| of its LU (Lu6) is below this.
 // A cheap indicator used instead of a condition-number estimate on hot paths.
 inline constexpr double kSingularPivotRatio = 1e-9;
+
+// The inverse kinematics at a pose with the LU factors of J there: what the sensing (Ṗ from
+// L̇) and every control law (Γ = J⁻ᵀ·wrench) need, computed once when both run in one
+// process (stewart-sim), or by each where they do not; the same numbers either way.
+struct PoseKinematics {
+  LegKinematics legs;
+  Lu6 lu_J;                  // P·J = L·U
+  double pivot_ratio = 0.0;  // lu_J's: J is singular below kSingularPivotRatio
+};
+
+// IK at pose, then J factored.
+void CalcPoseKinematics(const PlatformGeometry& geometry, const Vector6d& pose,
+                        PoseKinematics* kinematics);
+// J factored from kinematics->legs, already computed at the pose.
+void FactorPoseJacobian(PoseKinematics* kinematics);
 
 // Convenience: leg lengths at pose P.
 Vector6d CalcLegLengths(const PlatformGeometry& geometry, const Vector6d& pose);

@@ -3,7 +3,7 @@
 // LU factorisation with partial pivoting of a 6×6 matrix, written out for the hot paths
 // (forward kinematics, J⁻ᵀ in the controller, Ṗ = J⁻¹·L̇). Eigen's PartialPivLU is generic
 // over sizes; this one costs about a third of it for 6×6 (tests/bench/model_bench).
-// Cross-checked against Eigen in tests/unit/lu6_test.cc.
+// Cross-checked against Eigen's PartialPivLU in tests/unit/lu6_test.cc.
 
 #include <algorithm>
 #include <cmath>
@@ -56,6 +56,23 @@ class Lu6 {
       hi = std::max(hi, v);
     }
     return hi > 0.0 ? lo / hi : 0.0;
+  }
+
+  // x with Aᵀ·x = b, from the same factors: P·A = L·U, so Aᵀ = Uᵀ·Lᵀ·P; solve Uᵀ·y = b
+  // (forward), Lᵀ·z = y (backward, unit diagonal), x = Pᵀ·z.
+  Vector6d SolveTransposed(const Vector6d& b) const {
+    double z[6];
+    for (int i = 0; i < 6; ++i) {
+      double v = b[i];
+      for (int j = 0; j < i; ++j) v -= a_[j][i] * z[j];
+      z[i] = v / a_[i][i];
+    }
+    for (int i = 4; i >= 0; --i) {
+      for (int j = i + 1; j < 6; ++j) z[i] -= a_[j][i] * z[j];
+    }
+    Vector6d x;
+    for (int i = 0; i < 6; ++i) x[perm_[i]] = z[i];
+    return x;
   }
 
   // x with A·x = b.

@@ -1,3 +1,3 @@
-add_library(stewart_plant platform_plant.cc mode_machine.cc safety_supervisor.cc)
+add_library(stewart_plant platform_plant.cc platform_effects.cc mode_machine.cc safety_supervisor.cc)
 target_link_libraries(stewart_plant PUBLIC stewart_dynamics stewart_kinematics stewart_trajectory stewart_control)
 stewart_set_warnings(stewart_plant)

@@ -4,6 +4,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <Eigen/Cholesky>
+
 #include "common/kinematics/kinematics.h"
 #include "common/math/lu6.h"
 #include "common/math/rotation.h"
@@ -41,28 +43,78 @@ Vector6d CalcPoseAcceleration(const PlantModel& model, const PlantState& state,
   return CalcPoseAcceleration(model, state, legs, leg_forces, wrench);
 }
 
+namespace {
+
+// P̈ of the platform with a payload whose CoM is off Po (the equations in the header): w is the
+// legs' wrench [f_B; τ_B] (N, N·m about Po, in B), rpy_dot = Θ̇.
+Vector6d CalcPoseAccelerationWithPayload(const PlantModel& model, const LegKinematics& legs,
+                                         const Eigen::Vector3d& rpy_dot, const Vector6d& w,
+                                         const ExternalWrench& wrench) {
+  const Payload& pl = model.payload;
+  const double M = model.inertia.mass + pl.mass;
+  const Eigen::Vector3d& c = pl.p_PoPc_P;
+  const Eigen::Vector3d h = pl.mass * c;
+  Eigen::Matrix3d I_o =
+      (pl.mass * c.squaredNorm()) * Eigen::Matrix3d::Identity() - pl.mass * (c * c.transpose());
+  I_o.diagonal() += model.inertia.inertia_P + pl.inertia_Pc;
+  const Eigen::Matrix3d I_Cm = I_o + Skew(h) * Skew(h) / M;
+
+  const Eigen::Matrix3d R_PB = legs.R_BP.transpose();
+  const Eigen::Vector3d g_P = R_PB * Eigen::Vector3d(0.0, 0.0, -model.inertia.gravity);
+  const Eigen::Vector3d w_b = CalcEulerRateToBodyOmega(legs.trig) * rpy_dot;
+  const Eigen::Vector3d F =
+      R_PB * (w.head<3>() + wrench.force_B) + M * g_P - w_b.cross(w_b.cross(h));
+  const Eigen::Vector3d T =
+      R_PB * (w.tail<3>() + wrench.torque_B) + h.cross(g_P) - w_b.cross(I_o * w_b);
+  const Eigen::Vector3d w_b_dot = I_Cm.llt().solve(T - h.cross(F) / M);
+  const Eigen::Vector3d a_P = (F + h.cross(w_b_dot)) / M;
+
+  Vector6d acc;
+  acc.head<3>() = legs.R_BP * a_P;
+  acc.tail<3>() = SolveBodyOmegaToEulerRate(
+      legs.trig, w_b_dot - CalcEulerRateToBodyOmegaDot(legs.trig, rpy_dot) * rpy_dot);
+  return acc;
+}
+
+}  // namespace
+
+double CalcLegFrictionForce(const LegFriction& friction, double leg_rate) {
+  return -(friction.coulomb * std::tanh(leg_rate / friction.velocity_scale) +
+           friction.viscous * leg_rate);
+}
+
 Vector6d CalcPoseAcceleration(const PlantModel& model, const PlantState& state,
                               const LegKinematics& legs, const Vector6d& leg_forces,
                               const ExternalWrench& wrench) {
   // Newton-Euler in the platform frame, independent of the Lagrangian M, C, G of
   // common/dynamics (the tests check that both agree):
   //   m·p̈ = f_B − m·g·ẑ,   I_b·ω̇_b + ω_b × I_b·ω_b = R_BPᵀ·τ_B,   Θ̈ = E⁻¹·(ω̇_b − Ė·Θ̇)
+  // or, with a payload, the combined body's equations of the header.
 
-  // End stops: spring-damper acting only beyond the stroke. Leg rate L̇_i = n_i·(v + ω × R·p_i).
+  // End stops: spring-damper acting only beyond the stroke; friction: opposing every leg's
+  // rate. Leg rate L̇_i = n_i·(v + ω × R·p_i).
   const Eigen::Vector3d rpy_dot = AnglesOf(state.pose_dot);
   const Eigen::Vector3d v_B = PositionOf(state.pose_dot);
   const Eigen::Vector3d w_BP_B = legs.T * rpy_dot;
+  const bool friction = model.friction.coulomb != 0.0 || model.friction.viscous != 0.0;
   Vector6d forces = leg_forces;
   for (int i = 0; i < kNumLegs; ++i) {
     const double below = model.geometry.leg_length_min - legs.length[i];
     const double above = legs.length[i] - model.geometry.leg_length_max;
-    if (below <= 0.0 && above <= 0.0) continue;
+    const bool at_stop = !(below <= 0.0 && above <= 0.0);  // NaN lengths count as at a stop
+    if (!at_stop && !friction) continue;
     const double rate = legs.n_B[i].dot(v_B + w_BP_B.cross(legs.p_PoPi_B[i]));
-    forces[i] +=
-        (below > 0.0 ? model.end_stop_stiffness * below : -model.end_stop_stiffness * above) -
-        model.end_stop_damping * rate;
+    if (at_stop) {
+      forces[i] +=
+          (below > 0.0 ? model.end_stop_stiffness * below : -model.end_stop_stiffness * above) -
+          model.end_stop_damping * rate;
+    }
+    if (friction) forces[i] += CalcLegFrictionForce(model.friction, rate);
   }
   const Vector6d w = CalcLegWrench(legs, forces);
+  if (model.payload.mass > 0.0) {
+    return CalcPoseAccelerationWithPayload(model, legs, rpy_dot, w, wrench);
+  }
 
   Vector6d acc;
   const double m = model.inertia.mass;
@@ -145,20 +197,56 @@ bool CalcPoseRateFromLegRates(const PlatformGeometry& geometry, const Vector6d& 
 }
 
 SensedState SensePlatform(const PlatformGeometry& geometry, const LegMeasurement& legs,
-                          const Vector6d& pose_guess, const FkOptions& fk_options) {
+                          const Vector6d& pose_guess, const FkOptions& fk_options,
+                          PoseKinematics* at_pose) {
   SensedState sensed;
   sensed.legs = legs;
-  LegKinematics at_solution;
-  sensed.fk = SolveForwardKinematics(geometry, legs.length, pose_guess, fk_options, &at_solution);
+  PoseKinematics local;
+  PoseKinematics* k = at_pose != nullptr ? at_pose : &local;
+  k->pivot_ratio = 0.0;
+  sensed.fk = SolveForwardKinematics(geometry, legs.length, pose_guess, fk_options, &k->legs);
   if (sensed.fk.status != FkStatus::kOk) return sensed;
   sensed.pose = sensed.fk.pose;
-  sensed.valid = legs.rate.allFinite() && PoseRateAt(at_solution, legs.rate, &sensed.pose_dot);
+  FactorPoseJacobian(k);
+  if (!(k->pivot_ratio >= kSingularPivotRatio) || !legs.rate.allFinite()) return sensed;
+  sensed.pose_dot = k->lu_J.Solve(legs.rate);
+  sensed.valid = sensed.pose_dot.allFinite();
   return sensed;
+}
+
+void ValidateLegFriction(const LegFriction& f) {
+  std::ostringstream os;
+  if (!(std::isfinite(f.coulomb) && f.coulomb >= 0.0)) {
+    os << "friction coulomb " << f.coulomb << " N must be finite and >= 0";
+  } else if (!(std::isfinite(f.viscous) && f.viscous >= 0.0)) {
+    os << "friction viscous " << f.viscous << " N·s/m must be finite and >= 0";
+  } else if (!(std::isfinite(f.velocity_scale) && f.velocity_scale > 0.0)) {
+    os << "friction velocity_scale " << f.velocity_scale << " m/s must be finite and > 0";
+  } else {
+    return;
+  }
+  throw std::invalid_argument("plant: " + os.str());
+}
+
+void ValidatePayload(const Payload& p) {
+  std::ostringstream os;
+  if (!(std::isfinite(p.mass) && p.mass >= 0.0)) {
+    os << "payload mass " << p.mass << " kg must be finite and >= 0";
+  } else if (!p.p_PoPc_P.allFinite()) {
+    os << "payload centre of mass [" << p.p_PoPc_P.transpose() << "] m must be finite";
+  } else if (!(p.inertia_Pc.allFinite() && (p.inertia_Pc.array() >= 0.0).all())) {
+    os << "payload inertia [" << p.inertia_Pc.transpose() << "] kg·m² must be finite and >= 0";
+  } else {
+    return;
+  }
+  throw std::invalid_argument("plant: " + os.str());
 }
 
 void ValidatePlantModel(const PlantModel& model) {
   ValidatePlatformKinematics(model.geometry);
   ValidateInertia(model.inertia);
+  ValidateLegFriction(model.friction);
+  ValidatePayload(model.payload);
   std::ostringstream os;
   if (!(std::isfinite(model.leg_force_limit) && model.leg_force_limit > 0.0)) {
     os << "leg force limit " << model.leg_force_limit << " N must be finite and > 0";

@@ -356,10 +356,13 @@ bool SafetySupervisor::RideThroughReference(const SupervisorTick& in, PoseRefere
   return true;
 }
 
-Vector6d SafetySupervisor::LocalLaw(const SupervisorTick& in, const PoseReference& r,
-                                    bool* ok) const {
+Vector6d SafetySupervisor::LocalLaw(const SupervisorTick& in, const PoseReference& r, bool* ok) {
   const SmcInput law_in{in.pose, in.pose_dot, r.pose, r.pose_dot, r.pose_ddot};
-  const SmcOutput law = CalcSlidingModeControl(params_.local_law, law_in);
+  // The configured law; its state lives while the local law drives consecutive ticks.
+  if (in.k != local_law_k_ + 1) local_law_state_.Reset();
+  local_law_k_ = in.k;
+  const SmcOutput law =
+      CalcControlLaw(params_.local_law, law_in, params_.period, &local_law_state_);
   *ok = law.status == SmcStatus::kOk;
   return law.leg_forces;
 }

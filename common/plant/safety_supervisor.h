@@ -43,7 +43,7 @@
 #include <array>
 #include <cstdint>
 
-#include "common/control/sliding_mode_controller.h"
+#include "common/control/control_laws.h"
 #include "common/plant/mode_machine.h"
 #include "common/util/watcher_clock.h"
 
@@ -87,7 +87,6 @@ const char* ToString(RequestRefusal refusal);
 
 struct SupervisorParams {
   ModeParams modes;
-  ControllerModel local_law;         // the plant's own law: the nominal model, the same gains
   double command_deadline = 0.02;    // s since the last accepted command -> fault
   double period = 0.001;             // s, the plant's tick (what a stall of its own is charged)
   double own_stall_threshold = 0.0;  // s: a longer gap between ticks is the plant's own stall;
@@ -97,6 +96,7 @@ struct SupervisorParams {
   int engage_answers = 50;           // consecutive answered states to be bound on ENGAGE
   int standby_controllers = 0;       // hot standbys ENGAGE may bind beside the primary (0..3)
   int drive_reset_ticks = 200;       // periods a RESET of a drive fault waits for the drives
+  ControllerModel local_law;  // the plant's own law: the nominal model, the same law and gains
 };
 
 // Throws std::invalid_argument naming the bad value.
@@ -239,7 +239,7 @@ class SafetySupervisor {
   // The reference for state in.k, else the newest extrapolated to in.t if at most
   // reference_max_age away; false when there is none.
   bool RideThroughReference(const SupervisorTick& in, PoseReference* out) const;
-  Vector6d LocalLaw(const SupervisorTick& in, const PoseReference& reference, bool* ok) const;
+  Vector6d LocalLaw(const SupervisorTick& in, const PoseReference& reference, bool* ok);
 
   SupervisorParams params_;
   ModeMachineState mode_;
@@ -269,6 +269,8 @@ class SafetySupervisor {
   std::int64_t newest_reference_ = -1;
   int drive_reset_pending_ = 0;  // periods left for the drives to clear after a RESET
   SupervisorCounters counters_;
+  ControlLawState local_law_state_;  // the local law's state (integral, twisting, adaptive)
+  std::int64_t local_law_k_ = -2;    // the tick it drove last
   std::array<SupervisorEvent, kEventCapacity> events_{};
   int event_count_ = 0;
 };

@@ -3,8 +3,10 @@
 #include <pthread.h>
 #include <sched.h>
 #include <signal.h>
+#include <spawn.h>
 #include <sys/mman.h>
 #include <sys/prctl.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -17,6 +19,8 @@
 #include <thread>
 
 #include <spdlog/spdlog.h>
+
+extern char** environ;
 
 namespace stewart {
 
@@ -173,6 +177,32 @@ std::string PrepareRealTimeThread(int priority) {
   what += ", SCHED_FIFO " + std::to_string(priority);
   if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) what += ", memory locked";
   return what;
+}
+
+int RunProgram(const std::vector<std::string>& argv) {
+  if (argv.empty()) return -1;
+  std::vector<char*> args;
+  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  pid_t pid = 0;
+  if (posix_spawnp(&pid, args[0], nullptr, nullptr, args.data(), environ) != 0) return -1;
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) return -1;
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+void RunGnuplotScript(const std::string& path, const std::string& script) {
+  {
+    std::ofstream out(path);
+    if (!(out << script) || !out.flush()) throw std::runtime_error(path + ": cannot write");
+  }
+  const int rc = RunProgram({"gnuplot", path});
+  if (rc != 0) {
+    throw std::runtime_error(rc < 0 ? "cannot run gnuplot (install gnuplot-nox)"
+                                    : "gnuplot failed on " + path);
+  }
 }
 
 bool WriteSummaryFile(const std::string& path, const std::string& text) {

@@ -101,6 +101,14 @@ int LoopPriority(const StewartConfig& config);
 // logged and returned as false, so the caller can exit non-zero.
 bool WriteSummaryFile(const std::string& path, const std::string& text);
 
+// Runs a program (looked up on PATH) with these arguments and waits for it: its exit status,
+// or -1 when it could not be started or did not exit normally (gnuplot for the plots).
+int RunProgram(const std::vector<std::string>& argv);
+
+// Writes a gnuplot script to `path` and runs gnuplot on it; throws std::runtime_error naming
+// the script (or asking for gnuplot-nox) when either fails.
+void RunGnuplotScript(const std::string& path, const std::string& script);
+
 // Tells whoever started the service (--ready-fd N: one byte written to file descriptor N,
 // which is then closed) that it has joined the DDS domain with all its readers and writers.
 // stewart-launch starts the services one after the other with it, so that their participant

@@ -19,11 +19,14 @@ ScenarioResult RunScenario(const ScenarioConfig& config,
   sample.sensed.pose = state.pose;  // FK's first warm start: the known initial pose, at rest
   const std::int64_t n = StepCount(config.duration, config.dt);
   LegKinematics legs;  // inverse kinematics of the true state: encoders and RK4's first stage
+  ControlLawState law_state;
+  PoseKinematics at_sensed;  // IK and J's LU at the sensed pose: the sensing's, for the law too
+  PlatformEffects effects(config.effects, config.dt);  // identity unless configured
   for (std::int64_t k = 0; k < n; ++k) {
     sample.t = static_cast<double>(k) * config.dt;
     CalcLegKinematics(config.plant.geometry, state.pose, &legs);
-    sample.sensed = SensePlatform(config.plant.geometry, MeasureLegs(legs, state),
-                                  PredictPose(sample.sensed, config.dt), config.fk);
+    sample.sensed = SensePlatform(config.plant.geometry, effects.Sense(MeasureLegs(legs, state)),
+                                  PredictPose(sample.sensed, config.dt), config.fk, &at_sensed);
     if (!sample.sensed.valid) {
       result.ok = false;
       result.failure = std::string("forward kinematics failed at t = ") + std::to_string(sample.t) +
@@ -36,7 +39,7 @@ ScenarioResult RunScenario(const ScenarioConfig& config,
     sample.reference = CalcPaperReference(config.trajectory, sample.t);
     const SmcInput input{sample.sensed.pose, sample.sensed.pose_dot, sample.reference.pose,
                          sample.reference.pose_dot, sample.reference.pose_ddot};
-    sample.control = CalcSlidingModeControl(config.controller, input);
+    sample.control = CalcControlLaw(config.controller, input, at_sensed, config.dt, &law_state);
     if (sample.control.status != SmcStatus::kOk) {
       result.ok = false;
       result.failure = std::string("controller fault at t = ") + std::to_string(sample.t) +
@@ -44,9 +47,14 @@ ScenarioResult RunScenario(const ScenarioConfig& config,
       break;
     }
     unsigned plant_saturated = 0;
-    sample.applied_forces =
+    const Vector6d clamped =
         ApplyLegForceLimits(config.plant, sample.control.leg_forces, &plant_saturated);
-    metrics.Add(sample.t, sample.control.error, sample.control.sliding, sample.applied_forces,
+    // The actuators start in steady state with the first command they get.
+    if (k == 0) effects.Reset(clamped);
+    sample.applied_forces = effects.Actuate(clamped);
+    // The metrics see the commanded (clamped) forces, as the controller service's do; what
+    // the lagged, delayed actuators deliver is sample.applied_forces.
+    metrics.Add(sample.t, sample.control.error, sample.control.sliding, clamped,
                 sample.sensed.legs.length,
                 sample.control.saturated_mask != 0 || plant_saturated != 0);
     if (on_sample) on_sample(sample);

@@ -4,18 +4,21 @@
 // once per period dt, with the same common/ functions that the distributed services use.
 //
 //   k = 0 .. N−1,  t_k = k·dt
-//   legs_k   = MeasureLegs(true state)            leg encoders
+//   legs_k   = Sense(MeasureLegs(true state))     leg encoders (quantised, noisy if set)
 //   sensed_k = SensePlatform(legs_k, PredictPose(sensed_{k−1}))  FK, warm-started
 //   ref_k    = CalcPaperReference(t_k)
-//   Γ_k      = CalcSlidingModeControl(sensed_k, ref_k)
-//   x_{k+1}  = StepPlantRk4(x_k, ApplyLegForceLimits(Γ_k), dt)
+//   Γ_k      = CalcControlLaw(sensed_k, ref_k)      the configured law (paper: eqs. 17-22)
+//   x_{k+1}  = StepPlantRk4(x_k, Actuate(ApplyLegForceLimits(Γ_k)), dt)   delay, force lag
+// (PlatformEffects: identity unless configured; the actuators start in steady state with
+// the first command.)
 //
 // Pure: no files, no clocks. Each step's sample goes to an optional callback.
 
 #include <functional>
 #include <string>
 
-#include "common/control/sliding_mode_controller.h"
+#include "common/control/control_laws.h"
+#include "common/plant/platform_effects.h"
 #include "common/plant/platform_plant.h"
 #include "common/sim/tracking_metrics.h"
 #include "common/trajectory/paper_trajectory.h"
@@ -27,6 +30,8 @@ struct ScenarioConfig {
   ControllerModel controller;  // the controller's nominal model and gains
   PaperTrajectory trajectory;
   ExternalWrench disturbance;  // constant external wrench on the plant
+  // Actuator, delay and encoder effects between plant and controller (off by default).
+  PlatformEffectsParams effects;
   double dt = 0.001;           // control and integration period (s)
   double duration = 20.0;      // s
   double metrics_start = 5.0;  // s, start of the tracking-metrics window
@@ -38,7 +43,7 @@ struct SimSample {
   PoseReference reference;
   SensedState sensed;
   SmcOutput control;
-  Vector6d applied_forces = Vector6d::Zero();
+  Vector6d applied_forces = Vector6d::Zero();  // what the legs delivered (after lag and delay)
 };
 
 struct ScenarioResult {

@@ -36,6 +36,7 @@ std::string FormatSummaryJson(const ScenarioResult& result, const ScenarioConfig
   w.Key("duration").Value(config.duration);
   w.Key("omega").Value(config.trajectory.omega);
   w.Key("switching").Value(ToString(config.controller.gains.switching));
+  w.Key("law").Value(ToString(config.controller.gains.law));
   w.Key("mass_scale").Value(config.plant.inertia.mass / config.controller.nominal.mass);
   w.Key("inertia_scale")
       .Value(config.plant.inertia.inertia_P.x() / config.controller.nominal.inertia_P.x());

@@ -6,7 +6,7 @@
 
 #include <spdlog/spdlog.h>
 
-#include "common/control/sliding_mode_controller.h"
+#include "common/control/control_laws.h"
 #include "common/dds/telemetry.h"
 #include "common/dds/topics.h"
 #include "common/dds/translate.h"
@@ -198,7 +198,16 @@ class ControllerNode {
       }
       const SmcInput in{FromIdl6(state.pose), FromIdl6(state.pose_dot), r.pose, r.pose_dot,
                         r.pose_ddot};
-      const SmcOutput out = CalcSlidingModeControl(model_, in);
+      // A law's state (integral, twisting, adaptive gain) lives only while its commands drive
+      // the legs on consecutive states: anything else (the plant's own law, brakes, a gap)
+      // starts it afresh, as stewart-sim's loop starts at its first step.
+      if (!have_law_seq_ || state.seq != law_seq_ + 1 ||
+          state.force_source != stewart_msg_FORCE_CONTROLLER) {
+        law_state_.Reset();
+      }
+      law_seq_ = state.seq;
+      have_law_seq_ = true;
+      const SmcOutput out = CalcControlLaw(model_, in, config_.dt, &law_state_);
       ToIdl(out.error, status.error);
       ToIdl(out.sliding, status.sliding);
       status.saturated_mask = out.saturated_mask;
@@ -243,6 +252,9 @@ class ControllerNode {
   StopSignal* stop_;
   ControllerRunStats* stats_;
   ControllerModel model_;
+  ControlLawState law_state_;
+  uint64_t law_seq_ = 0;
+  bool have_law_seq_ = false;
   TrackingMetrics metrics_;
   std::mutex mutex_;  // the two listeners may run on different receive threads
 

@@ -10,8 +10,8 @@
 // On each new PlatformState: take the reference for it (lockstep: wait for the one answering
 // this state; real time: the newest), refuse to command when the state is older than
 // state_max_age (wall clock) or the reference is more than reference_max_age away from the
-// state's platform time, run CalcSlidingModeControl, publish the command and the status.
-// A non-OK law (NaN input, singular J) publishes the status only: no command.
+// state's platform time, run the configured law (CalcControlLaw), publish the command and the
+// status. A non-OK law (NaN input, singular J) publishes the status only: no command.
 
 #include <string>
 

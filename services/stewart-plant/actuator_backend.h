@@ -6,6 +6,7 @@
 
 #include <string>
 
+#include "common/plant/platform_effects.h"
 #include "common/plant/platform_plant.h"
 #include "common/util/json_writer.h"
 
@@ -38,17 +39,24 @@ class ActuatorBackend {
 // The rigid-body simulation of common/plant: RK4, actuator limits, end stops.
 class SimulatedPlatform final : public ActuatorBackend {
  public:
-  SimulatedPlatform(PlantModel model, const Vector6d& initial_pose, ExternalWrench disturbance)
-      : model_(std::move(model)), disturbance_(disturbance) {
+  // effects: the actuator lag, transport delay and encoder effects of common/plant (identity
+  // unless configured), as stewart-sim applies them.
+  SimulatedPlatform(PlantModel model, const Vector6d& initial_pose, ExternalWrench disturbance,
+                    const PlatformEffectsParams& effects, double dt)
+      : model_(std::move(model)), disturbance_(disturbance), effects_(effects, dt) {
     state_.pose = initial_pose;
     CalcLegKinematics(model_.geometry, state_.pose, &legs_);
   }
-  LegMeasurement ReadLegs() override { return MeasureLegs(legs_, state_); }
+  LegMeasurement ReadLegs() override { return effects_.Sense(MeasureLegs(legs_, state_)); }
   void Apply(const Vector6d& leg_forces, bool brakes, double dt) override {
     if (brakes) {
       state_.pose_dot.setZero();
+      released_ = false;
     } else {
-      state_ = StepPlantRk4(model_, state_, legs_, leg_forces, disturbance_, dt);
+      // The actuators start in steady state with the first command after a release.
+      if (!released_) effects_.Reset(leg_forces);
+      released_ = true;
+      state_ = StepPlantRk4(model_, state_, legs_, effects_.Actuate(leg_forces), disturbance_, dt);
     }
     CalcLegKinematics(model_.geometry, state_.pose, &legs_);
   }
@@ -59,6 +67,8 @@ class SimulatedPlatform final : public ActuatorBackend {
   ExternalWrench disturbance_;
   PlantState state_;
   LegKinematics legs_;
+  PlatformEffects effects_;
+  bool released_ = false;
 };
 
 }  // namespace stewart

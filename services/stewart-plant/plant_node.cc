@@ -92,8 +92,8 @@ class PlantNode {
       backend_ =
           std::make_unique<UdpDriveBackend>(config, config.service.loop == LoopMode::kLockstep);
     } else {
-      backend_ = std::make_unique<SimulatedPlatform>(scenario.plant, InitialPose(config),
-                                                     scenario.disturbance);
+      backend_ = std::make_unique<SimulatedPlatform>(
+          scenario.plant, InitialPose(config), scenario.disturbance, scenario.effects, config.dt);
     }
     sensed_.pose = InitialPose(config);
     sensed_.valid = true;

@@ -1,4 +1,5 @@
-// stewart-sim: the paper's experiment (Litim & Omari 2014, section IV) in one process.
+// stewart-sim: the paper's experiment (Litim & Omari 2014, section IV) in one process;
+// `stewart-sim sweep` runs many such cases as a robustness study (sweep.h).
 // Reads the shared TOML config, applies command-line overrides, runs the closed loop of
 // common/sim, and writes a CSV time series and a JSON summary.
 
@@ -12,6 +13,7 @@
 #include "common/config/stewart_config.h"
 #include "common/sim/closed_loop.h"
 #include "common/sim/summary_json.h"
+#include "services/stewart-sim/sweep.h"
 
 namespace {
 
@@ -54,7 +56,7 @@ int Run(int argc, char** argv) {
       "stewart-sim: the paper's sliding-mode tracking experiment on a simulated 6-3 "
       "Gough-Stewart platform, in one process"};
   app.set_version_flag("--version", std::string("stewart-sim ") + STEWART_VERSION);
-  std::string config_path, csv_path, json_path, switching;
+  std::string config_path, csv_path, json_path, switching, law;
   double duration = -1.0, metrics_start = -1.0, omega = -1.0, mass_scale = -1.0,
          inertia_scale = -1.0;
   bool quiet = false;
@@ -72,14 +74,19 @@ int Run(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--switching", switching, "switching function")
       ->check(CLI::IsMember({"sign", "sat", "smooth"}));
+  app.add_option("--law", law, "control law (docs/control.md)")
+      ->check(
+          CLI::IsMember({"paper", "integral", "super_twisting", "adaptive", "computed_torque"}));
   app.add_option("--csv", csv_path, "write the time series to this CSV file");
   app.add_option("--json", json_path, "write the JSON summary to this file ('-' for stdout)");
   app.add_flag("--quiet", quiet, "log warnings and errors only");
+  const stewart::SweepCommand sweep = stewart::AddSweepCommand(&app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
+  if (*sweep.app) return sweep.Run();
   if (quiet) spdlog::set_level(spdlog::level::warn);
 
   stewart::StewartConfig config =
@@ -92,6 +99,7 @@ int Run(int argc, char** argv) {
   if (!switching.empty()) {
     stewart::ParseSwitchingFunction(switching.c_str(), &config.gains.switching);
   }
+  if (!law.empty()) stewart::ParseControlLaw(law.c_str(), &config.gains.law);
   stewart::ValidateConfig(config, "command line");
   const stewart::ScenarioConfig scenario = stewart::MakeScenarioConfig(config);
 

@@ -1,17 +1,13 @@
 #include "services/stewart-telemetry/plot.h"
 
-#include <spawn.h>
-#include <sys/wait.h>
-
 #include <cstdio>
 #include <fstream>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
 
+#include "common/service/service.h"
 #include "services/stewart-telemetry/report.h"
-
-extern char** environ;
 
 namespace stewart::telemetry {
 namespace {
@@ -26,17 +22,6 @@ std::string Quote(const std::string& s) {
   std::string out = "'";
   for (char c : s) out += c == '\'' ? std::string("''") : std::string(1, c);
   return out + "'";
-}
-
-int RunGnuplot(const std::string& script) {
-  const char* argv[] = {"gnuplot", script.c_str(), nullptr};
-  pid_t pid = 0;
-  if (posix_spawnp(&pid, "gnuplot", nullptr, nullptr, const_cast<char**>(argv), environ) != 0) {
-    return -1;
-  }
-  int status = 0;
-  if (waitpid(pid, &status, 0) != pid) return -1;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
 }  // namespace
@@ -158,17 +143,7 @@ std::vector<std::string> PlotRun(const std::vector<JoinedRow>& rows,
     gp << "\nunset title\n";
   }
   gp << "unset output\n";
-  const std::string script = dir + "/" + prefix + ".gp";
-  {
-    std::ofstream out(script);
-    if (!out) throw std::runtime_error(script + ": cannot write");
-    out << gp.str();
-  }
-  const int rc = RunGnuplot(script);
-  if (rc != 0) {
-    throw std::runtime_error(rc < 0 ? "cannot run gnuplot (install gnuplot-nox)"
-                                    : "gnuplot failed on " + script);
-  }
+  RunGnuplotScript(dir + "/" + prefix + ".gp", gp.str());
   return pngs;
 }
 

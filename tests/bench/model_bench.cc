@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "common/config/stewart_config.h"
+#include "common/control/control_laws.h"
 #include "common/control/sliding_mode_controller.h"
 #include "common/cueing/cueing.h"
 #include "common/cueing/washout.h"
@@ -105,16 +106,22 @@ void BM_DynamicsMCG(benchmark::State& state) {
 }
 BENCHMARK(BM_DynamicsMCG);
 
-// One SMC step: IK, J, M, C, G, the 6×6 solve, switching and limits.
-void BM_SmcStep(benchmark::State& state) {
-  ControllerModel c;
-  c.geometry = Geometry();
+// A state 1 mm and 0.01 m/s off its reference, moving: the control steps' input.
+SmcInput LawInput() {
   SmcInput in;
   in.pose = TestPose();
   in.pose_dot = Vector6d::Constant(0.2);
   in.pose_ref = in.pose + Vector6d::Constant(1e-3);
   in.pose_dot_ref = Vector6d::Constant(0.21);
   in.pose_ddot_ref = Vector6d::Constant(0.1);
+  return in;
+}
+
+// One SMC step: IK, J, M, C, G, the 6×6 solve, switching and limits.
+void BM_SmcStep(benchmark::State& state) {
+  ControllerModel c;
+  c.geometry = Geometry();
+  SmcInput in = LawInput();
   for (auto _ : state) {
     benchmark::DoNotOptimize(in);
     const SmcOutput out = CalcSlidingModeControl(c, in);
@@ -122,6 +129,24 @@ void BM_SmcStep(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_SmcStep);
+
+// One step of each law of common/control/control_laws.h (the same IK, J, LU and inverse
+// dynamics as the paper's, plus the law's own state), on the SMC step's input.
+void BM_ControlLawStep(benchmark::State& state) {
+  ControllerModel c;
+  c.geometry = Geometry();
+  c.gains.law = static_cast<ControlLaw>(state.range(0));
+  state.SetLabel(ToString(c.gains.law));
+  SmcInput in = LawInput();
+  ControlLawState law_state;
+  law_state.integral_armed = law_state.twisting_armed = 0x3f;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(in);
+    const SmcOutput out = CalcControlLaw(c, in, 1e-3, &law_state);
+    benchmark::DoNotOptimize(out);
+  }
+}
+BENCHMARK(BM_ControlLawStep)->DenseRange(0, 4);
 
 void BM_PlantRk4Step(benchmark::State& state) {
   PlantModel m;

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The README's run commands, as written (each must appear verbatim in README.md): the quick
 # start's main job (lockstep), the same over the UDP drive protocol, the real-time run, with a hot standby, the in-process run, the
-# soak example, and the secured main job with its PKI (made in /tmp/stewart-pki, as written). Each must exit 0 with a fault-free result. (The quick start's test command
+# soak example, the secured main job with its PKI (made in /tmp/stewart-pki, as written), the
+# robustness sweep and the control-law table. Each must exit 0 with a fault-free result. (The quick start's test command
 # is this suite itself.) Uses the build tree the suite runs in.
 set -u
 root="$1"
@@ -22,6 +23,8 @@ commands=(
   "bash deploy/soak.sh 2 10"
   "bash deploy/security/make-pki.sh /tmp/stewart-pki"
   "bash deploy/run-main.sh --secure /tmp/stewart-pki"
+  "build/services/stewart-sim/stewart-sim sweep --law paper,integral --grid mass_inertia_scale=0.5,1.5 --metrics-start 1 --markdown -"
+  "bash deploy/control-table.sh"
 )
 i=0
 for c in "${commands[@]}"; do
@@ -34,6 +37,8 @@ for c in "${commands[@]}"; do
     *run-main.sh*) check "$c: no fault" grep -q "fault bits 0x0" "$work/$i.txt" ;;
     *soak.sh*) check "$c: no fault" grep -q "total: 2 runs, 0 with a fault" "$work/$i.txt" ;;
     *run-sim.sh*) check "$c: a tracking summary" grep -q "rms" "$work/$i.txt" ;;
+    *"stewart-sim sweep"*) check "$c: four rows" test "$(grep -c '^| [0-9]' "$work/$i.txt")" -eq 4 ;;
+    *control-table.sh*) check "$c: the integral law with all effects" grep -q '^| + payload, all effects | integral | ' "$work/$i.txt" ;;
     *make-pki.sh*) check "$c: the plant's identity" build/services/stewart-security/stewart-security check --dir /tmp/stewart-pki --identity plant-0 ;;
   esac
   [ $rc -eq 0 ] || tail -20 "$work/$i.txt"

@@ -51,5 +51,35 @@ expect_fail "unknown config key" "typo.toml:2: plant.mas_scale: unknown key" --c
 expect_fail "unwritable csv" "cannot open" --duration 6 --csv /nonexistent-dir/x.csv
 expect_fail "metrics window after the end" "metrics_start = 5 s must be in" --duration 2
 
+# The law selection reaches the run and its summary.
+"$sim" --quiet --duration 3 --metrics-start 1 --law integral --mass-scale 1.5 --json - \
+  > "$work/law.json" 2>&1
+check "law run exits 0" test $? -eq 0
+check "law in json" grep -q '"law":"integral"' "$work/law.json"
+expect_fail "bad law" "law" --law pid
+
+# sweep: one row per case, in case order whatever the thread count; tables and figures.
+"$sim" sweep --quiet --law paper,integral --grid mass_inertia_scale=0.5,1.5 \
+  --random encoder_noise=0:1e-6 --samples 2 --seed 3 --duration 2 --metrics-start 1 \
+  --threads 1 --jsonl "$work/sweep1.jsonl" --csv "$work/sweep1.csv" --markdown "$work/sweep1.md" \
+  --plot "$work/plots" 2> "$work/sweep.err"
+check "sweep exits 0" test $? -eq 0
+check "sweep: 8 JSON rows" test "$(wc -l < "$work/sweep1.jsonl")" -eq 8
+check "sweep: CSV header + 8 rows" test "$(wc -l < "$work/sweep1.csv")" -eq 9
+check "sweep: markdown header + 8 rows" test "$(grep -c '^|' "$work/sweep1.md")" -eq 10
+check "sweep: rows name their law" grep -q '"law":"integral"' "$work/sweep1.jsonl"
+check "sweep: figures" test -s "$work/plots/sweep-mass_inertia_scale-rms-z.png" \
+  -a -s "$work/plots/sweep-distribution.png"
+"$sim" sweep --quiet --law paper,integral --grid mass_inertia_scale=0.5,1.5 \
+  --random encoder_noise=0:1e-6 --samples 2 --seed 3 --duration 2 --metrics-start 1 \
+  --threads 2 --jsonl "$work/sweep2.jsonl"
+check "sweep: same rows on two threads" cmp -s "$work/sweep1.jsonl" "$work/sweep2.jsonl"
+check "sweep --list names the parameters" sh -c "'$sim' sweep --list | grep -q friction_coulomb"
+expect_fail "sweep: unknown parameter" "unknown parameter 'bogus'" sweep --grid bogus=1
+expect_fail "sweep: bad range" "lo:hi:n" sweep --grid k=1:2:1
+expect_fail "sweep: bad case value" "sweep case 0" sweep --grid mass_scale=-1
+expect_fail "sweep: unwritable output" "cannot open" sweep --grid k=10 --csv /nonexistent-dir/x.csv
+expect_fail "sweep: full disk" "write failed" sweep --grid k=10 --jsonl /dev/full
+
 echo "$fails failed"
 test $fails -eq 0

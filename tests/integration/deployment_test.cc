@@ -40,6 +40,37 @@ TEST(DeploymentTest, LockstepRunMatchesStewartSim) {
   EXPECT_EQ(*seqs.rbegin(), 19999u);
 }
 
+// Must show (issue 15): a law beyond the paper's and the platform effects run the same in the
+// distributed loop as in stewart-sim: the controller service's integral law (its state kept
+// across states, started afresh only when its commands did not drive the legs) on a plant
+// with a payload, a force lag, a one-period delay and noisy encoders equals the in-process
+// run on every summary field.
+TEST(DeploymentTest, LockstepRunWithTheIntegralLawAndPlatformEffectsMatchesStewartSim) {
+  const std::string d = FreshDir("lockstep-law");
+  const std::string config = d + "/law.toml";
+  std::ofstream(config) << ReadText(kSource + "/deploy/config/paper-lockstep.toml")
+                        << "[controller]\nlaw = \"integral\"\n"
+                           "[plant]\nmass_scale = 1.5\ninertia_scale = 1.5\npayload_mass = 50\n"
+                           "payload_com = [0.05, 0.0, 0.2]\nactuator_bandwidth = 80\n"
+                           "delay_periods = 1\nencoder_resolution = 1e-6\n"
+                           "encoder_noise = 2e-7\nnoise_seed = 9\nfriction_coulomb = 20\n"
+                           "[scenario]\nduration = 6\nmetrics_start = 1\n";
+  Process sim({Exe("stewart-sim"), "--quiet", "--config", config, "--json", d + "/sim.json"},
+              d + "/sim.log");
+  ASSERT_EQ(sim.Wait(std::chrono::seconds(60)), 0) << ReadText(d + "/sim.log");
+  Process launch(
+      {Exe("stewart-launch"), "--config", config, "--domain", "171", "--out", d + "/run"},
+      d + "/launch.log");
+  ASSERT_EQ(launch.Wait(std::chrono::seconds(120)), 0) << ReadText(d + "/launch.log");
+  const JsonValue expected = JsonValue::Parse(ReadText(d + "/sim.json"));
+  const JsonValue actual = JsonValue::Parse(ReadText(d + "/run/controller.json"));
+  EXPECT_EQ(actual["steps"].number(), 6000);
+  EXPECT_EQ(expected["law"].string(), "integral");
+  ExpectJsonNear(expected, actual, "summary");
+  // And the law did its work: the heavy plant tracked to µm where the paper's law is 1.2 mm off.
+  EXPECT_LT(expected["rms_error"].array()[2].number(), 2e-5);
+}
+
 // Must show: SIGKILL of the controller mid-run: the plant detects the loss within its deadline
 // plus one period, parks without a NaN or a force over its limit, and latches the fault; the
 // recording stays readable and holds the run up to the kill and after it.

@@ -233,6 +233,147 @@ thermal_time_constant = 10
   EXPECT_FALSE(IsHostPort("::1:80"));
 }
 
+// Must show: the true plant's effects ([plant] friction_*, payload_*, actuator, delay and
+// encoder keys) are off by default, parse with their ranges into StewartConfig and
+// ScenarioConfig, and a bad value names file:line and the key.
+TEST(ConfigTest, ControlLawKeys) {
+  EXPECT_EQ(ParseConfig("", "d.toml").gains.law, ControlLaw::kPaper);
+  const StewartConfig c = ParseConfig(R"(
+[controller]
+law = "integral"
+integral_rate = 40
+integral_limit = [0.01, 0.01, 0.02, 0.001, 0.001, 0.001]
+twisting_k1 = 5
+twisting_k2 = 15
+twisting_w_limit = 30
+adaptive_rate = 100
+adaptive_decay = 2
+adaptive_k_max = 20
+kp = 900
+kd = 60
+)",
+                                      "c.toml");
+  EXPECT_EQ(c.gains.law, ControlLaw::kIntegral);
+  EXPECT_EQ(c.gains.integral_rate, Vector6d::Constant(40.0));
+  EXPECT_EQ(c.gains.integral_limit[2], 0.02);
+  EXPECT_EQ(c.gains.twisting_k1, Vector6d::Constant(5.0));
+  EXPECT_EQ(c.gains.twisting_k2, Vector6d::Constant(15.0));
+  EXPECT_EQ(c.gains.twisting_w_limit, Vector6d::Constant(30.0));
+  EXPECT_EQ(c.gains.adaptive_rate, Vector6d::Constant(100.0));
+  EXPECT_EQ(c.gains.adaptive_decay, Vector6d::Constant(2.0));
+  EXPECT_EQ(c.gains.adaptive_k_max, Vector6d::Constant(20.0));
+  EXPECT_EQ(c.gains.kp, Vector6d::Constant(900.0));
+  EXPECT_EQ(c.gains.kd, Vector6d::Constant(60.0));
+  // The controller and the plant's local law get the same selection.
+  EXPECT_EQ(MakeScenarioConfig(c).controller.gains.law, ControlLaw::kIntegral);
+  EXPECT_EQ(MakeSupervisorParams(c).local_law.gains.law, ControlLaw::kIntegral);
+  EXPECT_EQ(ErrorOf("[controller]\nlaw = \"pid\"\n"),
+            "test.toml:2: controller.law: \"pid\" is not one of \"paper\", \"integral\", "
+            "\"super_twisting\", \"adaptive\", \"computed_torque\"");
+  EXPECT_EQ(ErrorOf("\n[controller]\nkd = 0\n"),
+            "test.toml:3: controller.kd: value 0 is outside (0, 10000]");
+  EXPECT_NE(ErrorOf("[controller]\nadaptive_k_max = 5\n").find("adaptive_k_max"),
+            std::string::npos);
+  // Friction stiff enough to make the plant's RK4 step unstable is refused, named.
+  EXPECT_NE(ErrorOf("[plant]\nfriction_viscous = 500000\n").find("RK4 step unstable"),
+            std::string::npos);
+  EXPECT_EQ(ErrorOf("[plant]\nfriction_coulomb = 50\nfriction_viscous = 200\n"), "");
+}
+
+TEST(ConfigTest, PlantEffectsKeys) {
+  const StewartConfig d = ParseConfig("", "d.toml");
+  EXPECT_FALSE(AnyEffect(d.effects));
+  EXPECT_EQ(d.friction.coulomb, 0.0);
+  EXPECT_EQ(d.friction.viscous, 0.0);
+  EXPECT_EQ(d.payload.mass, 0.0);
+  const ScenarioConfig ds = MakeScenarioConfig(d);
+  EXPECT_FALSE(AnyEffect(ds.effects));
+  EXPECT_EQ(ds.plant.friction.coulomb, 0.0);
+  EXPECT_EQ(ds.plant.payload.mass, 0.0);
+  const StewartConfig c = ParseConfig(R"(
+[plant]
+mass_scale = 2.0
+friction_coulomb = 120
+friction_viscous = 300.5
+friction_velocity = 0.002
+payload_mass = 90
+payload_com = [0.1, -0.05, 0.4]
+payload_inertia = [12, 10, 6]
+actuator_bandwidth = 25
+delay_periods = 3
+encoder_resolution = 1e-6
+encoder_noise = 2e-6
+encoder_rate_noise = 1e-4
+noise_seed = 12345678901
+)",
+                                      "e.toml");
+  EXPECT_EQ(c.friction.coulomb, 120.0);
+  EXPECT_EQ(c.friction.viscous, 300.5);
+  EXPECT_EQ(c.friction.velocity_scale, 0.002);
+  EXPECT_EQ(c.payload.mass, 90.0);
+  EXPECT_EQ(c.payload.p_PoPc_P, Eigen::Vector3d(0.1, -0.05, 0.4));
+  EXPECT_EQ(c.payload.inertia_Pc, Eigen::Vector3d(12, 10, 6));
+  EXPECT_EQ(c.effects.actuator_bandwidth, 25.0);
+  EXPECT_EQ(c.effects.delay_periods, 3);
+  EXPECT_EQ(c.effects.encoder_resolution, 1e-6);
+  EXPECT_EQ(c.effects.encoder_noise, 2e-6);
+  EXPECT_EQ(c.effects.encoder_rate_noise, 1e-4);
+  EXPECT_EQ(c.effects.noise_seed, 12345678901u);
+  const ScenarioConfig s = MakeScenarioConfig(c);
+  EXPECT_EQ(s.plant.friction.coulomb, 120.0);
+  EXPECT_EQ(s.plant.friction.velocity_scale, 0.002);
+  EXPECT_EQ(s.plant.payload.mass, 90.0);  // not scaled by mass_scale
+  EXPECT_EQ(s.plant.inertia.mass, 400.0);
+  EXPECT_EQ(s.plant.payload.p_PoPc_P.z(), 0.4);
+  EXPECT_EQ(s.effects.delay_periods, 3);
+  EXPECT_EQ(s.effects.noise_seed, 12345678901u);
+  EXPECT_NO_THROW(ValidatePlantModel(s.plant));
+  EXPECT_TRUE(AnyEffect(s.effects));
+
+  EXPECT_EQ(ErrorOf("[plant]\nfriction_coulomb = -1\n"),
+            "test.toml:2: plant.friction_coulomb: value -1 is outside [0, 100000]");
+  EXPECT_EQ(ErrorOf("[plant]\n\nfriction_viscous = 2e6\n"),
+            "test.toml:3: plant.friction_viscous: value 2e+06 is outside [0, 1e+06]");
+  EXPECT_EQ(ErrorOf("[plant]\nfriction_velocity = 0\n"),
+            "test.toml:2: plant.friction_velocity: value 0 is outside (0, 1]");
+  EXPECT_EQ(ErrorOf("[plant]\npayload_mass = nan\n"),
+            "test.toml:2: plant.payload_mass: value nan is outside [0, 10000]");
+  EXPECT_EQ(ErrorOf("[plant]\npayload_com = [0, 0]\n"),
+            "test.toml:2: plant.payload_com: expected [x, y, z]");
+  EXPECT_EQ(ErrorOf("[plant]\npayload_inertia = [1, -1, 1]\n"),
+            "test.toml:2: plant.payload_inertia: value -1 is outside [0, 100000]");
+  EXPECT_EQ(ErrorOf("[plant]\nactuator_bandwidth = 2e4\n"),
+            "test.toml:2: plant.actuator_bandwidth: value 20000 is outside [0, 10000]");
+  EXPECT_EQ(ErrorOf("[plant]\ndelay_periods = 1001\n"),
+            "test.toml:2: plant.delay_periods: value 1001 is outside [0, 1000]");
+  EXPECT_EQ(ErrorOf("[plant]\ndelay_periods = 2.0\n"),
+            "test.toml:2: plant.delay_periods: expected an integer");
+  EXPECT_EQ(ErrorOf("[plant]\nencoder_resolution = 0.02\n"),
+            "test.toml:2: plant.encoder_resolution: value 0.02 is outside [0, 0.01]");
+  EXPECT_EQ(ErrorOf("[plant]\nencoder_noise = -1e-6\n"),
+            "test.toml:2: plant.encoder_noise: value -1e-06 is outside [0, 0.01]");
+  EXPECT_EQ(ErrorOf("[plant]\nencoder_rate_noise = 2\n"),
+            "test.toml:2: plant.encoder_rate_noise: value 2 is outside [0, 1]");
+  EXPECT_EQ(ErrorOf("[plant]\nnoise_seed = -1\n"),
+            "test.toml:2: plant.noise_seed: value -1 is outside [0, 9223372036854775807]");
+  EXPECT_EQ(ErrorOf("[plant]\nnoise_seed = \"x\"\n"),
+            "test.toml:2: plant.noise_seed: expected an integer");
+  // The shipped paper config lists them all, off.
+  const StewartConfig paper =
+      LoadConfigFile(std::string(STEWART_SOURCE_DIR) + "/deploy/config/paper.toml");
+  EXPECT_FALSE(AnyEffect(paper.effects));
+  EXPECT_EQ(paper.friction.coulomb, 0.0);
+  EXPECT_EQ(paper.friction.viscous, 0.0);
+  EXPECT_EQ(paper.payload.mass, 0.0);
+  // Overrides after parsing are validated too.
+  StewartConfig bad = d;
+  bad.effects.delay_periods = -2;
+  EXPECT_THROW(ValidateConfig(bad, "override"), ConfigError);
+  bad = d;
+  bad.payload.mass = -1.0;
+  EXPECT_THROW(ValidateConfig(bad, "override"), ConfigError);
+}
+
 // The plant's own stalls are excused (own_stall_threshold) only for the simulated platform in
 // real time: min(command_deadline / 2, 10 periods).
 TEST(ConfigTest, OwnStallThresholdOnlyForTheSimulatedPlatformInRealTime) {
