@@ -6,6 +6,7 @@
 #include <cctype>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <optional>
@@ -13,6 +14,8 @@
 #include <sstream>
 #include <utility>
 #include <vector>
+
+#include <Eigen/Eigenvalues>
 
 #include <toml++/toml.h>
 
@@ -223,16 +226,31 @@ void ValidateConfig(const StewartConfig& c, std::string_view origin) {
   }
   if (!(c.dt > 0.0 && c.dt <= 0.01)) fail("plant.dt must be in (0, 0.01] s");
   {
-    // Friction's slope near rest, F_c/v_s + b, acts as a damper on each leg's share of the
-    // moving mass (about a sixth of it, or more); RK4 is stable while dt·slope/m_leg < 2.8.
+    // Friction's slope near rest, F_c/v_s + b, acts as a damper on a leg; RK4 is stable while
+    // dt·slope/m_leg < 2.8, with m_leg = 1/λ_max(J·M⁻¹·Jᵀ) the lightest mass a leg moves (at
+    // the neutral pose, the true platform without its payload: the conservative side).
     const double slope = c.friction.coulomb / c.friction.velocity_scale + c.friction.viscous;
-    const double m_leg = (c.nominal_inertia.mass * c.scaling.mass_scale + c.payload.mass) / 6.0;
-    const double limit = 2.8 * m_leg / c.dt;
+    double limit = std::numeric_limits<double>::infinity();
+    if (slope > 0.0) {
+      RigidBodyInertia true_inertia = c.nominal_inertia;
+      true_inertia.mass *= c.scaling.mass_scale;
+      true_inertia.inertia_P *= c.scaling.inertia_scale;
+      TaskSpaceDynamics d;
+      CalcTaskSpaceDynamics(true_inertia, c.geometry.neutral_pose, Vector6d::Zero(), &d);
+      LegKinematics legs;
+      CalcLegKinematics(c.geometry, c.geometry.neutral_pose, &legs);
+      const Matrix6d J = CalcPoseJacobian(legs);
+      const Matrix6d A = J * d.M.inverse() * J.transpose();
+      const double lambda_max = Eigen::SelfAdjointEigenSolver<Matrix6d>(0.5 * (A + A.transpose()))
+                                    .eigenvalues()
+                                    .maxCoeff();
+      limit = 2.8 / (lambda_max * c.dt);
+    }
     if (slope > limit) {
       std::ostringstream os;
       os << "plant.friction_coulomb / friction_velocity + friction_viscous = " << slope
          << " N·s/m would make the " << c.dt << " s RK4 step unstable; keep it below " << limit
-         << " N·s/m (2.8 × a leg's share of the moving mass / dt)";
+         << " N·s/m (2.8 × the lightest mass a leg moves / dt)";
       fail(os.str());
     }
   }

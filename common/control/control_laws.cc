@@ -64,10 +64,16 @@ SmcOutput CalcIntegral(const ControllerModel& model, const SmcInput& in,
   std::uint8_t next_armed = armed;
   for (int i = 0; i < 6; ++i) {
     if (!is_armed(i)) {
-      // Entering the layer of the paper's surface for the first time: z = −e/Λ, so the
-      // integral surface starts equal to the paper's (a bumpless switch).
-      if (std::abs(out.sliding[i]) <= g.phi[i]) {
-        next[i] = -out.error[i] / g.lambda[i];
+      // Entering the layer of the paper's surface s_p for the first time: z is chosen so the
+      // demand stays what the paper's law asks (a bumpless switch). Inside both layers that
+      // needs s = s_p·(1 − μφ/K): −(Λ+μ)ė − Λμe − K·s/φ = −Λė − K·s_p/φ.
+      const double s_p = out.sliding[i];
+      if (std::abs(s_p) <= g.phi[i]) {
+        const double factor =
+            g.k[i] > 0.0 ? std::clamp(1.0 - mu[i] * g.phi[i] / g.k[i], -1.0, 1.0) : 1.0;
+        next[i] = (factor * s_p - lambda_s[i] * out.error[i] -
+                   (out.sliding[i] - g.lambda[i] * out.error[i])) /
+                  lambda_i[i];
         next_armed = static_cast<std::uint8_t>(next_armed | (1u << i));
       }
     } else if (((integrating >> i) & 1u) != 0 && out.saturated_mask == 0) {
@@ -101,14 +107,20 @@ SmcOutput CalcSuperTwisting(const ControllerModel& model, const SmcInput& in,
       });
   if (!Integrates(dt, out)) return out;
   Vector6d next = w;
+  Vector6d inside = state->twisting_inside;
   std::uint8_t next_armed = armed;
   for (int i = 0; i < 6; ++i) {
     const double s_i = out.sliding[i];
     if (!is_armed(i)) {
-      // Reaching as the paper's law does (w would wind up on the way); on entering the layer
-      // the twisting takes over, from w = 0.
-      if (std::abs(s_i) <= g.phi[i]) {
-        next[i] = 0.0;
+      // Reaching as the paper's law does (w would wind up on the way). Once the axis has been
+      // inside the layer for kTwistingDwell layer time constants φ/K (the paper's law has
+      // settled there, its command is the equivalent control), the twisting takes over with
+      // w such that the command is unchanged: −k₁|s|^½sgn(s) + w = −K·s/φ (a bumpless switch).
+      inside[i] = std::abs(s_i) <= g.phi[i] ? inside[i] + dt : 0.0;
+      const double dwell = g.k[i] > 0.0 ? kTwistingDwell * g.phi[i] / g.k[i] : 0.0;
+      if (std::abs(s_i) <= g.phi[i] && inside[i] >= dwell) {
+        next[i] = -g.k[i] * s_i / g.phi[i] +
+                  g.twisting_k1[i] * std::sqrt(std::abs(s_i)) * ((s_i > 0.0) - (s_i < 0.0));
         next_armed = static_cast<std::uint8_t>(next_armed | (1u << i));
       }
     } else if (out.saturated_mask == 0) {
@@ -116,6 +128,7 @@ SmcOutput CalcSuperTwisting(const ControllerModel& model, const SmcInput& in,
     }
   }
   state->twisting_w = Clamp(next, g.twisting_w_limit);
+  state->twisting_inside = inside;
   state->twisting_armed = next_armed;
   return out;
 }
@@ -124,8 +137,7 @@ SmcOutput CalcAdaptive(const ControllerModel& model, const SmcInput& in,
                        const PoseKinematics* at_pose, double dt, ControlLawState* state) {
   const SmcGains& g = model.gains;
   // K̂ starts at K (and returns there after a Reset).
-  if (!(state->adaptive_k.array() > 0.0).all()) state->adaptive_k = g.k;
-  const Vector6d& k_hat = state->adaptive_k;
+  const Vector6d k_hat = state->adaptive_started ? state->adaptive_k : g.k;
   SmcOutput out = internal::CalcComputedTorque(
       model, in, at_pose, internal::PaperSurface{g},
       [&](const Vector6d&, const Vector6d& e_dot, const Vector6d& s) -> Vector6d {
@@ -145,6 +157,7 @@ SmcOutput CalcAdaptive(const ControllerModel& model, const SmcInput& in,
       next[i] = std::min(std::max(next[i], g.k[i]), g.adaptive_k_max[i]);
     }
     state->adaptive_k = next;
+    state->adaptive_started = true;
   }
   return out;
 }

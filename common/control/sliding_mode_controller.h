@@ -58,7 +58,7 @@ struct SmcGains {
   // The law and its own gains (control_laws.h; the paper's law uses none of them).
   ControlLaw law = ControlLaw::kPaper;
   Vector6d integral_rate = Vector6d::Constant(50.0);     // μ (1/s): the second error pole
-  Vector6d integral_limit = Vector6d::Constant(0.01);    // |z| bound (m·s, rad·s)
+  Vector6d integral_limit = Vector6d::Constant(0.001);   // |z| bound (m·s, rad·s)
   Vector6d twisting_k1 = Vector6d::Constant(6.0);        // k₁ (m^½/s^{3/2}, rad^½/s^{3/2})
   Vector6d twisting_k2 = Vector6d::Constant(20.0);       // k₂ (m/s³, rad/s³)
   Vector6d twisting_w_limit = Vector6d::Constant(20.0);  // |w| bound (m/s², rad/s²)

@@ -9,9 +9,11 @@
 #include <mutex>
 #include <random>
 #include <set>
+#include <sstream>
 #include <stdexcept>
 #include <thread>
 
+#include "common/plant/platform_effects.h"
 #include "common/sim/summary_json.h"
 #include "common/util/json_writer.h"
 
@@ -40,7 +42,8 @@ const std::vector<SweepParameter> kParameters = {
     {"actuator_bandwidth", "Hz", "first-order force lag of the legs (0: none)", false,
      [](StewartConfig* c, double v) { c->effects.actuator_bandwidth = v; }},
     {"delay_periods", "periods", "transport delay between state and applied command", true,
-     [](StewartConfig* c, double v) { c->effects.delay_periods = static_cast<int>(v); }},
+     [](StewartConfig* c, double v) { c->effects.delay_periods = static_cast<int>(v); },
+     kMaxDelayPeriods},
     {"encoder_resolution", "m", "leg-length quantisation step (0: exact)", false,
      [](StewartConfig* c, double v) { c->effects.encoder_resolution = v; }},
     {"encoder_noise", "m", "leg-length noise, standard deviation", false,
@@ -48,7 +51,8 @@ const std::vector<SweepParameter> kParameters = {
     {"encoder_rate_noise", "m/s", "leg-rate noise, standard deviation", false,
      [](StewartConfig* c, double v) { c->effects.encoder_rate_noise = v; }},
     {"noise_seed", "", "seed of the encoder noise", true,
-     [](StewartConfig* c, double v) { c->effects.noise_seed = static_cast<std::uint64_t>(v); }},
+     [](StewartConfig* c, double v) { c->effects.noise_seed = static_cast<std::uint64_t>(v); },
+     9007199254740992.0},  // 2^53: every integer a double holds exactly
     {"friction_coulomb", "N", "Coulomb friction of each leg", false,
      [](StewartConfig* c, double v) { c->friction.coulomb = v; }},
     {"friction_viscous", "N·s/m", "viscous friction of each leg", false,
@@ -160,6 +164,9 @@ SweepRandomAxis ParseSweepRandomAxis(std::string_view text) {
 
 std::vector<SweepCase> MakeSweepCases(const SweepSpec& spec, ControlLaw base_law) {
   if (spec.samples < 1) throw std::invalid_argument("sweep: samples must be >= 1");
+  if (spec.samples > 1 && spec.random.empty()) {
+    throw std::invalid_argument("sweep: samples > 1 needs random axes (--random NAME=lo:hi)");
+  }
   std::set<std::string> seen;
   for (const auto& a : spec.grid) {
     if (!seen.insert(a.name).second) throw std::invalid_argument("sweep: '" + a.name + "' twice");
@@ -167,10 +174,12 @@ std::vector<SweepCase> MakeSweepCases(const SweepSpec& spec, ControlLaw base_law
       throw std::invalid_argument("sweep: unknown parameter '" + a.name + "'");
     }
     if (a.values.empty()) throw std::invalid_argument("sweep: '" + a.name + "' has no values");
+    const SweepParameter* p = FindSweepParameter(a.name);
     for (double v : a.values) {
-      if (FindSweepParameter(a.name)->integer && v != std::floor(v)) {
-        throw std::invalid_argument("sweep: " + a.name + " takes integers, not " +
-                                    std::to_string(v));
+      if (p->integer && !(v == std::floor(v) && v >= 0.0 && v <= p->integer_max)) {
+        std::ostringstream os;
+        os << "sweep: " << a.name << " takes integers in [0, " << p->integer_max << "], not " << v;
+        throw std::invalid_argument(os.str());
       }
     }
   }
@@ -225,61 +234,67 @@ StewartConfig ApplySweepCase(const StewartConfig& base, const SweepCase& sweep_c
   return c;
 }
 
-std::vector<ScenarioConfig> MakeSweepConfigs(const StewartConfig& base,
-                                             const std::vector<SweepCase>& cases) {
-  std::vector<ScenarioConfig> out;
-  out.reserve(cases.size());
-  for (const SweepCase& c : cases) out.push_back(MakeScenarioConfig(ApplySweepCase(base, c)));
-  return out;
+void ValidateSweepCases(const StewartConfig& base, const std::vector<SweepCase>& cases) {
+  for (const SweepCase& c : cases) ApplySweepCase(base, c);
 }
 
-void RunSweep(const std::vector<ScenarioConfig>& configs, const std::vector<SweepCase>& cases,
-              int threads, const std::function<void(const SweepRow&)>& on_row) {
-  if (configs.size() != cases.size()) throw std::invalid_argument("sweep: configs != cases");
+void RunSweep(const StewartConfig& base, const std::vector<SweepCase>& cases, int threads,
+              const std::function<void(const SweepRow&)>& on_row) {
   const std::size_t n = cases.size();
   std::atomic<std::size_t> next{0};
   std::mutex mutex;
   std::condition_variable done_cv;
-  std::map<std::size_t, ScenarioResult> done;  // finished, not yet handed to on_row
+  std::map<std::size_t, SweepRow> done;  // finished, not yet handed to on_row
   auto worker = [&] {
     for (;;) {
       const std::size_t i = next.fetch_add(1);
       if (i >= n) return;
-      ScenarioResult r = RunScenario(configs[i]);
+      SweepRow row;
+      row.sweep_case = cases[i];
+      try {
+        row.config = MakeScenarioConfig(ApplySweepCase(base, cases[i]));
+        row.result = RunScenario(row.config);
+      } catch (const std::exception& e) {
+        row.result = ScenarioResult{};
+        row.result.ok = false;
+        row.result.failure = e.what();
+      }
       {
         std::lock_guard<std::mutex> lock(mutex);
-        done.emplace(i, std::move(r));
+        done.emplace(i, std::move(row));
       }
       done_cv.notify_one();
     }
   };
   std::vector<std::thread> pool;
+  auto stop_and_join = [&] {
+    next.store(n);
+    for (std::thread& t : pool) t.join();
+  };
   const int count =
       std::max(1, std::min<int>(threads, static_cast<int>(std::max<std::size_t>(n, 1))));
-  for (int t = 0; t < count; ++t) pool.emplace_back(worker);
-  // In case order: wait for the next index, hand it over outside the lock. If on_row throws
-  // (an output failed), the workers take no more cases and are joined before it propagates.
+  // In case order: wait for the next index, hand it over outside the lock. If a thread cannot
+  // be started or on_row throws, the workers take no more cases and are joined first.
   try {
+    for (int t = 0; t < count; ++t) pool.emplace_back(worker);
     for (std::size_t emit = 0; emit < n; ++emit) {
       SweepRow row;
       {
         std::unique_lock<std::mutex> lock(mutex);
         done_cv.wait(lock, [&] { return done.count(emit) != 0; });
-        row.result = std::move(done.at(emit));
+        row = std::move(done.at(emit));
         done.erase(emit);
       }
-      row.sweep_case = cases[emit];
       on_row(row);
     }
   } catch (...) {
-    next.store(n);
-    for (std::thread& t : pool) t.join();
+    stop_and_join();
     throw;
   }
-  for (std::thread& t : pool) t.join();
+  stop_and_join();
 }
 
-std::string FormatSweepRowJson(const SweepRow& row, const ScenarioConfig& config) {
+std::string FormatSweepRowJson(const SweepRow& row) {
   JsonWriter w;
   w.BeginObject();
   w.Key("case").Value(static_cast<long long>(row.sweep_case.index));
@@ -287,7 +302,7 @@ std::string FormatSweepRowJson(const SweepRow& row, const ScenarioConfig& config
   w.Key("values").BeginObject();
   for (const auto& [name, value] : row.sweep_case.values) w.Key(name).Value(value);
   w.EndObject();
-  w.Key("summary").Raw(FormatSummaryJson(row.result, config));
+  w.Key("summary").Raw(FormatSummaryJson(row.result, row.config));
   w.EndObject();
   return w.str();
 }
@@ -305,7 +320,7 @@ std::string SweepCsvHeader(const SweepCase& first) {
   return h;
 }
 
-std::string FormatSweepRowCsv(const SweepRow& row, const ScenarioConfig&) {
+std::string FormatSweepRowCsv(const SweepRow& row) {
   const TrackingSummary& s = row.result.summary;
   char buf[64];
   std::string line = std::to_string(row.sweep_case.index) + "," + ToString(row.sweep_case.law);

@@ -28,6 +28,7 @@ struct SweepParameter {
   const char* meaning;
   bool integer;
   void (*apply)(StewartConfig* config, double value);
+  double integer_max = 0.0;  // integer parameters: values in [0, integer_max]
 };
 
 // Every parameter a sweep can vary.
@@ -68,7 +69,8 @@ struct SweepCase {
 
 // The cases in order: law outermost, then the grid (first axis slowest), then the samples.
 // Throws std::invalid_argument for an unknown parameter, a repeated one, an integer
-// parameter given a fraction, samples < 1, or more than 10⁷ cases.
+// parameter given a fraction or a value outside [0, integer_max], samples < 1 (or > 1 without
+// random axes), or more than 10⁷ cases.
 std::vector<SweepCase> MakeSweepCases(const SweepSpec& spec, ControlLaw base_law);
 
 // The base config with the case's law and values; ValidateConfig'd (throws ConfigError
@@ -77,23 +79,26 @@ StewartConfig ApplySweepCase(const StewartConfig& base, const SweepCase& sweep_c
 
 struct SweepRow {
   SweepCase sweep_case;
-  ScenarioResult result;
+  ScenarioConfig config;  // the case's scenario
+  ScenarioResult result;  // a case whose run threw has ok = false and the message as failure
 };
 
-// Runs every case on `threads` worker threads (≥ 1); on_row is called from the calling
-// thread, in case order, as rows complete. Each case's config must already have passed
-// ApplySweepCase (MakeSweepConfigs).
-std::vector<ScenarioConfig> MakeSweepConfigs(const StewartConfig& base,
-                                             const std::vector<SweepCase>& cases);
-void RunSweep(const std::vector<ScenarioConfig>& configs, const std::vector<SweepCase>& cases,
-              int threads, const std::function<void(const SweepRow&)>& on_row);
+// ApplySweepCase on every case, so a bad value stops a sweep before anything runs.
+void ValidateSweepCases(const StewartConfig& base, const std::vector<SweepCase>& cases);
+
+// Runs every case on `threads` worker threads (>= 1), each building its case's scenario from
+// `base` (ApplySweepCase, MakeScenarioConfig) and running it; on_row is called from the
+// calling thread, in case order, as rows complete. If on_row throws, the workers stop taking
+// cases and are joined before the exception propagates.
+void RunSweep(const StewartConfig& base, const std::vector<SweepCase>& cases, int threads,
+              const std::function<void(const SweepRow&)>& on_row);
 
 // One JSON object per row (a line of JSON Lines): the case, the law, its values, and the
 // JSON summary's metrics (rms_error, max_error per axis, peak_leg_force,
 // force_total_variation_per_s, saturated_steps, ...).
-std::string FormatSweepRowJson(const SweepRow& row, const ScenarioConfig& config);
+std::string FormatSweepRowJson(const SweepRow& row);
 // CSV: a header naming the swept parameters, then one line per row.
 std::string SweepCsvHeader(const SweepCase& first);
-std::string FormatSweepRowCsv(const SweepRow& row, const ScenarioConfig& config);
+std::string FormatSweepRowCsv(const SweepRow& row);
 
 }  // namespace stewart

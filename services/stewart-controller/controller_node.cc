@@ -198,11 +198,15 @@ class ControllerNode {
       }
       const SmcInput in{FromIdl6(state.pose), FromIdl6(state.pose_dot), r.pose, r.pose_dot,
                         r.pose_ddot};
-      // A law's state (integral, twisting, adaptive gain) lives only while its commands drive
-      // the legs on consecutive states: anything else (the plant's own law, brakes, a gap)
-      // starts it afresh, as stewart-sim's loop starts at its first step.
-      if (!have_law_seq_ || state.seq != law_seq_ + 1 ||
-          state.force_source != stewart_msg_FORCE_CONTROLLER) {
+      // A law's state (integral, twisting, adaptive gain) lives while a controller drives the
+      // legs: the brakes, the plant's own law parking, a state from the past or a gap of more
+      // than kLawGap states start it afresh, as stewart-sim's loop starts at its first step.
+      // A ride-through tick (one late answer) keeps it: the learned integral would otherwise
+      // be lost for a transient. A hot standby computes on the same states as the primary,
+      // so its state follows the primary's and a failover is bumpless.
+      const bool driven = state.force_source == stewart_msg_FORCE_CONTROLLER ||
+                          state.force_source == stewart_msg_FORCE_RIDE_THROUGH;
+      if (!have_law_seq_ || state.seq <= law_seq_ || state.seq - law_seq_ > kLawGap || !driven) {
         law_state_.Reset();
       }
       law_seq_ = state.seq;
@@ -252,6 +256,7 @@ class ControllerNode {
   StopSignal* stop_;
   ControllerRunStats* stats_;
   ControllerModel model_;
+  static constexpr uint64_t kLawGap = 50;  // states (50 ms at 1 kHz)
   ControlLawState law_state_;
   uint64_t law_seq_ = 0;
   bool have_law_seq_ = false;

@@ -86,7 +86,16 @@ int Run(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
-  if (*sweep.app) return sweep.Run();
+  if (*sweep.app) {
+    for (const CLI::Option* opt : app.get_options()) {
+      if (opt->count() > 0) {
+        spdlog::error("{} is an option of the single run; give a sweep's options after 'sweep'",
+                      opt->get_name());
+        return 2;
+      }
+    }
+    return sweep.Run();
+  }
   if (quiet) spdlog::set_level(spdlog::level::warn);
 
   stewart::StewartConfig config =

@@ -106,21 +106,10 @@ std::string Quote(const std::string& s) {
 }
 
 // Error against each numeric swept parameter, one series per law, and the distribution of
-// the heave RMS error over the cases; PNGs in dir.
-void Plot(const std::string& dir, const std::vector<SweepRow>& rows,
-          const std::vector<ScenarioConfig>& configs) {
-  std::filesystem::create_directories(dir);
-  const std::string csv = dir + "/sweep.csv";
-  {
-    Output out(csv);
-    out.Line(SweepCsvHeader(rows.front().sweep_case));
-    for (const SweepRow& r : rows) {
-      out.Line(FormatSweepRowCsv(r, configs[static_cast<std::size_t>(r.sweep_case.index)]));
-    }
-  }
-  std::set<std::string> laws;
-  for (const SweepRow& r : rows) laws.insert(ToString(r.sweep_case.law));
-  const std::size_t n_values = rows.front().sweep_case.values.size();
+// the heave RMS error over the cases; PNGs in dir, from the CSV (dir/sweep.csv) the run wrote.
+void Plot(const std::string& dir, const std::string& csv, const SweepCase& first,
+          const std::set<std::string>& laws) {
+  const std::size_t n_values = first.values.size();
   const std::size_t first_metric = 2 + n_values + 2;  // case, law, values..., ok: 1-based next
   std::ostringstream gp;
   gp << "# Written by stewart-sim sweep; run with: gnuplot sweep.gp\n"
@@ -139,7 +128,7 @@ void Plot(const std::string& dir, const std::vector<SweepRow>& rows,
   };
   const char* axes[] = {"x", "y", "z"};
   for (std::size_t v = 0; v < n_values; ++v) {
-    const std::string& name = rows.front().sweep_case.values[v].first;
+    const std::string& name = first.values[v].first;
     for (int a = 0; a < 3; ++a) {
       gp << "set output " << Quote(dir + "/sweep-" + name + "-rms-" + axes[a] + ".png") << "\n"
          << "set title " << Quote(std::string("RMS tracking error ") + axes[a] + " vs " + name)
@@ -152,12 +141,12 @@ void Plot(const std::string& dir, const std::vector<SweepRow>& rows,
      << "\nset title 'Distribution of the heave RMS error over the cases'\n"
      << "set xlabel 'RMS error z (mm)'\nset ylabel 'cases'\nset style fill solid 0.4\n"
      << "bin(v) = 10**(floor(log10(v)*10)/10.0)\nplot ";
-  bool first = true;
+  bool first_law = true;
   for (const std::string& law : laws) {
-    gp << (first ? "" : ", ") << "data using (strcol(2) eq " << Quote(law) << " && $"
+    gp << (first_law ? "" : ", ") << "data using (strcol(2) eq " << Quote(law) << " && $"
        << 3 + n_values << " == 1 ? bin($" << first_metric + 2 << "*1e3) : NaN):(1) smooth "
        << "frequency with boxes title " << Quote(law);
-    first = false;
+    first_law = false;
   }
   gp << "\nunset output\n";
   RunGnuplotScript(dir + "/sweep.gp", gp.str());
@@ -221,13 +210,19 @@ int SweepCommand::Run() const {
   spec.seed = o.seed;
   const std::vector<SweepCase> cases = MakeSweepCases(spec, base.gains.law);
   // Every case validated before any runs: a bad value stops the sweep with its case named.
-  const std::vector<ScenarioConfig> configs = MakeSweepConfigs(base, cases);
+  ValidateSweepCases(base, cases);
   const int threads = o.threads > 0
                           ? o.threads
                           : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
 
-  Output jsonl(o.jsonl_path), csv(o.csv_path), markdown(o.markdown_path);
+  // The figures are drawn from a CSV written as the rows come (nothing kept in memory).
+  const std::string plot_csv = o.plot_dir.empty() ? "" : o.plot_dir + "/sweep.csv";
+  if (!o.plot_dir.empty()) std::filesystem::create_directories(o.plot_dir);
+  Output jsonl(o.jsonl_path), csv(o.csv_path), markdown(o.markdown_path), plot_rows(plot_csv);
   if (csv) csv.Line(SweepCsvHeader(cases.front()));
+  if (plot_rows) plot_rows.Line(SweepCsvHeader(cases.front()));
+  std::set<std::string> laws;
+  for (const SweepCase& c : cases) laws.insert(ToString(c.law));
   if (markdown) {
     markdown.Line(
         "| case | law | values | RMS error x y z (µm) / roll pitch yaw (µrad) | max error "
@@ -236,16 +231,15 @@ int SweepCommand::Run() const {
   }
   const bool progress = !o.quiet && isatty(STDERR_FILENO) != 0;
   spdlog::info("sweep: {} cases of {:.1f} s on {} threads", cases.size(), base.duration, threads);
-  std::vector<SweepRow> rows;
   std::int64_t failed = 0;
   const auto start = std::chrono::steady_clock::now();
-  RunSweep(configs, cases, threads, [&](const SweepRow& row) {
-    const ScenarioConfig& config = configs[static_cast<std::size_t>(row.sweep_case.index)];
+  RunSweep(base, cases, threads, [&](const SweepRow& row) {
     if (!row.result.ok) ++failed;
-    jsonl.Line(FormatSweepRowJson(row, config));
-    csv.Line(FormatSweepRowCsv(row, config));
+    jsonl.Line(FormatSweepRowJson(row));
+    const std::string csv_row = FormatSweepRowCsv(row);
+    csv.Line(csv_row);
+    plot_rows.Line(csv_row);
     markdown.Line(MarkdownRow(row));
-    if (!o.plot_dir.empty()) rows.push_back(row);
     if (progress) {
       const double elapsed =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -264,9 +258,12 @@ int SweepCommand::Run() const {
   spdlog::info("sweep: {} cases in {:.2f} s on {} threads: {:.1f} cases/s, {:.0f}x real time",
                cases.size(), elapsed, threads, static_cast<double>(cases.size()) / elapsed,
                simulated / elapsed);
-  if (failed > 0)
-    spdlog::warn("sweep: {} of {} cases stopped early (see their rows)", failed, cases.size());
-  if (!o.plot_dir.empty()) Plot(o.plot_dir, rows, configs);
+  if (!o.plot_dir.empty()) Plot(o.plot_dir, plot_csv, cases.front(), laws);
+  if (failed > 0) {
+    // As stewart-sim's own exit for a run that stopped early: the rows say which and why.
+    spdlog::error("sweep: {} of {} cases stopped early (see their rows)", failed, cases.size());
+    return 3;
+  }
   return 0;
 }
 

@@ -50,18 +50,59 @@ Vector6d PlantAcceleration(const ControllerModel& c, const SmcInput& in, const V
   return CalcPoseAcceleration(plant, PlantState{in.pose, in.pose_dot}, forces, ExternalWrench{});
 }
 
-TEST(ControlLawsTest, ThePaperLawIsCalcSlidingModeControlBitForBit) {
+// stewart-sim hands the law the sensing's IK and J's LU (the at_pose overload); the controller
+// service computes them itself: the two give the same forces bit for bit, for every law, and
+// the paper's law is CalcSlidingModeControl.
+TEST(ControlLawsTest, PrecomputedKinematicsGiveTheSameForcesBitForBit) {
   std::mt19937 rng(60);
-  const ControllerModel c = Model(ControlLaw::kPaper);
-  ControlLawState state;
-  for (int n = 0; n < 200; ++n) {
-    const SmcInput in = RandomInput(rng);
-    const SmcOutput a = CalcControlLaw(c, in, 1e-3, &state);
-    const SmcOutput b = CalcSlidingModeControl(c, in);
-    EXPECT_EQ(a.leg_forces, b.leg_forces);
-    EXPECT_EQ(a.sliding, b.sliding);
+  for (ControlLaw law : kAllLaws) {
+    const ControllerModel c = Model(law);
+    ControlLawState a_state, b_state;
+    a_state.integral_armed = b_state.integral_armed = 0x3f;
+    for (int n = 0; n < 200; ++n) {
+      const SmcInput in = RandomInput(rng);
+      PoseKinematics at_pose;
+      CalcPoseKinematics(c.geometry, in.pose, &at_pose);
+      const SmcOutput a = CalcControlLaw(c, in, at_pose, 1e-3, &a_state);
+      const SmcOutput b = CalcControlLaw(c, in, 1e-3, &b_state);
+      ASSERT_EQ(a.status, SmcStatus::kOk);
+      EXPECT_EQ(a.leg_forces, b.leg_forces) << ToString(law);
+      EXPECT_EQ(a.sliding, b.sliding) << ToString(law);
+      if (law == ControlLaw::kPaper) {
+        EXPECT_EQ(a.leg_forces, CalcSlidingModeControl(c, in).leg_forces);
+      }
+    }
+    EXPECT_EQ(a_state.integral_e, b_state.integral_e);
+    EXPECT_EQ(a_state.twisting_w, b_state.twisting_w);
   }
-  EXPECT_EQ(state.integral_e, Vector6d::Zero());
+}
+
+// Arming is bumpless: the step on which the integral law (or the twisting) takes over from
+// the paper's law asks for the same forces as the paper's law would have, on the same input.
+TEST(ControlLawsTest, TakingOverFromThePaperLawDoesNotJumpTheForces) {
+  std::mt19937 rng(69);
+  for (ControlLaw law : {ControlLaw::kIntegral, ControlLaw::kSuperTwisting}) {
+    const ControllerModel c = Model(law);
+    const ControllerModel paper = Model(ControlLaw::kPaper);
+    int armed = 0;
+    for (int n = 0; n < 200; ++n) {
+      const SmcInput in = RandomInput(rng, 1e-4);  // inside the layer on most axes
+      ControlLawState state;
+      // Inside the layer long enough: this step arms every axis that is inside.
+      state.twisting_inside.setConstant(1.0);
+      CalcControlLaw(c, in, 1e-3, &state);
+      const std::uint8_t mask =
+          law == ControlLaw::kIntegral ? state.integral_armed : state.twisting_armed;
+      if (mask != 0x3f) continue;  // an axis outside: not this test's case
+      ++armed;
+      // The next step, same input: the new law's forces equal the paper's.
+      const SmcOutput next = CalcControlLaw(c, in, 1e-3, &state);
+      const SmcOutput reference = CalcSlidingModeControl(paper, in);
+      EXPECT_LT((next.leg_forces - reference.leg_forces).cwiseAbs().maxCoeff(), 1e-6)
+          << ToString(law);
+    }
+    EXPECT_GT(armed, 50) << ToString(law);
+  }
 }
 
 // Every law, on the nominal model, tracks the paper's reference after its transient.
@@ -95,7 +136,7 @@ TEST(ControlLawsTest, OutsideTheLayerTheSlidingVariableDecreases) {
       const SmcInput in = RandomInput(rng, 0.1);  // |s| mostly ≫ φ
       ControlLawState state;
       state.integral_armed = 0x3f;  // the integral surface live on every axis
-      state.integral_e = testing::RandomVector(rng, 0.005);
+      state.integral_e = testing::RandomVector(rng, 0.0005);  // within integral_limit
       const ControlLawState before = state;
       const SmcOutput out = CalcControlLaw(c, in, 1e-3, &state);
       ASSERT_EQ(out.status, SmcStatus::kOk);
@@ -232,13 +273,17 @@ TEST(ControlLawsTest, AntiWindupHoldsTheIntegralsAtSaturation) {
     c.gains.leg_force_limit = 50.0;  // far below the holding force: every step saturates
     ControlLawState state;
     state.integral_armed = state.twisting_armed = 0x3f;
-    state.integral_e = testing::RandomVector(rng, 0.001);
+    // Small enough that every axis stays inside its layer (Λμ·z ≪ φ): held for saturation.
+    state.integral_e = testing::RandomVector(rng, 1e-6);
     state.twisting_w = testing::RandomVector(rng, 1.0);
     const ControlLawState before = state;
     for (int n = 0; n < 100; ++n) {
-      const SmcOutput out = CalcControlLaw(c, RandomInput(rng, 1e-5), 1e-3, &state);
+      const SmcOutput out = CalcControlLaw(c, RandomInput(rng, 1e-6), 1e-3, &state);
       ASSERT_EQ(out.status, SmcStatus::kOk);
       ASSERT_NE(out.saturated_mask, 0);
+      if (law == ControlLaw::kIntegral) {
+        ASSERT_TRUE((out.sliding.cwiseAbs().array() <= c.gains.phi.array()).all());
+      }
       EXPECT_LE(out.leg_forces.cwiseAbs().maxCoeff(), 50.0);
     }
     EXPECT_EQ(state.integral_e, before.integral_e) << ToString(law);
@@ -321,6 +366,9 @@ TEST(ControlLawsTest, NonFiniteInputNeverReachesALegForceOrTheState) {
       EXPECT_TRUE(out.leg_forces.allFinite());
       EXPECT_EQ(state.integral_e, before.integral_e);
       EXPECT_EQ(state.twisting_w, before.twisting_w);
+      EXPECT_EQ(state.twisting_inside, before.twisting_inside);
+      EXPECT_EQ(state.adaptive_k, before.adaptive_k);
+      EXPECT_EQ(state.adaptive_started, before.adaptive_started);
     }
     EXPECT_TRUE(state.integral_e.allFinite() && state.twisting_w.allFinite() &&
                 state.adaptive_k.allFinite());

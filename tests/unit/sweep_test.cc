@@ -76,6 +76,15 @@ TEST(SweepTest, RejectsBadSpecs) {
   EXPECT_THROW(MakeSweepCases(spec, ControlLaw::kPaper), std::invalid_argument);  // twice
   spec.grid = {ParseSweepGridAxis("delay_periods=0,1.5")};
   EXPECT_THROW(MakeSweepCases(spec, ControlLaw::kPaper), std::invalid_argument);  // integer
+  for (const char* out_of_range :
+       {"delay_periods=1e10", "delay_periods=-1", "noise_seed=-1", "noise_seed=1e300"}) {
+    spec.grid = {ParseSweepGridAxis(out_of_range)};
+    EXPECT_THROW(MakeSweepCases(spec, ControlLaw::kPaper), std::invalid_argument) << out_of_range;
+  }
+  spec.grid = {ParseSweepGridAxis("k=1,2")};
+  spec.samples = 3;  // samples without random axes
+  EXPECT_THROW(MakeSweepCases(spec, ControlLaw::kPaper), std::invalid_argument);
+  spec.samples = 1;
   spec.grid = {};
   spec.random = {ParseSweepRandomAxis("k=1:2")};
   spec.samples = 0;
@@ -142,12 +151,12 @@ TEST(SweepTest, RowsDoNotDependOnTheThreadCount) {
   spec.random = {ParseSweepRandomAxis("encoder_noise=0:1e-6")};
   spec.samples = 2;
   const std::vector<SweepCase> cases = MakeSweepCases(spec, base.gains.law);
-  const std::vector<ScenarioConfig> configs = MakeSweepConfigs(base, cases);
+  ValidateSweepCases(base, cases);
   auto run = [&](int threads) {
     std::vector<std::string> rows;
-    RunSweep(configs, cases, threads, [&](const SweepRow& row) {
+    RunSweep(base, cases, threads, [&](const SweepRow& row) {
       EXPECT_EQ(row.sweep_case.index, static_cast<std::int64_t>(rows.size()));
-      rows.push_back(FormatSweepRowJson(row, configs[rows.size()]));
+      rows.push_back(FormatSweepRowJson(row));
     });
     return rows;
   };
@@ -155,6 +164,31 @@ TEST(SweepTest, RowsDoNotDependOnTheThreadCount) {
   ASSERT_EQ(one.size(), cases.size());
   EXPECT_EQ(run(3), one);
   EXPECT_NE(one[0], one[1]);  // the noise draw differs between samples
+}
+
+// A failing output stops the sweep cleanly (workers joined, the exception out); a case whose
+// config cannot be built becomes a failed row, not a crash.
+TEST(SweepTest, AThrowingOutputStopsTheWorkersAndAFailingCaseIsARow) {
+  StewartConfig base = DefaultConfig();
+  base.duration = 0.2;
+  base.metrics_start = 0.0;
+  SweepSpec spec;
+  spec.grid = {ParseSweepGridAxis("k=1:20:40")};
+  const std::vector<SweepCase> cases = MakeSweepCases(spec, base.gains.law);
+  int seen = 0;
+  EXPECT_THROW(RunSweep(base, cases, 2,
+                        [&](const SweepRow&) {
+                          if (++seen == 3) throw std::runtime_error("disk full");
+                        }),
+               std::runtime_error);
+  EXPECT_EQ(seen, 3);
+  std::vector<SweepCase> bad = {cases[0]};
+  bad[0].values = {{"mass_scale", -1.0}};
+  std::vector<SweepRow> rows;
+  RunSweep(base, bad, 1, [&](const SweepRow& row) { rows.push_back(row); });
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_FALSE(rows[0].result.ok);
+  EXPECT_NE(rows[0].result.failure.find("mass_scale"), std::string::npos);
 }
 
 }  // namespace
