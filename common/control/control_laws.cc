@@ -9,10 +9,6 @@
 namespace stewart {
 namespace {
 
-Vector6d Saturate(const Vector6d& s, const Vector6d& phi) {
-  return s.cwiseQuotient(phi).cwiseMax(-1.0).cwiseMin(1.0);
-}
-
 Vector6d Clamp(const Vector6d& v, const Vector6d& limit) {
   return v.cwiseMax(-limit).cwiseMin(limit);
 }
@@ -142,7 +138,7 @@ SmcOutput CalcAdaptive(const ControllerModel& model, const SmcInput& in,
       model, in, at_pose, internal::PaperSurface{g},
       [&](const Vector6d&, const Vector6d& e_dot, const Vector6d& s) -> Vector6d {
         return in.pose_ddot_ref - g.lambda.cwiseProduct(e_dot) -
-               k_hat.cwiseProduct(Saturate(s, g.phi));
+               k_hat.cwiseProduct(CalcSaturation(s, g.phi));
       });
   if (Integrates(dt, out)) {
     Vector6d next = k_hat;

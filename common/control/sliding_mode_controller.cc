@@ -73,6 +73,10 @@ const char* ToString(SmcStatus status) {
   return "unknown";
 }
 
+Vector6d CalcSaturation(const Vector6d& s, const Vector6d& phi) {
+  return s.cwiseQuotient(phi).cwiseMax(-1.0).cwiseMin(1.0);
+}
+
 Vector6d CalcSwitching(const SmcGains& gains, const Vector6d& s) {
   Vector6d sw;
   switch (gains.switching) {
@@ -80,7 +84,7 @@ Vector6d CalcSwitching(const SmcGains& gains, const Vector6d& s) {
       for (int i = 0; i < 6; ++i) sw[i] = (s[i] > 0.0) ? 1.0 : (s[i] < 0.0 ? -1.0 : 0.0);
       break;
     case SwitchingFunction::kSaturation:
-      sw = s.cwiseQuotient(gains.phi).cwiseMax(-1.0).cwiseMin(1.0);
+      sw = CalcSaturation(s, gains.phi);
       break;
     case SwitchingFunction::kSmooth:
       sw = s / (s.norm() + gains.smooth_delta);

@@ -103,6 +103,10 @@ struct SmcOutput {
 // One control step; a pure function of its inputs.
 SmcOutput CalcSlidingModeControl(const ControllerModel& model, const SmcInput& input);
 
+// sat(s_i/φ_i) = clamp(s_i/φ_i, −1, 1) per axis: the boundary layer of kSaturation and of
+// the laws of control_laws.h.
+Vector6d CalcSaturation(const Vector6d& s, const Vector6d& phi);
+
 // The switching function alone (for tests and analysis).
 Vector6d CalcSwitching(const SmcGains& gains, const Vector6d& s);
 

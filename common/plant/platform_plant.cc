@@ -7,7 +7,6 @@
 #include <Eigen/Cholesky>
 
 #include "common/kinematics/kinematics.h"
-#include "common/math/lu6.h"
 #include "common/math/rotation.h"
 
 namespace stewart {
@@ -180,10 +179,11 @@ LegMeasurement MeasureLegs(const PlatformGeometry& geometry, const PlantState& s
 
 namespace {
 
-bool PoseRateAt(const LegKinematics& legs, const Vector6d& leg_rates, Vector6d* pose_dot) {
-  Lu6 lu;
-  if (!(lu.Factor(CalcPoseJacobian(legs)) >= kSingularPivotRatio)) return false;
-  *pose_dot = lu.Solve(leg_rates);
+// Ṗ = J⁻¹·L̇ from J's factors at the pose; false when J is singular or the result is not
+// finite.
+bool SolvePoseRate(const PoseKinematics& k, const Vector6d& leg_rates, Vector6d* pose_dot) {
+  if (!(k.pivot_ratio >= kSingularPivotRatio)) return false;
+  *pose_dot = k.lu_J.Solve(leg_rates);
   return pose_dot->allFinite();
 }
 
@@ -191,9 +191,9 @@ bool PoseRateAt(const LegKinematics& legs, const Vector6d& leg_rates, Vector6d* 
 
 bool CalcPoseRateFromLegRates(const PlatformGeometry& geometry, const Vector6d& pose,
                               const Vector6d& leg_rates, Vector6d* pose_dot) {
-  LegKinematics legs;
-  CalcLegKinematics(geometry, pose, &legs);
-  return PoseRateAt(legs, leg_rates, pose_dot);
+  PoseKinematics k;
+  CalcPoseKinematics(geometry, pose, &k);
+  return SolvePoseRate(k, leg_rates, pose_dot);
 }
 
 SensedState SensePlatform(const PlatformGeometry& geometry, const LegMeasurement& legs,
@@ -208,9 +208,7 @@ SensedState SensePlatform(const PlatformGeometry& geometry, const LegMeasurement
   if (sensed.fk.status != FkStatus::kOk) return sensed;
   sensed.pose = sensed.fk.pose;
   FactorPoseJacobian(k);
-  if (!(k->pivot_ratio >= kSingularPivotRatio) || !legs.rate.allFinite()) return sensed;
-  sensed.pose_dot = k->lu_J.Solve(legs.rate);
-  sensed.valid = sensed.pose_dot.allFinite();
+  sensed.valid = legs.rate.allFinite() && SolvePoseRate(*k, legs.rate, &sensed.pose_dot);
   return sensed;
 }
 

@@ -105,6 +105,9 @@ bool WriteSummaryFile(const std::string& path, const std::string& text);
 // or -1 when it could not be started or did not exit normally (gnuplot for the plots).
 int RunProgram(const std::vector<std::string>& argv);
 
+// A string as a gnuplot single-quoted literal ('' for each ').
+std::string GnuplotQuote(const std::string& s);
+
 // Writes a gnuplot script to `path` and runs gnuplot on it; throws std::runtime_error naming
 // the script (or asking for gnuplot-nox) when either fails.
 void RunGnuplotScript(const std::string& path, const std::string& script);

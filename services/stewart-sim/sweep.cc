@@ -99,12 +99,6 @@ std::string MarkdownRow(const SweepRow& row) {
   return os.str();
 }
 
-std::string Quote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("''") : std::string(1, c);
-  return out + "'";
-}
-
 // Error against each numeric swept parameter, one series per law, and the distribution of
 // the heave RMS error over the cases; PNGs in dir, from the CSV (dir/sweep.csv) the run wrote.
 void Plot(const std::string& dir, const std::string& csv, const SweepCase& first,
@@ -116,13 +110,14 @@ void Plot(const std::string& dir, const std::string& csv, const SweepCase& first
      << "set datafile separator ','\nset datafile columnheaders\n"
      << "set terminal pngcairo size 1200,800 font 'DejaVu Sans,11' noenhanced\n"
      << "set grid\nset key outside right top\nset logscale y\n"
-     << "data = " << Quote(csv) << "\n";
+     << "data = " << GnuplotQuote(csv) << "\n";
   auto series = [&](std::size_t x_col, std::size_t y_col) {
     std::string s;
     for (const std::string& law : laws) {
       s += (s.empty() ? "" : ", ") + std::string("data using ") + std::to_string(x_col) +
-           ":(strcol(2) eq " + Quote(law) + " && $" + std::to_string(3 + n_values) + " == 1 ? $" +
-           std::to_string(y_col) + "*1e3 : NaN) with points pt 7 ps 0.8 title " + Quote(law);
+           ":(strcol(2) eq " + GnuplotQuote(law) + " && $" + std::to_string(3 + n_values) +
+           " == 1 ? $" + std::to_string(y_col) + "*1e3 : NaN) with points pt 7 ps 0.8 title " +
+           GnuplotQuote(law);
     }
     return s;
   };
@@ -130,22 +125,25 @@ void Plot(const std::string& dir, const std::string& csv, const SweepCase& first
   for (std::size_t v = 0; v < n_values; ++v) {
     const std::string& name = first.values[v].first;
     for (int a = 0; a < 3; ++a) {
-      gp << "set output " << Quote(dir + "/sweep-" + name + "-rms-" + axes[a] + ".png") << "\n"
-         << "set title " << Quote(std::string("RMS tracking error ") + axes[a] + " vs " + name)
-         << "\nset xlabel " << Quote(name) << "\nset ylabel 'RMS error (mm)'\n"
+      gp << "set output " << GnuplotQuote(dir + "/sweep-" + name + "-rms-" + axes[a] + ".png")
+         << "\n"
+         << "set title "
+         << GnuplotQuote(std::string("RMS tracking error ") + axes[a] + " vs " + name)
+         << "\nset xlabel " << GnuplotQuote(name) << "\nset ylabel 'RMS error (mm)'\n"
          << "plot " << series(3 + v, first_metric + static_cast<std::size_t>(a)) << "\n";
     }
   }
   // Distribution over the cases: the heave RMS error in log-spaced bins, per law.
-  gp << "unset logscale y\nset logscale x\nset output " << Quote(dir + "/sweep-distribution.png")
+  gp << "unset logscale y\nset logscale x\nset output "
+     << GnuplotQuote(dir + "/sweep-distribution.png")
      << "\nset title 'Distribution of the heave RMS error over the cases'\n"
      << "set xlabel 'RMS error z (mm)'\nset ylabel 'cases'\nset style fill solid 0.4\n"
      << "bin(v) = 10**(floor(log10(v)*10)/10.0)\nplot ";
   bool first_law = true;
   for (const std::string& law : laws) {
-    gp << (first_law ? "" : ", ") << "data using (strcol(2) eq " << Quote(law) << " && $"
+    gp << (first_law ? "" : ", ") << "data using (strcol(2) eq " << GnuplotQuote(law) << " && $"
        << 3 + n_values << " == 1 ? bin($" << first_metric + 2 << "*1e3) : NaN):(1) smooth "
-       << "frequency with boxes title " << Quote(law);
+       << "frequency with boxes title " << GnuplotQuote(law);
     first_law = false;
   }
   gp << "\nunset output\n";

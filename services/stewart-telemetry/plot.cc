@@ -18,12 +18,6 @@ namespace {
 constexpr int kPose = 3, kRef = 9, kError = 15, kSliding = 21, kCommand = 27, kLegLength = 39;
 constexpr int kHasRef = 45, kHasStatus = 46, kHasCommand = 47;
 
-std::string Quote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("''") : std::string(1, c);
-  return out + "'";
-}
-
 }  // namespace
 
 std::vector<std::string> PlotRun(const std::vector<JoinedRow>& rows,
@@ -39,7 +33,7 @@ std::vector<std::string> PlotRun(const std::vector<JoinedRow>& rows,
      << "set datafile separator ','\nset datafile columnheaders\n"
      << "set terminal pngcairo size 1400,900 font 'DejaVu Sans,11' noenhanced\n"
      << "set grid\nset key outside right top\n"
-     << "data = " << Quote(csv) << "\n";
+     << "data = " << GnuplotQuote(csv) << "\n";
   // Mode changes and faults as labelled dashed lines (the first entry is the initial mode).
   std::ostringstream marks;
   for (std::size_t i = 1; i < modes.size(); ++i) {
@@ -50,7 +44,7 @@ std::vector<std::string> PlotRun(const std::vector<JoinedRow>& rows,
           << ", graph 1 nohead dt 2 lw 1.5 lc rgb '" << (fault ? "red" : "gray40") << "'\n";
     char faults[32] = "";
     if (fault) std::snprintf(faults, sizeof faults, " (faults 0x%x)", m.fault_bits);
-    marks << "set label " << Quote(name + faults) << " at " << m.platform_time
+    marks << "set label " << GnuplotQuote(name + faults) << " at " << m.platform_time
           << ", graph 0.98 rotate by 90 right offset -0.8,0 font ',9' tc rgb '"
           << (fault ? "red" : "gray30") << "'\n";
   }
@@ -60,7 +54,7 @@ std::vector<std::string> PlotRun(const std::vector<JoinedRow>& rows,
   auto figure = [&](const std::string& name) {
     const std::string png = dir + "/" + prefix + "_" + name + ".png";
     pngs.push_back(png);
-    gp << "\nset output " << Quote(png) << "\n";
+    gp << "\nset output " << GnuplotQuote(png) << "\n";
   };
   auto col = [](int c) { return "$" + std::to_string(c); };
   auto bare = [&](int c) { return "(" + col(c) + ")"; };
@@ -71,10 +65,10 @@ std::vector<std::string> PlotRun(const std::vector<JoinedRow>& rows,
 
   // 1. Reference and actual x, y, z.
   figure("position");
-  gp << "set multiplot layout 3,1 title " << Quote(title + ": reference and actual position")
+  gp << "set multiplot layout 3,1 title " << GnuplotQuote(title + ": reference and actual position")
      << "\n";
   for (int i = 0; i < 3; ++i) {
-    gp << clear << mark_text << "set ylabel " << Quote(std::string(axes[i]) + " (m)") << "\n"
+    gp << clear << mark_text << "set ylabel " << GnuplotQuote(std::string(axes[i]) + " (m)") << "\n"
        << (i == 2 ? "set xlabel 'platform time (s)'\n" : "unset xlabel\n")
        << "plot data using 1:" << when(kHasRef, col(kRef + i))
        << " with lines lw 2 dt 2 lc rgb 'black' title 'reference', "
@@ -88,20 +82,20 @@ std::vector<std::string> PlotRun(const std::vector<JoinedRow>& rows,
     figure(name);
     const std::string range =
         from > 0 ? "set xrange [" + std::to_string(from) + ":*]\n" : "set xrange [*:*]\n";
-    gp << "set multiplot layout 2,1 title " << Quote(title + ": tracking error e = P - P_d" + what)
-       << "\n"
+    gp << "set multiplot layout 2,1 title "
+       << GnuplotQuote(title + ": tracking error e = P - P_d" + what) << "\n"
        << range << clear << mark_text << "unset xlabel\nset ylabel 'position error (mm)'\n"
        << "plot ";
     for (int i = 0; i < 3; ++i) {
       gp << (i ? ", " : "") << "data using 1:" << when(kHasStatus, col(kError + i) + "*1000")
-         << " with lines lw 1.5 title " << Quote(std::string("e ") + axes[i]);
+         << " with lines lw 1.5 title " << GnuplotQuote(std::string("e ") + axes[i]);
     }
     gp << "\n"
        << clear << mark_text
        << "set xlabel 'platform time (s)'\nset ylabel 'angle error (mrad)'\nplot ";
     for (int i = 3; i < 6; ++i) {
       gp << (i > 3 ? ", " : "") << "data using 1:" << when(kHasStatus, col(kError + i) + "*1000")
-         << " with lines lw 1.5 title " << Quote(std::string("e ") + axes[i]);
+         << " with lines lw 1.5 title " << GnuplotQuote(std::string("e ") + axes[i]);
     }
     gp << "\nunset multiplot\nset xrange [*:*]\n";
   };
@@ -128,8 +122,8 @@ std::vector<std::string> PlotRun(const std::vector<JoinedRow>& rows,
   };
   for (const Six& f : six) {
     figure(f.name);
-    gp << clear << mark_text << "set title " << Quote(f.title) << "\nset ylabel " << Quote(f.ylabel)
-       << "\nset xlabel 'platform time (s)'\nplot ";
+    gp << clear << mark_text << "set title " << GnuplotQuote(f.title) << "\nset ylabel "
+       << GnuplotQuote(f.ylabel) << "\nset xlabel 'platform time (s)'\nplot ";
     for (int i = 0; i < 6; ++i) {
       char label[16];
       if (f.label[0] == 's') {
@@ -138,7 +132,8 @@ std::vector<std::string> PlotRun(const std::vector<JoinedRow>& rows,
         std::snprintf(label, sizeof label, f.label, i + 1);
       }
       const std::string y = f.flag ? when(f.flag, col(f.first + i)) : bare(f.first + i);
-      gp << (i ? ", " : "") << "data using 1:" << y << " with lines lw 1.2 title " << Quote(label);
+      gp << (i ? ", " : "") << "data using 1:" << y << " with lines lw 1.2 title "
+         << GnuplotQuote(label);
     }
     gp << "\nunset title\n";
   }

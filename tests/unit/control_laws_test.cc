@@ -192,19 +192,24 @@ TEST(ControlLawsTest, InsideTheLayerTheIntegralSurfaceObeysItsLinearLaw) {
   EXPECT_GT(checked, 1000);
 }
 
-// The integral removes what the paper's law cannot: a constant model error (the plant 1.5×
-// heavier than the model) leaves the paper's law ~1.2 mm off in heave, the integral law ≪ 0.01 mm.
-TEST(ControlLawsTest, TheIntegralRemovesTheGravityMismatch) {
+// The paper scenario with the plant's mass and inertia 1.5× the controller's model.
+ScenarioConfig HeavyPlantScenario(ControlLaw law, double metrics_start) {
   ScenarioConfig sc;
   sc.plant.geometry = MakeSixThreeGeometry(SixThreeLayout{});
   sc.controller.geometry = sc.plant.geometry;
   sc.plant.inertia.mass *= 1.5;
   sc.plant.inertia.inertia_P *= 1.5;
+  sc.controller.gains.law = law;
   sc.duration = 6.0;
-  sc.metrics_start = 1.0;
-  const ScenarioResult paper = RunScenario(sc);
-  sc.controller.gains.law = ControlLaw::kIntegral;
-  const ScenarioResult integral = RunScenario(sc);
+  sc.metrics_start = metrics_start;
+  return sc;
+}
+
+// The integral removes what the paper's law cannot: a constant model error (the plant 1.5×
+// heavier than the model) leaves the paper's law ~1.2 mm off in heave, the integral law ≪ 0.01 mm.
+TEST(ControlLawsTest, TheIntegralRemovesTheGravityMismatch) {
+  const ScenarioResult paper = RunScenario(HeavyPlantScenario(ControlLaw::kPaper, 1.0));
+  const ScenarioResult integral = RunScenario(HeavyPlantScenario(ControlLaw::kIntegral, 1.0));
   ASSERT_TRUE(paper.ok && integral.ok);
   EXPECT_GT(paper.summary.rms_error[kZ], 1e-3);
   EXPECT_LT(integral.summary.rms_error.maxCoeff(), 1e-5);
@@ -250,15 +255,7 @@ TEST(ControlLawsTest, SuperTwistingCommandIsContinuousAcrossTheSurface) {
 // Super-twisting reaches s = 0 in finite time against a constant disturbance: the heavy plant
 // leaves it at |s| ≪ the paper's φ·Δ/K.
 TEST(ControlLawsTest, SuperTwistingRejectsAConstantDisturbance) {
-  ScenarioConfig sc;
-  sc.plant.geometry = MakeSixThreeGeometry(SixThreeLayout{});
-  sc.controller.geometry = sc.plant.geometry;
-  sc.plant.inertia.mass *= 1.5;
-  sc.plant.inertia.inertia_P *= 1.5;
-  sc.controller.gains.law = ControlLaw::kSuperTwisting;
-  sc.duration = 6.0;
-  sc.metrics_start = 2.0;
-  const ScenarioResult r = RunScenario(sc);
+  const ScenarioResult r = RunScenario(HeavyPlantScenario(ControlLaw::kSuperTwisting, 2.0));
   ASSERT_TRUE(r.ok);
   EXPECT_LT(r.summary.max_error.maxCoeff(), 5e-5);
   EXPECT_LT(r.summary.max_abs_sliding[kZ], 1e-3);  // the paper's law sits at φ·Δ/K ≈ 0.025
