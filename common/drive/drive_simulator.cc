@@ -151,7 +151,9 @@ void DriveSimulator::Trip(std::uint16_t cause, double now) {
   e.cause = cause;
   e.leg_speed = measured_.rate.cwiseAbs().maxCoeff();
   e.stop_time = locked_ ? 0.0 : -1.0;
+  e.stop_wall_time = e.stop_time;
   events_.push_back(e);
+  steps_at_trip_ = counters_.steps;
   leg_rate_at_trip_ = measured_.rate;
   length_at_trip_ = legs_.length;
   previous_max_rate_ = e.leg_speed;
@@ -213,7 +215,10 @@ void DriveSimulator::Step(double now) {
     const double max_rate = measured_.rate.cwiseAbs().maxCoeff();
     e.peak_deceleration = std::max(e.peak_deceleration, (previous_max_rate_ - max_rate) / p_.dt);
     previous_max_rate_ = max_rate;
-    if (locked_) e.stop_time = now - e.t;
+    if (locked_) {
+      e.stop_time = static_cast<double>(counters_.steps - steps_at_trip_) * p_.dt;
+      e.stop_wall_time = now - e.t;
+    }
   }
   ++feedback_seq_;
   previous_step_time_ = now;

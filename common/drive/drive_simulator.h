@@ -52,9 +52,13 @@ struct BrakeEvent {
                                       // 0 when no period ran since that setpoint, -1: none)
   std::uint16_t cause = 0;            // status bits that tripped it (watchdog: kStatusStoActive)
   double leg_speed = 0.0;             // m/s, the fastest leg at the trip
-  double stop_time = -1.0;            // s from the trip to every leg at rest; -1: still moving
-  double travel = 0.0;                // m, the largest leg travel while braking
-  double peak_deceleration = 0.0;     // m/s², the largest leg deceleration while braking
+  // From the trip to every leg at rest, -1 while still moving: in the drives' periods × dt (the
+  // time the brakes acted: the physics advances dt a period), and on the clock the periods ran
+  // by (longer when the machine stalled a period).
+  double stop_time = -1.0;         // s
+  double stop_wall_time = -1.0;    // s
+  double travel = 0.0;             // m, the largest leg travel while braking
+  double peak_deceleration = 0.0;  // m/s², the largest leg deceleration while braking
 };
 
 struct DriveSimCounters {
@@ -132,6 +136,7 @@ class DriveSimulator {
   Vector6d leg_rate_at_trip_ = Vector6d::Zero();
   Vector6d length_at_trip_ = Vector6d::Zero();
   double previous_max_rate_ = 0.0;
+  std::uint64_t steps_at_trip_ = 0;
   double previous_step_time_ = -1.0;  // `now` of the last Step; -1: none yet
 };
 

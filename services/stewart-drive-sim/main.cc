@@ -104,6 +104,7 @@ class DriveSimNode {
       w.Key("cause").Value(static_cast<long long>(e.cause));
       w.Key("leg_speed").Value(e.leg_speed);
       w.Key("stop_time").Value(e.stop_time);
+      w.Key("stop_wall_time").Value(e.stop_wall_time);
       w.Key("travel").Value(e.travel);
       w.Key("peak_deceleration").Value(e.peak_deceleration);
       w.EndObject();
@@ -179,9 +180,9 @@ class DriveSimNode {
     if (n > 0 && logged_stops_ < n && sim_.brake_events().back().stop_time >= 0.0) {
       const auto& e = sim_.brake_events().back();
       spdlog::info(
-          "legs braked to rest {:.1f} ms after the STO: travel {:.4f} m, peak "
-          "deceleration {:.2f} m/s^2",
-          e.stop_time * 1e3, e.travel, e.peak_deceleration);
+          "legs braked to rest {:.1f} ms after the STO ({:.1f} ms on the clock): travel "
+          "{:.4f} m, peak deceleration {:.2f} m/s^2",
+          e.stop_time * 1e3, e.stop_wall_time * 1e3, e.travel, e.peak_deceleration);
       logged_stops_ = n;
     }
   }

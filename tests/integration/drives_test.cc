@@ -266,13 +266,16 @@ TEST(DrivesTest, AKilledPlantEndsInStoAndBrakesAndARestartedPlantResumesAfterRes
   EXPECT_EQ(sto["cause"].number(), drive::kStatusStoActive);
   std::printf(
       "STO %.3f ms after the last setpoint (the period before: %.3f ms); legs at %.3f m/s "
-      "stopped in %.1f ms over %.2f mm, peak deceleration %.3f m/s^2\n",
+      "stopped in %.1f ms (%.1f ms on the clock) over %.2f mm, peak deceleration %.3f m/s^2\n",
       sto["since_last_setpoint"].number() * 1e3, sto["previous_step_since"].number() * 1e3,
-      sto["leg_speed"].number(), sto["stop_time"].number() * 1e3, sto["travel"].number() * 1e3,
+      sto["leg_speed"].number(), sto["stop_time"].number() * 1e3,
+      sto["stop_wall_time"].number() * 1e3, sto["travel"].number() * 1e3,
       sto["peak_deceleration"].number());
   EXPECT_GT(sto["leg_speed"].number(), 0.01);  // it was moving
   EXPECT_GE(sto["stop_time"].number(), 0.0);   // and came to rest
+  // In the drives' periods: a stalled period stretches the clock, not the braking.
   EXPECT_LE(sto["stop_time"].number(), sto["leg_speed"].number() / decel + 3 * dt);
+  EXPECT_GE(sto["stop_wall_time"].number(), sto["stop_time"].number() - 3 * dt);
   EXPECT_LE(sto["peak_deceleration"].number(), decel * (1 + 1e-6));
   EXPECT_GE(drive["fault_resets"].number(), 1);
   EXPECT_GE(drive["enables"].number(), 2);

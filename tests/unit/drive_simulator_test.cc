@@ -891,6 +891,7 @@ TEST_P(BrakeTest, StopsEveryLegAtTheBrakeDecelerationThenHoldsStill) {
   EXPECT_EQ(tr.rate.back(), Vector6d::Zero());
   // The event agrees with the trace.
   EXPECT_DOUBLE_EQ(e.stop_time, stop_time);
+  EXPECT_DOUBLE_EQ(e.stop_wall_time, stop_time);  // periods on time
   EXPECT_NEAR(e.peak_deceleration, peak, 1e-9 * a);
   EXPECT_LE(e.peak_deceleration, a * (1.0 + 1e-9));
   const Vector6d travel =
