@@ -41,8 +41,20 @@ struct FkResult {
 
 // When legs_at_solution is given and the status is kOk, it receives the inverse kinematics
 // at the returned pose (so a caller needing J there does not recompute it).
+//
+// `near`, when given with a non-singular J (pivot ratio >= min_pivot_ratio), is the inverse
+// kinematics and J's factors at a pose close to the guess: in a sensing loop, the previous
+// sample's solution. The first iteration then steps with near's J (a chord step: J at the
+// guess differs from it by the motion over one period, a 1e-4 relative change, so the step
+// lands about as close as Newton's) and evaluates the guess's trigonometry from near's
+// (EulerTrig::Near); when the chord step leaves the domain or does not reduce the residual,
+// the solve restarts from the guess with Newton. Later iterations are Newton's, and the
+// returned pose and legs_at_solution always come from a full inverse kinematics, so the
+// solution is the same function of its pose whichever way it was reached. `near` may be the
+// PoseKinematics whose legs are legs_at_solution.
 FkResult SolveForwardKinematics(const PlatformGeometry& geometry, const Vector6d& leg_lengths,
                                 const Vector6d& pose_guess, const FkOptions& options = {},
-                                LegKinematics* legs_at_solution = nullptr);
+                                LegKinematics* legs_at_solution = nullptr,
+                                const PoseKinematics* near = nullptr);
 
 }  // namespace stewart

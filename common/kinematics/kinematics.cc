@@ -1,5 +1,6 @@
 #include "common/kinematics/kinematics.h"
 
+#include <cmath>
 #include <sstream>
 #include <stdexcept>
 
@@ -10,20 +11,44 @@
 
 namespace stewart {
 
-void CalcLegKinematics(const PlatformGeometry& geometry, const Vector6d& pose,
-                       LegKinematics* legs) {
-  const Eigen::Vector3d rpy = AnglesOf(pose);
-  const Eigen::Vector3d p_BoPo_B = PositionOf(pose);
-  legs->trig = EulerTrig::Of(rpy);
+namespace {
+
+// The inverse kinematics from the pose's sines and cosines (legs->trig, already set).
+void CalcLegKinematicsFromTrig(const PlatformGeometry& geometry, const Vector6d& pose,
+                               LegKinematics* legs) {
   legs->R_BP = CalcRotation(legs->trig);
   legs->T = CalcEulerRateToBaseOmega(legs->trig);
+  // All six legs at once, a coordinate at a time (LegVectors): the square roots and divisions
+  // run two at a time and side by side rather than as one chain of latencies.
+  //   l_i = (p + R·p_i) − b_i,   L_i = ‖l_i‖,   n_i = l_i·(1/L_i)
+  const Eigen::Matrix3d& R = legs->R_BP;
+  LegVectors p_P, b_B;
   for (int i = 0; i < kNumLegs; ++i) {
-    legs->p_PoPi_B[i] = legs->R_BP * geometry.p_PoPi_P[i];
-    const Eigen::Vector3d p_BiPi_B = p_BoPo_B + legs->p_PoPi_B[i] - geometry.p_BoBi_B[i];
-    const double L = p_BiPi_B.norm();
-    legs->length[i] = L;
-    legs->n_B[i] = p_BiPi_B * (1.0 / L);
+    p_P.row(i) = geometry.p_PoPi_P[i].transpose();
+    b_B.row(i) = geometry.p_BoBi_B[i].transpose();
   }
+  LegVectors l_B;
+  for (int r = 0; r < 3; ++r) {
+    legs->p_PoPi_B.col(r) = R(r, 0) * p_P.col(0) + R(r, 1) * p_P.col(1) + R(r, 2) * p_P.col(2);
+    l_B.col(r) = (Vector6d::Constant(pose[r]) + legs->p_PoPi_B.col(r)) - b_B.col(r);
+  }
+  legs->length = l_B.rowwise().squaredNorm().cwiseSqrt();
+  const Vector6d inv_L = legs->length.cwiseInverse();
+  legs->n_B = l_B.array().colwise() * inv_L.array();
+}
+
+}  // namespace
+
+void CalcLegKinematics(const PlatformGeometry& geometry, const Vector6d& pose,
+                       LegKinematics* legs) {
+  legs->trig = EulerTrig::Of(AnglesOf(pose));
+  CalcLegKinematicsFromTrig(geometry, pose, legs);
+}
+
+void CalcLegKinematics(const PlatformGeometry& geometry, const Vector6d& pose,
+                       const EulerTrig& near, LegKinematics* legs) {
+  legs->trig = EulerTrig::Near(near, AnglesOf(pose));
+  CalcLegKinematicsFromTrig(geometry, pose, legs);
 }
 
 void CalcPoseKinematics(const PlatformGeometry& geometry, const Vector6d& pose,
@@ -36,31 +61,38 @@ void FactorPoseJacobian(PoseKinematics* kinematics) {
   kinematics->pivot_ratio = kinematics->lu_J.Factor(CalcPoseJacobian(kinematics->legs));
 }
 
+namespace {
+
+// Row i: a_i × b_i.
+LegVectors CrossRows(const LegVectors& a, const LegVectors& b) {
+  LegVectors c;
+  c.col(0) = a.col(1).cwiseProduct(b.col(2)) - a.col(2).cwiseProduct(b.col(1));
+  c.col(1) = a.col(2).cwiseProduct(b.col(0)) - a.col(0).cwiseProduct(b.col(2));
+  c.col(2) = a.col(0).cwiseProduct(b.col(1)) - a.col(1).cwiseProduct(b.col(0));
+  return c;
+}
+
+}  // namespace
+
 Matrix6d CalcTwistJacobian(const LegKinematics& legs) {
   Matrix6d J_w;
-  for (int i = 0; i < kNumLegs; ++i) {
-    J_w.block<1, 3>(i, 0) = legs.n_B[i].transpose();
-    J_w.block<1, 3>(i, 3) = legs.p_PoPi_B[i].cross(legs.n_B[i]).transpose();
-  }
+  J_w.leftCols<3>() = legs.n_B;
+  J_w.rightCols<3>() = CrossRows(legs.p_PoPi_B, legs.n_B);
   return J_w;
 }
 
 Matrix6d CalcPoseJacobian(const LegKinematics& legs) {
   Matrix6d J;
-  for (int i = 0; i < kNumLegs; ++i) {
-    J.block<1, 3>(i, 0) = legs.n_B[i].transpose();
-    J.block<1, 3>(i, 3) = legs.p_PoPi_B[i].cross(legs.n_B[i]).transpose() * legs.T;
-  }
+  J.leftCols<3>() = legs.n_B;
+  J.rightCols<3>().noalias() = CrossRows(legs.p_PoPi_B, legs.n_B) * legs.T;
   return J;
 }
 
 Vector6d CalcLegWrench(const LegKinematics& legs, const Vector6d& leg_forces) {
-  Vector6d w = Vector6d::Zero();
-  for (int i = 0; i < kNumLegs; ++i) {
-    const Eigen::Vector3d f = leg_forces[i] * legs.n_B[i];
-    w.head<3>() += f;
-    w.tail<3>() += legs.p_PoPi_B[i].cross(f);
-  }
+  const LegVectors f_B = legs.n_B.array().colwise() * leg_forces.array();  // row i: Γ_i·n_i
+  Vector6d w;
+  w.head<3>() = f_B.colwise().sum().transpose();
+  w.tail<3>() = CrossRows(legs.p_PoPi_B, f_B).colwise().sum().transpose();
   return w;
 }
 

@@ -21,18 +21,27 @@
 
 namespace stewart {
 
+// The six legs' 3-vectors, leg i in row i: column-major, so each coordinate of the six legs
+// is contiguous and the kernels below run over the legs two at a time (structure of arrays).
+using LegVectors = Eigen::Matrix<double, kNumLegs, 3>;
+
 // Scratch/result of the inverse kinematics at one pose (no heap allocation).
 struct LegKinematics {
   EulerTrig trig;  // sin/cos of Θ
   Eigen::Matrix3d R_BP;
-  Eigen::Matrix3d T;                               // Euler-rate to base angular velocity
-  std::array<Eigen::Vector3d, kNumLegs> p_PoPi_B;  // R_BP·p_PoPi_P (m)
-  std::array<Eigen::Vector3d, kNumLegs> n_B;       // unit leg vectors, base to platform
-  Vector6d length;                                 // L_i (m)
+  Eigen::Matrix3d T;    // Euler-rate to base angular velocity
+  LegVectors p_PoPi_B;  // row i: R_BP·p_PoPi_P of leg i (m)
+  LegVectors n_B;       // row i: unit vector of leg i, base to platform
+  Vector6d length;      // L_i (m)
 };
 
 // Inverse kinematics (eq. 2) at pose P.
 void CalcLegKinematics(const PlatformGeometry& geometry, const Vector6d& pose, LegKinematics* legs);
+// The same at a pose close to one whose sines and cosines are known (EulerTrig::Near: a third
+// of the trigonometry's cost, within a few ulp): the RK4 stages about their step's start, and
+// forward kinematics' first evaluation about the previous solution. `near` may be legs->trig.
+void CalcLegKinematics(const PlatformGeometry& geometry, const Vector6d& pose,
+                       const EulerTrig& near, LegKinematics* legs);
 
 // J_ω: rows [n_iᵀ, ((R·p_i) × n_i)ᵀ], maps the twist [v; w_BP_B] to L̇.
 Matrix6d CalcTwistJacobian(const LegKinematics& legs);

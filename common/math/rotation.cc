@@ -5,8 +5,37 @@
 namespace stewart {
 
 EulerTrig EulerTrig::Of(const Eigen::Vector3d& rpy) {
-  return {std::cos(rpy[0]), std::sin(rpy[0]), std::cos(rpy[1]),
-          std::sin(rpy[1]), std::cos(rpy[2]), std::sin(rpy[2])};
+  // The angles copied first: the result may alias rpy, and with them in registers the
+  // compiler pairs each cos with its sin in one sincos call.
+  const double r = rpy[0], p = rpy[1], y = rpy[2];
+  return {std::cos(r), std::sin(r), std::cos(p), std::sin(p), std::cos(y), std::sin(y), {r, p, y}};
+}
+
+namespace {
+
+// cos and sin of a + d from those of a, for |d| <= EulerTrig::kNearAngle: the series of
+// sin d to d⁷ and cos d to d⁸ leave out less than d⁹/9! (3e-22 at 1/64).
+void AddSmallAngle(double c, double s, double d, double* c_out, double* s_out) {
+  const double d2 = d * d;
+  const double sin_d =
+      d * (1.0 - d2 * (1.0 / 6.0) * (1.0 - d2 * (1.0 / 20.0) * (1.0 - d2 * (1.0 / 42.0))));
+  const double cos_d_minus_1 =
+      -0.5 * d2 * (1.0 - d2 * (1.0 / 12.0) * (1.0 - d2 * (1.0 / 30.0) * (1.0 - d2 * (1.0 / 56.0))));
+  *c_out = c + (c * cos_d_minus_1 - s * sin_d);
+  *s_out = s + (s * cos_d_minus_1 + c * sin_d);
+}
+
+}  // namespace
+
+EulerTrig EulerTrig::Near(const EulerTrig& near, const Eigen::Vector3d& rpy) {
+  const Eigen::Vector3d d = rpy - near.rpy;
+  if (!(d.cwiseAbs().maxCoeff() <= kNearAngle)) return Of(rpy);  // far, or not finite
+  EulerTrig t;
+  AddSmallAngle(near.cr, near.sr, d[0], &t.cr, &t.sr);
+  AddSmallAngle(near.cp, near.sp, d[1], &t.cp, &t.sp);
+  AddSmallAngle(near.cy, near.sy, d[2], &t.cy, &t.sy);
+  t.rpy = rpy;
+  return t;
 }
 
 Eigen::Matrix3d CalcRotation(const EulerTrig& t) {
@@ -44,7 +73,7 @@ Eigen::Matrix3d CalcEulerRateToBodyOmegaDot(const EulerTrig& t, const Eigen::Vec
 }
 
 Eigen::Vector3d SolveBodyOmegaToEulerRate(const EulerTrig& t, const Eigen::Vector3d& w) {
-  const double q = (t.sr * w[1] + t.cr * w[2]) / t.cp;
+  const double q = (t.sr * w[1] + t.cr * w[2]) * (1.0 / t.cp);  // 1/cθ without waiting for w
   return {w[0] + q * t.sp, t.cr * w[1] - t.sr * w[2], q};
 }
 

@@ -19,9 +19,18 @@
 namespace stewart {
 
 // Sines and cosines of Θ, computed once and shared by R, T, E and Ė on hot paths.
-struct EulerTrig {
+struct alignas(16) EulerTrig {
   double cr, sr, cp, sp, cy, sy;  // cos/sin of roll, pitch, yaw
+  Eigen::Vector3d rpy;            // the angles themselves (rad)
   static EulerTrig Of(const Eigen::Vector3d& rpy);
+  // The same at rpy, from the sines and cosines at `near` by the angle-sum identities, when no
+  // angle is more than kNearAngle from near's (the RK4 stages, and forward kinematics' warm
+  // start, a period or less away): cos and sin of the small differences from their Taylor
+  // series, whose truncation (< 1e-19 at kNearAngle) is far below rounding. Within a few ulp of
+  // Of(rpy), and a third of its cost; Of(rpy) when an angle is further. Exactly near's values
+  // when rpy equals near.rpy.
+  static EulerTrig Near(const EulerTrig& near, const Eigen::Vector3d& rpy);
+  static constexpr double kNearAngle = 1.0 / 64.0;  // rad
 };
 
 // R_BP = Rz(yaw)·Ry(pitch)·Rx(roll).

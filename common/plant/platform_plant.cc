@@ -102,7 +102,7 @@ Vector6d CalcPoseAcceleration(const PlantModel& model, const PlantState& state,
     const double above = legs.length[i] - model.geometry.leg_length_max;
     const bool at_stop = !(below <= 0.0 && above <= 0.0);  // NaN lengths count as at a stop
     if (!at_stop && !friction) continue;
-    const double rate = legs.n_B[i].dot(v_B + w_BP_B.cross(legs.p_PoPi_B[i]));
+    const double rate = legs.n_B.row(i).dot(v_B + w_BP_B.cross(legs.p_PoPi_B.row(i).transpose()));
     if (at_stop) {
       forces[i] +=
           (below > 0.0 ? model.end_stop_stiffness * below : -model.end_stop_stiffness * above) -
@@ -115,15 +115,18 @@ Vector6d CalcPoseAcceleration(const PlantModel& model, const PlantState& state,
     return CalcPoseAccelerationWithPayload(model, legs, rpy_dot, w, wrench);
   }
 
+  // Multiplications by 1/m and 1/I, whose divisions do not wait for the wrench: the RK4
+  // stages are one chain, and its latency is the step's cost.
   Vector6d acc;
-  const double m = model.inertia.mass;
-  acc.head<3>() = (w.head<3>() + wrench.force_B) / m;
+  const double inv_m = 1.0 / model.inertia.mass;
+  acc.head<3>() = (w.head<3>() + wrench.force_B) * inv_m;
   acc[kZ] -= model.inertia.gravity;
 
   const Eigen::Vector3d& I = model.inertia.inertia_P;
   const Eigen::Vector3d w_b = CalcEulerRateToBodyOmega(legs.trig) * rpy_dot;
   const Eigen::Vector3d tau_b = legs.R_BP.transpose() * (w.tail<3>() + wrench.torque_B);
-  const Eigen::Vector3d w_b_dot = (tau_b - w_b.cross(I.cwiseProduct(w_b))).cwiseQuotient(I);
+  const Eigen::Vector3d w_b_dot =
+      (tau_b - w_b.cross(I.cwiseProduct(w_b))).cwiseProduct(I.cwiseInverse());
   acc.tail<3>() = SolveBodyOmegaToEulerRate(
       legs.trig, w_b_dot - CalcEulerRateToBodyOmegaDot(legs.trig, rpy_dot) * rpy_dot);
   return acc;
@@ -140,7 +143,7 @@ PlantState StepPlantRk4(const PlantModel& model, const PlantState& x, const LegK
                         const Vector6d& leg_forces, const ExternalWrench& wrench, double dt) {
   LegKinematics legs;
   auto acceleration = [&](const PlantState& s) {
-    CalcLegKinematics(model.geometry, s.pose, &legs);
+    CalcLegKinematics(model.geometry, s.pose, legs_x.trig, &legs);  // half a step or one away
     return CalcPoseAcceleration(model, s, legs, leg_forces, wrench);
   };
   const Vector6d k1p = x.pose_dot;
@@ -203,8 +206,10 @@ SensedState SensePlatform(const PlatformGeometry& geometry, const LegMeasurement
   sensed.legs = legs;
   PoseKinematics local;
   PoseKinematics* k = at_pose != nullptr ? at_pose : &local;
+  // What at_pose holds from the previous sample seeds the solve (its chord step).
+  sensed.fk =
+      SolveForwardKinematics(geometry, legs.length, pose_guess, fk_options, &k->legs, at_pose);
   k->pivot_ratio = 0.0;
-  sensed.fk = SolveForwardKinematics(geometry, legs.length, pose_guess, fk_options, &k->legs);
   if (sensed.fk.status != FkStatus::kOk) return sensed;
   sensed.pose = sensed.fk.pose;
   FactorPoseJacobian(k);

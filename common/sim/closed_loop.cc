@@ -21,12 +21,15 @@ ScenarioResult RunScenario(const ScenarioConfig& config,
   LegKinematics legs;  // inverse kinematics of the true state: encoders and RK4's first stage
   ControlLawState law_state;
   PoseKinematics at_sensed;  // IK and J's LU at the sensed pose: the sensing's, for the law too
+  Vector6d pose_dot_before = Vector6d::Zero();         // the sensed pose rate a period before
   PlatformEffects effects(config.effects, config.dt);  // identity unless configured
   for (std::int64_t k = 0; k < n; ++k) {
     sample.t = static_cast<double>(k) * config.dt;
     CalcLegKinematics(config.plant.geometry, state.pose, &legs);
+    const Vector6d guess = PredictPose(sample.sensed, pose_dot_before, config.dt);
+    pose_dot_before = sample.sensed.pose_dot;
     sample.sensed = SensePlatform(config.plant.geometry, effects.Sense(MeasureLegs(legs, state)),
-                                  PredictPose(sample.sensed, config.dt), config.fk, &at_sensed);
+                                  guess, config.fk, &at_sensed);
     if (!sample.sensed.valid) {
       result.ok = false;
       result.failure = std::string("forward kinematics failed at t = ") + std::to_string(sample.t) +

@@ -5,7 +5,7 @@
 //
 //   k = 0 .. N−1,  t_k = k·dt
 //   legs_k   = Sense(MeasureLegs(true state))     leg encoders (quantised, noisy if set)
-//   sensed_k = SensePlatform(legs_k, PredictPose(sensed_{k−1}))  FK, warm-started
+//   sensed_k = SensePlatform(legs_k, PredictPose(sensed_{k−1}, Ṗ_{k−2}))  FK, warm-started
 //   ref_k    = CalcPaperReference(t_k)
 //   Γ_k      = CalcControlLaw(sensed_k, ref_k)      the configured law (paper: eqs. 17-22)
 //   x_{k+1}  = StepPlantRk4(x_k, Actuate(ApplyLegForceLimits(Γ_k)), dt)   delay, force lag

@@ -451,9 +451,10 @@ class PlantNode {
   void Sense(std::int64_t k) {
     const LegMeasurement legs = backend_->ReadLegs();
     // Warm start from the prediction; after a failure, re-seeded from the parked pose.
-    const Vector6d guess =
-        sensed_.valid ? PredictPose(sensed_, config_.dt) : config_.modes.park_pose;
-    SensedState s = SensePlatform(config_.geometry, legs, guess);
+    const Vector6d guess = sensed_.valid ? PredictPose(sensed_, pose_dot_before_, config_.dt)
+                                         : config_.modes.park_pose;
+    pose_dot_before_ = sensed_.pose_dot;
+    SensedState s = SensePlatform(config_.geometry, legs, guess, FkOptions{}, &at_sensed_);
     if (!s.valid) {
       ++stats_->fk_failures;
       if (sensed_.valid) {  // logged once per loss, not every tick
@@ -645,6 +646,8 @@ class PlantNode {
 
   std::unique_ptr<ActuatorBackend> backend_;
   SensedState sensed_;
+  PoseKinematics at_sensed_;  // IK and J's factors at sensed_, the next FK's chord step
+  Vector6d pose_dot_before_ = Vector6d::Zero();  // sensed_.pose_dot a period before
   Vector6d applied_ = Vector6d::Zero();
   AppliedSource source_ = AppliedSource::kBrakes;
   WriterId applied_controller_ = 0;  // whose command source_ == kController applied

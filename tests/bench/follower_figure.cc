@@ -77,14 +77,17 @@ RunFigures RunLoop(const ScenarioConfig& sc, double max_acceleration, std::int64
   SensedState sensed;
   sensed.pose = state.pose;
   LegKinematics legs;
+  PoseKinematics at_sensed;
+  Vector6d pose_dot_before = Vector6d::Zero();
   double last_z_ddot = 0.0;
   Vector6d last_force = Vector6d::Zero();
   rows->assign(static_cast<size_t>(steps), Row{});
   for (std::int64_t k = 0; k < steps; ++k) {
     const double t = static_cast<double>(k) * sc.dt;
     CalcLegKinematics(sc.plant.geometry, state.pose, &legs);
-    sensed = SensePlatform(sc.plant.geometry, MeasureLegs(legs, state), PredictPose(sensed, sc.dt),
-                           sc.fk);
+    const Vector6d guess = PredictPose(sensed, pose_dot_before, sc.dt);
+    pose_dot_before = sensed.pose_dot;
+    sensed = SensePlatform(sc.plant.geometry, MeasureLegs(legs, state), guess, sc.fk, &at_sensed);
     if (!sensed.valid) {
       f.ok = false;
       f.failure = "forward kinematics failed at t = " + std::to_string(t);

@@ -50,10 +50,11 @@ TEST(KinematicsTest, LegVectorsCloseTheLoop) {
     CalcLegKinematics(Geometry(), P, &legs);
     for (int i = 0; i < 6; ++i) {
       // B_i + L_i·n_i must land on the platform joint c + R·p_i.
-      const Eigen::Vector3d end = Geometry().p_BoBi_B[i] + legs.length[i] * legs.n_B[i];
+      const Eigen::Vector3d end =
+          Geometry().p_BoBi_B[i] + legs.length[i] * legs.n_B.row(i).transpose();
       const Eigen::Vector3d joint = P.head<3>() + legs.R_BP * Geometry().p_PoPi_P[i];
       EXPECT_LT((end - joint).norm(), 1e-14);
-      EXPECT_NEAR(legs.n_B[i].norm(), 1.0, 1e-15);
+      EXPECT_NEAR(legs.n_B.row(i).norm(), 1.0, 1e-15);
     }
   }
 }
@@ -101,8 +102,9 @@ TEST(KinematicsTest, TransposeJacobianMapsLegForcesToWrench) {
     const Vector6d gamma = testing::RandomVector(rng, 1000.0);
     Eigen::Vector3d force = Eigen::Vector3d::Zero(), torque = Eigen::Vector3d::Zero();
     for (int i = 0; i < 6; ++i) {
-      force += gamma[i] * legs.n_B[i];
-      torque += legs.p_PoPi_B[i].cross(gamma[i] * legs.n_B[i]);
+      const Eigen::Vector3d n_i = legs.n_B.row(i).transpose();
+      force += gamma[i] * n_i;
+      torque += legs.p_PoPi_B.row(i).transpose().cross(gamma[i] * n_i);
     }
     const Vector6d q = CalcPoseJacobian(legs).transpose() * gamma;
     EXPECT_LT((q.head<3>() - force).norm(), 1e-9);
@@ -135,6 +137,86 @@ TEST(ForwardKinematicsTest, WarmStartConvergesInFewIterations) {
     ASSERT_EQ(r.status, FkStatus::kOk);
     EXPECT_LT((r.pose - P).cwiseAbs().maxCoeff(), 1e-10);
     EXPECT_LE(r.iterations, 3);
+  }
+}
+
+// A sensing loop's solve: seeded each period with the previous solution's IK and J's factors
+// (which share storage with the legs the new solution goes to) and a prediction of the pose.
+// Every solution is Newton's to within the tolerance, its IK is the full IK of its pose bit
+// for bit, and the chord step lands within tolerance in one iteration nearly every period.
+TEST(ForwardKinematicsTest, AChordStepFromThePreviousSolutionGivesNewtonsSolution) {
+  std::mt19937 rng(23);
+  const double dt = 0.001;
+  int one_iteration = 0, steps = 0;
+  for (int trial = 0; trial < 8; ++trial) {
+    // Motion about a random pose: up to ~0.5 m/s and ~1 rad/s, at 0.5-3 rad/s.
+    const Vector6d centre = testing::RandomPoseInStroke(rng, Geometry(), 0.15, 0.15);
+    const Vector6d amplitude = testing::RandomVector(rng, 0.1).cwiseAbs();
+    std::uniform_real_distribution<double> w(0.5, 3.0);
+    Vector6d omega;
+    for (int i = 0; i < 6; ++i) omega[i] = w(rng);
+    auto pose_at = [&](double t) {
+      return Vector6d(centre + amplitude.cwiseProduct((omega * t).array().sin().matrix()));
+    };
+    auto rate_at = [&](double t) {
+      return Vector6d(
+          amplitude.cwiseProduct(omega).cwiseProduct((omega * t).array().cos().matrix()));
+    };
+    PoseKinematics k;  // empty at first: the first solve is Newton's
+    for (int n = 0; n < 300; ++n) {
+      const double t = n * dt;
+      const Vector6d guess =
+          n == 0 ? centre
+                 : Vector6d(pose_at(t - dt) +
+                            0.5 * dt * (3.0 * rate_at(t - dt) - rate_at(t - 2 * dt)));
+      const Vector6d L = CalcLegLengths(Geometry(), pose_at(t));
+      const FkResult r = SolveForwardKinematics(Geometry(), L, guess, {}, &k.legs, &k);
+      const FkResult newton = SolveForwardKinematics(Geometry(), L, guess);
+      ASSERT_EQ(r.status, FkStatus::kOk) << trial << " " << n;
+      ASSERT_EQ(newton.status, FkStatus::kOk);
+      EXPECT_LE(r.residual, FkOptions{}.tolerance);
+      EXPECT_LT((r.pose - newton.pose).cwiseAbs().maxCoeff(), 1e-10) << trial << " " << n;
+      LegKinematics fresh;
+      CalcLegKinematics(Geometry(), r.pose, &fresh);
+      ASSERT_EQ(k.legs.length, fresh.length);
+      ASSERT_EQ(k.legs.n_B, fresh.n_B);
+      ASSERT_EQ(k.legs.R_BP, fresh.R_BP);
+      EXPECT_LE(r.iterations, 2);
+      if (n > 1) {
+        ++steps;
+        one_iteration += r.iterations == 1;
+      }
+      FactorPoseJacobian(&k);
+    }
+  }
+  std::printf("chord step within tolerance at once: %d of %d periods\n", one_iteration, steps);
+  EXPECT_GE(one_iteration, 0.95 * steps);
+}
+
+// A seed from far away, or a singular one, cannot make the solve fail: the chord step is kept
+// only when it reduces the residual, otherwise the solve is Newton's from the guess (a kept
+// step from a far seed may cost an iteration or two more than Newton's).
+TEST(ForwardKinematicsTest, AFarOrSingularSeedFallsBackToNewton) {
+  std::mt19937 rng(24);
+  for (int n = 0; n < 300; ++n) {
+    const Vector6d P = testing::RandomPoseInStroke(rng, Geometry());
+    const Vector6d guess = P - testing::RandomVector(rng, 1e-3);
+    const Vector6d L = CalcLegLengths(Geometry(), P);
+    const FkResult newton = SolveForwardKinematics(Geometry(), L, guess);
+    ASSERT_EQ(newton.status, FkStatus::kOk);
+
+    PoseKinematics far;
+    CalcPoseKinematics(Geometry(), testing::RandomPoseInStroke(rng, Geometry()), &far);
+    const FkResult r = SolveForwardKinematics(Geometry(), L, guess, {}, nullptr, &far);
+    ASSERT_EQ(r.status, FkStatus::kOk) << n;
+    EXPECT_LT((r.pose - P).cwiseAbs().maxCoeff(), 1e-10);
+    EXPECT_LE(r.residual, FkOptions{}.tolerance);
+
+    PoseKinematics singular;  // pivot_ratio 0: not used at all
+    const FkResult s = SolveForwardKinematics(Geometry(), L, guess, {}, nullptr, &singular);
+    ASSERT_EQ(s.status, FkStatus::kOk);
+    EXPECT_EQ(s.pose, newton.pose);
+    EXPECT_EQ(s.iterations, newton.iterations);
   }
 }
 

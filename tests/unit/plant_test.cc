@@ -117,6 +117,56 @@ TEST(PlantTest, SensingRecoversPoseAndRate) {
   }
 }
 
+// Adams-Bashforth 2 integrates a linear pose rate exactly: quadratic motion is predicted to
+// rounding.
+TEST(PlantTest, ThePredictionIsExactForConstantAcceleration) {
+  std::mt19937 rng(43);
+  const double dt = 0.001;
+  for (int n = 0; n < 100; ++n) {
+    const Vector6d p0 = testing::RandomVector(rng, 0.5), v0 = testing::RandomVector(rng, 1.0),
+                   a = testing::RandomVector(rng, 10.0);
+    const double t = 0.1;
+    SensedState previous;
+    previous.pose = p0 + v0 * t + 0.5 * a * t * t;
+    previous.pose_dot = v0 + a * t;
+    const Vector6d before = v0 + a * (t - dt);
+    const Vector6d next = p0 + v0 * (t + dt) + 0.5 * a * (t + dt) * (t + dt);
+    EXPECT_LT((PredictPose(previous, before, dt) - next).cwiseAbs().maxCoeff(), 1e-15);
+  }
+}
+
+// A sensing loop that keeps its PoseKinematics (the chord seed) senses what one that does not
+// senses, to FK's tolerance, and hands on the IK at its own solution.
+TEST(PlantTest, SensingWithTheSeedOfThePreviousSampleAgreesWithoutIt) {
+  const PlantModel m = Model();
+  PlantState x;
+  x.pose = m.geometry.neutral_pose;
+  x.pose_dot << 0.3, -0.2, 0.1, 0.4, -0.3, 0.5;
+  PoseKinematics seed;
+  SensedState with, without;
+  with.pose = without.pose = x.pose;
+  Vector6d before_with = Vector6d::Zero(), before_without = Vector6d::Zero();
+  const Vector6d f = HoldingForces(m, x.pose);
+  for (int k = 0; k < 400; ++k) {
+    const LegMeasurement legs = MeasureLegs(m.geometry, x);
+    const Vector6d g1 = PredictPose(with, before_with, 1e-3);
+    const Vector6d g2 = PredictPose(without, before_without, 1e-3);
+    before_with = with.pose_dot;
+    before_without = without.pose_dot;
+    with = SensePlatform(m.geometry, legs, g1, {}, &seed);
+    without = SensePlatform(m.geometry, legs, g2);
+    ASSERT_TRUE(with.valid && without.valid) << k;
+    EXPECT_LT((with.pose - without.pose).cwiseAbs().maxCoeff(), 1e-10) << k;
+    EXPECT_LT((with.pose_dot - without.pose_dot).cwiseAbs().maxCoeff(), 1e-8) << k;
+    EXPECT_LT((with.pose - x.pose).cwiseAbs().maxCoeff(), 1e-10) << k;
+    PoseKinematics fresh;
+    CalcPoseKinematics(m.geometry, with.pose, &fresh);
+    ASSERT_EQ(seed.legs.length, fresh.legs.length);
+    ASSERT_EQ(seed.pivot_ratio, fresh.pivot_ratio);
+    x = StepPlantRk4(m, x, f, ExternalWrench{}, 1e-3);
+  }
+}
+
 TEST(PlantTest, StepDoesNotAllocate) {
   const PlantModel m = Model();
   PlantState x;

@@ -1,6 +1,8 @@
 #include "common/math/rotation.h"
 
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -16,6 +18,48 @@ Eigen::Vector3d RandomAngles(std::mt19937& rng) {
 
 // Vee of a skew matrix.
 Eigen::Vector3d Vee(const Eigen::Matrix3d& S) { return {S(2, 1), S(0, 2), S(1, 0)}; }
+
+// Near's angle sums against the library's sines and cosines: within a few ulp for every
+// shift up to kNearAngle, exact for no shift, and Of itself beyond it or for non-finite angles.
+TEST(RotationTest, TrigNearAPoseIsTheTrigThereToAFewUlp) {
+  std::mt19937 rng(41);
+  std::uniform_real_distribution<double> shift(-EulerTrig::kNearAngle, EulerTrig::kNearAngle);
+  double worst = 0.0;
+  for (int n = 0; n < 20000; ++n) {
+    const Eigen::Vector3d a = RandomAngles(rng);
+    const EulerTrig near = EulerTrig::Of(a);
+    // Shifts of every size down to 1e-12 rad, as a period's motion at any speed gives.
+    const double scale = std::pow(10.0, -12.0 * (n % 13) / 12.0);
+    const Eigen::Vector3d b = a + scale * Eigen::Vector3d(shift(rng), shift(rng), shift(rng));
+    const EulerTrig t = EulerTrig::Near(near, b), exact = EulerTrig::Of(b);
+    const double d[] = {t.cr - exact.cr, t.sr - exact.sr, t.cp - exact.cp,
+                        t.sp - exact.sp, t.cy - exact.cy, t.sy - exact.sy};
+    for (double x : d) worst = std::max(worst, std::abs(x));
+    EXPECT_EQ(t.rpy, b);
+    EXPECT_NEAR(t.cr * t.cr + t.sr * t.sr, 1.0, 1e-15);
+  }
+  EXPECT_LE(worst, 4.5e-16);  // two ulp of 1
+  std::printf("worst difference from sin/cos: %.3g\n", worst);
+
+  const Eigen::Vector3d a(0.3, -0.2, 1.1);
+  const EulerTrig near = EulerTrig::Of(a);
+  const EulerTrig same = EulerTrig::Near(near, a);
+  EXPECT_EQ(same.cr, near.cr);
+  EXPECT_EQ(same.sr, near.sr);
+  EXPECT_EQ(same.cy, near.cy);
+  EXPECT_EQ(same.sy, near.sy);
+  // Beyond the bound, or not finite: the library's values (NaN propagates).
+  for (const Eigen::Vector3d& b :
+       {Eigen::Vector3d(a + Eigen::Vector3d(0.0, 0.02, 0.0)), Eigen::Vector3d(1.0, 2.0, -3.0)}) {
+    const EulerTrig far = EulerTrig::Near(near, b), exact = EulerTrig::Of(b);
+    EXPECT_EQ(far.sp, exact.sp);
+    EXPECT_EQ(far.cp, exact.cp);
+  }
+  const EulerTrig nan =
+      EulerTrig::Near(near, Eigen::Vector3d(0.3, std::numeric_limits<double>::quiet_NaN(), 1.1));
+  EXPECT_TRUE(std::isnan(nan.sp) && std::isnan(nan.cp));
+  EXPECT_EQ(nan.cr, std::cos(0.3));
+}
 
 TEST(RotationTest, MatchesYawPitchRollComposition) {
   std::mt19937 rng(1);
