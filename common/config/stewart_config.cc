@@ -92,13 +92,15 @@ class TableReader {
   }
 
   // Six 3-vectors: [[x, y, z], ...].
-  bool Points6(const std::string& key, std::array<Eigen::Vector3d, 6>* out, double lo, double hi) {
+  bool Points6(const std::string& key, LegVectors* out, double lo, double hi) {
     const toml::node* node = Find(key);
     if (node == nullptr) return false;
     const toml::array* arr = node->as_array();
     if (arr == nullptr || arr->size() != 6)
       Fail(node, key, "expected an array of 6 [x, y, z] points");
-    for (std::size_t i = 0; i < 6; ++i) (*out)[i] = AsVector3(arr->get(i), key, lo, hi);
+    for (std::size_t i = 0; i < 6; ++i) {
+      out->row(static_cast<Eigen::Index>(i)) = AsVector3(arr->get(i), key, lo, hi).transpose();
+    }
     return true;
   }
 

@@ -17,9 +17,9 @@ PlatformGeometry MakeSixThreeGeometry(const SixThreeLayout& layout) {
     for (int side = 0; side < 2; ++side) {
       const double a = centre + (side == 0 ? -1.0 : 1.0) * layout.base_half_angle;
       const int leg = 2 * k + side;
-      g.p_BoBi_B[leg] =
-          Eigen::Vector3d(layout.base_radius * std::cos(a), layout.base_radius * std::sin(a), 0.0);
-      g.p_PoPi_P[leg] = p;
+      g.p_BoBi_B.row(leg) << layout.base_radius * std::cos(a), layout.base_radius * std::sin(a),
+          0.0;
+      g.p_PoPi_P.row(leg) = p.transpose();
     }
   }
   g.leg_length_min = layout.leg_length_min;
@@ -47,14 +47,14 @@ namespace {
 double NeutralLegLength(const PlatformGeometry& g, int leg) {
   const Eigen::Vector3d c = g.neutral_pose.head<3>();
   // Neutral orientation is level, so R_BP = I.
-  return (c + g.p_PoPi_P[leg] - g.p_BoBi_B[leg]).norm();
+  return (c + g.p_PoPi_P.row(leg).transpose() - g.p_BoBi_B.row(leg).transpose()).norm();
 }
 
 }  // namespace
 
 void ValidateGeometry(const PlatformGeometry& g) {
   for (int i = 0; i < kNumLegs; ++i) {
-    if (!g.p_BoBi_B[i].allFinite() || !g.p_PoPi_P[i].allFinite()) {
+    if (!g.p_BoBi_B.row(i).allFinite() || !g.p_PoPi_P.row(i).allFinite()) {
       Fail("joint coordinates of leg " + std::to_string(i) + " are not finite");
     }
   }

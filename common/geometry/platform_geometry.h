@@ -19,6 +19,10 @@
 
 namespace stewart {
 
+// The six legs' 3-vectors, leg i in row i: column-major, so each coordinate of the six legs
+// is contiguous and the kinematics run over the legs two at a time (structure of arrays).
+using LegVectors = Eigen::Matrix<double, kNumLegs, 3>;
+
 // Axis-aligned bounds on the pose P = [x y z roll pitch yaw] (m, rad).
 struct PoseBounds {
   Vector6d min;
@@ -29,9 +33,9 @@ struct PoseBounds {
 };
 
 struct PlatformGeometry {
-  std::array<Eigen::Vector3d, kNumLegs> p_BoBi_B;  // base joint of leg i, in B (m)
-  std::array<Eigen::Vector3d, kNumLegs> p_PoPi_P;  // platform joint of leg i, in P (m)
-  double leg_length_min = 0.50;                    // stroke limits (m)
+  LegVectors p_BoBi_B;           // row i: base joint of leg i, in B (m)
+  LegVectors p_PoPi_P;           // row i: platform joint of leg i, in P (m)
+  double leg_length_min = 0.50;  // stroke limits (m)
   double leg_length_max = 1.30;
   Vector6d neutral_pose;  // parked/neutral pose, [0 0 h 0 0 0] by default
   // Motion envelope: what cueing may command (m, rad).

@@ -22,11 +22,8 @@ void CalcLegKinematicsFromTrig(const PlatformGeometry& geometry, const Vector6d&
   // run two at a time and side by side rather than as one chain of latencies.
   //   l_i = (p + R·p_i) − b_i,   L_i = ‖l_i‖,   n_i = l_i·(1/L_i)
   const Eigen::Matrix3d& R = legs->R_BP;
-  LegVectors p_P, b_B;
-  for (int i = 0; i < kNumLegs; ++i) {
-    p_P.row(i) = geometry.p_PoPi_P[i].transpose();
-    b_B.row(i) = geometry.p_BoBi_B[i].transpose();
-  }
+  const LegVectors& p_P = geometry.p_PoPi_P;
+  const LegVectors& b_B = geometry.p_BoBi_B;
   LegVectors l_B;
   for (int r = 0; r < 3; ++r) {
     legs->p_PoPi_B.col(r) = R(r, 0) * p_P.col(0) + R(r, 1) * p_P.col(1) + R(r, 2) * p_P.col(2);

@@ -21,10 +21,6 @@
 
 namespace stewart {
 
-// The six legs' 3-vectors, leg i in row i: column-major, so each coordinate of the six legs
-// is contiguous and the kernels below run over the legs two at a time (structure of arrays).
-using LegVectors = Eigen::Matrix<double, kNumLegs, 3>;
-
 // Scratch/result of the inverse kinematics at one pose (no heap allocation).
 struct LegKinematics {
   EulerTrig trig;  // sin/cos of Θ

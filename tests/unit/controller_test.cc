@@ -108,7 +108,7 @@ TEST(ControllerTest, NonFiniteInputNeverReachesALegForce) {
 
 TEST(ControllerTest, SingularJacobianGivesZeroForces) {
   ControllerModel c = Model();
-  for (auto& p : c.geometry.p_PoPi_P) p.setZero();
+  c.geometry.p_PoPi_P.setZero();
   SmcInput in{};
   in.pose = c.geometry.neutral_pose;
   in.pose_dot.setZero();

@@ -20,11 +20,11 @@ TEST(GeometryTest, DefaultLayoutIsSixThree) {
   ValidatePlatformKinematics(g);
   for (int k = 0; k < 3; ++k) {
     // Two legs share each platform joint; their base joints are at 120°k ± 45° on r = 1 m.
-    EXPECT_EQ(g.p_PoPi_P[2 * k], g.p_PoPi_P[2 * k + 1]);
-    EXPECT_NEAR(g.p_PoPi_P[2 * k].norm(), 0.6, 1e-15);
-    EXPECT_NEAR(g.p_BoBi_B[2 * k].norm(), 1.0, 1e-15);
-    const double a0 = std::atan2(g.p_BoBi_B[2 * k].y(), g.p_BoBi_B[2 * k].x());
-    const double a1 = std::atan2(g.p_BoBi_B[2 * k + 1].y(), g.p_BoBi_B[2 * k + 1].x());
+    EXPECT_EQ(g.p_PoPi_P.row(2 * k), g.p_PoPi_P.row(2 * k + 1));
+    EXPECT_NEAR(g.p_PoPi_P.row(2 * k).norm(), 0.6, 1e-15);
+    EXPECT_NEAR(g.p_BoBi_B.row(2 * k).norm(), 1.0, 1e-15);
+    const double a0 = std::atan2(g.p_BoBi_B.row(2 * k).y(), g.p_BoBi_B.row(2 * k).x());
+    const double a1 = std::atan2(g.p_BoBi_B.row(2 * k + 1).y(), g.p_BoBi_B.row(2 * k + 1).x());
     EXPECT_NEAR(std::remainder(a1 - a0, 2 * M_PI), M_PI / 2, 1e-12);
   }
   // All legs equal at neutral by symmetry.
@@ -38,7 +38,7 @@ TEST(GeometryTest, RejectsBrokenGeometry) {
   EXPECT_THROW(ValidatePlatformKinematics(g), std::invalid_argument);
   g = Geometry();
   // Collapse every platform joint to the centre: J loses rank (no moment arm).
-  for (auto& p : g.p_PoPi_P) p.setZero();
+  g.p_PoPi_P.setZero();
   EXPECT_THROW(ValidatePlatformKinematics(g), std::invalid_argument);
 }
 
@@ -51,8 +51,9 @@ TEST(KinematicsTest, LegVectorsCloseTheLoop) {
     for (int i = 0; i < 6; ++i) {
       // B_i + L_i·n_i must land on the platform joint c + R·p_i.
       const Eigen::Vector3d end =
-          Geometry().p_BoBi_B[i] + legs.length[i] * legs.n_B.row(i).transpose();
-      const Eigen::Vector3d joint = P.head<3>() + legs.R_BP * Geometry().p_PoPi_P[i];
+          Geometry().p_BoBi_B.row(i).transpose() + legs.length[i] * legs.n_B.row(i).transpose();
+      const Eigen::Vector3d joint =
+          P.head<3>() + legs.R_BP * Geometry().p_PoPi_P.row(i).transpose();
       EXPECT_LT((end - joint).norm(), 1e-14);
       EXPECT_NEAR(legs.n_B.row(i).norm(), 1.0, 1e-15);
     }
@@ -250,7 +251,7 @@ TEST(ForwardKinematicsTest, ReportsUnreachableLengthsInsteadOfAWrongPose) {
 TEST(ForwardKinematicsTest, ReportsSingularJacobian) {
   // Platform joints all at the centre: the Jacobian has no rotational rank.
   PlatformGeometry g = Geometry();
-  for (auto& p : g.p_PoPi_P) p.setZero();
+  g.p_PoPi_P.setZero();
   Vector6d P = g.neutral_pose;
   P[kX] = 0.01;
   const FkResult r = SolveForwardKinematics(g, CalcLegLengths(g, P), g.neutral_pose);
