@@ -45,6 +45,12 @@ uint64_t TelemetryPublisher::dropped() const {
   return n;
 }
 
+std::vector<TelemetryPublished> TelemetryPublisher::Published() const {
+  std::vector<TelemetryPublished> out;
+  for (const auto& q : queues_) q->AddPublished(&out);
+  return out;
+}
+
 void TelemetryPublisher::Run(int realtime_priority) {
   pthread_setname_np(pthread_self(), "telemetry");  // as ps, top and thread_trace show it
   // Set, not inherited: the thread that starts it may run at any priority.

@@ -17,20 +17,25 @@
 // What is lost: a queue that reaches its capacity (the batch writer blocked that long by a
 // subscriber that does not acknowledge) drops new copies and counts them (dropped()); a
 // subscriber further behind than the history loses the oldest batches; the recorder sees both
-// as gaps in the sequence numbers.
+// as gaps in the sequence numbers. What a recorder never saw at all (the tail of a run after
+// its final death) is told by Published(): the samples each queue's topic carried, which the
+// services write into their statistics files for stewart-telemetry summary to compare.
 
 #include <pthread.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <memory>
 #include <mutex>
+#include <string>
 #include <thread>
 #include <vector>
 
 #include "common/dds/dds.h"
+#include "common/dds/topics.h"
 #include "stewart.h"
 
 namespace stewart::dds {
@@ -90,12 +95,38 @@ class PiMutex {
   pthread_mutex_t m_;
 };
 
+// The samples a service published on one topic for one platform: seq 0 .. samples − 1 (every
+// number written on the control topic, whether or not its telemetry copy was sent).
+struct TelemetryPublished {
+  std::string topic;  // the control topic ("stewart_platform_state"), as recordings name it
+  uint32_t platform_id = 0;
+  uint64_t samples = 0;
+};
+
+// `published` as the JSON array of {"topic", "platform_id", "samples"} under the key
+// "telemetry_published" of the object `w` is writing: the services' statistics files, which
+// stewart-telemetry summary reads beside a recording (common/util/json_writer.h's JsonWriter;
+// a template so that common/dds does not depend on it).
+template <typename JsonWriterT>
+void WriteTelemetryPublished(JsonWriterT* w, const std::vector<TelemetryPublished>& published) {
+  w->Key("telemetry_published").BeginArray();
+  for (const auto& p : published) {
+    w->BeginObject().Key("topic").Value(p.topic);
+    w->Key("platform_id").Value(static_cast<long long>(p.platform_id));
+    w->Key("samples").Value(static_cast<long long>(p.samples));
+    w->EndObject();
+  }
+  w->EndArray();
+}
+
 class TelemetryQueueBase {
  public:
   virtual ~TelemetryQueueBase() = default;
   // Writes everything queued as batches; called by the sending thread only.
   virtual void Send() = 0;
   virtual uint64_t dropped() const = 0;
+  // Nothing when no sample was pushed.
+  virtual void AddPublished(std::vector<TelemetryPublished>* out) const = 0;
 };
 
 template <typename T>
@@ -106,7 +137,9 @@ class TelemetryQueue final : public TelemetryQueueBase {
   // batch_topic: the "<topic>_telemetry" topic of Batch.
   TelemetryQueue(const Participant& participant, const Topic& batch_topic, size_t capacity,
                  int32_t history_depth)
-      : writer_(participant, batch_topic, TelemetryQos(history_depth)), capacity_(capacity) {
+      : writer_(participant, batch_topic, TelemetryQos(history_depth)),
+        capacity_(capacity),
+        topic_(ControlTopicOf(batch_topic.name())) {
     pending_.reserve(capacity);
     sending_.reserve(capacity);
   }
@@ -116,6 +149,14 @@ class TelemetryQueue final : public TelemetryQueueBase {
   // full and the copy was dropped.
   bool Push(const T& sample) {
     const std::lock_guard<PiMutex> lock(mutex_);
+    // One platform per service: the first one's count (another's samples count as dropped).
+    if (!pushed_any_) {
+      pushed_any_ = true;
+      platform_id_ = sample.platform_id;
+    }
+    if (sample.platform_id == platform_id_) {
+      published_ = std::max<uint64_t>(published_, sample.seq + 1);
+    }
     if (pending_.size() >= capacity_) {
       dropped_.fetch_add(1, std::memory_order_relaxed);
       return false;
@@ -154,13 +195,27 @@ class TelemetryQueue final : public TelemetryQueueBase {
   }
 
   uint64_t dropped() const override { return dropped_.load(std::memory_order_relaxed); }
+  void AddPublished(std::vector<TelemetryPublished>* out) const override {
+    const std::lock_guard<PiMutex> lock(mutex_);
+    if (pushed_any_) out->push_back({topic_, platform_id_, published_});
+  }
   // Telemetry subscribers currently matched.
   uint32_t MatchedReaders() const { return writer_.MatchedReaders(); }
 
  private:
+  static std::string ControlTopicOf(const std::string& batch_topic) {
+    const std::string suffix = kTelemetrySuffix;
+    return batch_topic.ends_with(suffix) ? batch_topic.substr(0, batch_topic.size() - suffix.size())
+                                         : batch_topic;
+  }
+
   Writer<Batch> writer_;
   const size_t capacity_;
-  PiMutex mutex_;
+  const std::string topic_;
+  mutable PiMutex mutex_;
+  bool pushed_any_ = false;  // these three under mutex_
+  uint32_t platform_id_ = 0;
+  uint64_t published_ = 0;  // the highest seq pushed + 1
   std::vector<T> pending_;  // filled by Push
   std::vector<T> sending_;  // emptied by Send
   std::atomic<uint64_t> dropped_{0};
@@ -202,6 +257,8 @@ class TelemetryPublisher {
   void Start(int realtime_priority = 0);
   // Copies dropped so far, over all queues.
   uint64_t dropped() const;
+  // What each queue's topic carried so far.
+  std::vector<TelemetryPublished> Published() const;
 
  private:
   void Run(int realtime_priority);

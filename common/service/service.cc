@@ -1,5 +1,6 @@
 #include "common/service/service.h"
 
+#include <execinfo.h>
 #include <pthread.h>
 #include <sched.h>
 #include <signal.h>
@@ -223,8 +224,53 @@ bool WriteSummaryFile(const std::string& path, const std::string& text) {
   return true;
 }
 
+namespace {
+
+// Writes s (NUL-terminated) to standard error with write(2): async-signal-safe.
+void WriteStderr(const char* s) {
+  size_t n = std::strlen(s);
+  while (n > 0) {
+    const ssize_t w = write(STDERR_FILENO, s, n);
+    if (w <= 0) return;
+    s += w;
+    n -= static_cast<size_t>(w);
+  }
+}
+
+void OnFatalSignal(int sig) {
+  char line[64];
+  // No snprintf in a signal handler: the number by hand.
+  char digits[12];
+  int n = 0;
+  for (int v = sig; n == 0 || v > 0; v /= 10) digits[n++] = static_cast<char>('0' + v % 10);
+  std::strcpy(line, "fatal signal ");
+  size_t at = std::strlen(line);
+  while (n > 0) line[at++] = digits[--n];
+  std::strcpy(line + at, ", stack:\n");
+  WriteStderr(line);
+  void* frames[64];
+  const int depth = backtrace(frames, 64);
+  backtrace_symbols_fd(frames, depth, STDERR_FILENO);
+  // Die of the same signal (SA_RESETHAND restored the default action).
+  raise(sig);
+}
+
+}  // namespace
+
+void InstallCrashReport() {
+  // backtrace() loads the unwinder on its first call, which may allocate: do it now.
+  void* warm[1];
+  backtrace(warm, 1);
+  struct sigaction sa {};
+  sa.sa_handler = OnFatalSignal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESETHAND | SA_NODEFER;
+  for (const int sig : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}) sigaction(sig, &sa, nullptr);
+}
+
 int RunService(CLI::App* app, ServiceOptions* options, int argc, char** argv,
                const std::function<int(const StewartConfig&)>& body) {
+  InstallCrashReport();
   try {
     app->parse(argc, argv);
   } catch (const CLI::ParseError& e) {

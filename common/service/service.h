@@ -127,8 +127,16 @@ void NotifyReady(Health health = Health::kNow);
 // until it is back). Does nothing without --health-file, or after the first call.
 void NotifyHealthy();
 
+// A crash report: on SIGSEGV, SIGBUS, SIGFPE, SIGILL or SIGABRT the process writes "fatal
+// signal N" and the stack of the thread that took it (frames as binary(+offset), for
+// `addr2line -f -C -e BINARY OFFSET`) to standard error, then dies of the same signal, so its
+// exit status still says how it ended. RunService installs it; only async-signal-safe calls
+// run in the handler (the unwinder is loaded here, beforehand).
+void InstallCrashReport();
+
 // Runs `body` with the parsed config, turning exceptions into a log line and exit code 2 and
 // CLI errors into CLI11's usual exit. `app` must already hold the service's own options.
+// Installs the crash report first.
 int RunService(CLI::App* app, ServiceOptions* options, int argc, char** argv,
                const std::function<int(const StewartConfig&)>& body);
 

@@ -1,11 +1,11 @@
 #include "common/sim/summary_json.h"
 
 #include "common/control/sliding_mode_controller.h"
-#include "common/util/json_writer.h"
 
 namespace stewart {
 
-std::string FormatSummaryJson(const ScenarioResult& result, const ScenarioConfig& config) {
+std::string FormatSummaryJson(const ScenarioResult& result, const ScenarioConfig& config,
+                              const std::function<void(JsonWriter*)>& more) {
   const TrackingSummary& s = result.summary;
   JsonWriter w;
   w.BeginObject();
@@ -40,6 +40,7 @@ std::string FormatSummaryJson(const ScenarioResult& result, const ScenarioConfig
   w.Key("mass_scale").Value(config.plant.inertia.mass / config.controller.nominal.mass);
   w.Key("inertia_scale")
       .Value(config.plant.inertia.inertia_P.x() / config.controller.nominal.inertia_P.x());
+  if (more) more(&w);
   w.EndObject();
   return w.str();
 }

@@ -2,7 +2,14 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <stdexcept>
 #include <tuple>
+
+#include "common/util/json_reader.h"
 
 namespace stewart::telemetry {
 namespace {
@@ -251,6 +258,53 @@ Recording LoadRecording(const std::vector<std::string>& paths, SampleSink* sink)
     sink->Metadata(name, entries);
   };
   return Load(paths, options, sink);
+}
+
+void ReadPublishedCounts(const std::vector<std::string>& files, Recording* rec) {
+  std::set<std::filesystem::path> dirs;
+  for (const auto& f : files) dirs.insert(std::filesystem::absolute(f).parent_path());
+  for (const auto& dir : dirs) {
+    std::error_code ec;
+    std::vector<std::filesystem::path> stats;
+    for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+      if (e.path().extension() == ".json" && e.is_regular_file(ec)) stats.push_back(e.path());
+    }
+    std::sort(stats.begin(), stats.end());
+    for (const auto& path : stats) {
+      std::ifstream in(path);
+      std::ostringstream text;
+      text << in.rdbuf();
+      JsonValue v;
+      try {
+        v = JsonValue::Parse(text.str());
+      } catch (const std::exception&) {
+        continue;  // not a statistics file of ours
+      }
+      if (v.type() != JsonValue::Type::kObject || !v.has("telemetry_published")) continue;
+      try {
+        for (const auto& p : v["telemetry_published"].array()) {
+          const double platform = p["platform_id"].number(), samples = p["samples"].number();
+          if (!(platform >= 0 && platform <= 4294967295.0 && samples >= 0 && samples < 9e15)) {
+            throw std::invalid_argument("a platform_id or samples out of range");
+          }
+          rec->published[{p["topic"].string(), static_cast<std::uint32_t>(platform)}] +=
+              static_cast<std::uint64_t>(samples);
+        }
+      } catch (const std::exception& e) {
+        throw std::runtime_error(path.string() + ": telemetry_published: " + e.what());
+      }
+      rec->published_sources.push_back(path.string());
+    }
+  }
+}
+
+std::optional<long long> SamplesInNoFile(const Recording& rec,
+                                         const std::pair<std::string, std::uint32_t>& key,
+                                         const TopicStream& stream) {
+  const auto it = rec.published.find(key);
+  if (it == rec.published.end()) return std::nullopt;
+  // Distinct samples recorded: a duplicate (a lockstep re-publish) is one sample published.
+  return static_cast<long long>(it->second) - (stream.seq.samples - stream.seq.duplicates);
 }
 
 }  // namespace stewart::telemetry

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -76,7 +77,26 @@ struct Recording {
   std::vector<WriterSeen> writers;                          // by topic, then writer GUID
   std::uint64_t undecodable = 0;  // messages that did not parse as their channel's type
   std::uint64_t unknown_topic = 0;
+  // What the services said they published, by (topic, platform): the "telemetry_published"
+  // arrays of their statistics files beside the recording (ReadPublishedCounts), summed over
+  // the files, which published_sources names. Empty when there are none.
+  std::map<std::pair<std::string, std::uint32_t>, std::uint64_t> published;
+  std::vector<std::string> published_sources;
 };
+
+// Reads the statistics files of the services (*.json holding a "telemetry_published" array,
+// common/dds/telemetry.h) in the directories of `files` into rec->published: stewart-launch
+// writes them into its run directory beside the recording. Then the samples in no file are
+// known even where no later sample shows the gap (a run's tail after the recorder's final
+// death, or its start before the first recorder). Other JSON files are not read as such.
+void ReadPublishedCounts(const std::vector<std::string>& files, Recording* rec);
+
+// The samples of `stream` (topic, platform) that the services published and no file holds
+// (negative: more distinct samples recorded than the statistics say were published, as when a
+// restarted service overwrote its file); nothing when no statistics file said.
+std::optional<long long> SamplesInNoFile(const Recording& rec,
+                                         const std::pair<std::string, std::uint32_t>& key,
+                                         const TopicStream& stream);
 
 // The six pose axes, in the order of every pose array, and the PlatformModeKind names, as the
 // reports, tables and figures print them.

@@ -3,6 +3,7 @@
 #include <array>
 #include <cmath>
 #include <mutex>
+#include <optional>
 
 #include <spdlog/spdlog.h>
 
@@ -49,10 +50,10 @@ class ControllerNode {
         stop_wake_(stop, [this] { guard_.Trigger(); }),
         // Readers last: their listeners may fire as soon as they exist, and everything they
         // touch is constructed before them (and destroyed after them).
-        state_reader_(participant_, topics_.platform_state,
+        state_reader_(std::in_place, participant_, topics_.platform_state,
                       dds::TopicQos(dds::kPlatformStateTopic, dds::Role::kControl),
                       [this] { OnState(); }),
-        reference_reader_(participant_, topics_.reference,
+        reference_reader_(std::in_place, participant_, topics_.reference,
                           dds::TopicQos(dds::kReferenceTopic, dds::Role::kControl),
                           [this] { OnReference(); }) {
     waitset_.Attach(guard_.get(), 1);
@@ -66,9 +67,13 @@ class ControllerNode {
                  ToString(model_.gains.switching));
     // The work happens in the readers' listeners, on DDS's receive thread.
     while (!stop_->stop_requested()) waitset_.Wait(std::chrono::milliseconds(200));
+    // No answer after this: the readers' deletion waits for a listener still running.
+    reference_reader_.reset();
+    state_reader_.reset();
     std::lock_guard<std::mutex> lock(mutex_);
     stats_->tracking.summary = metrics_.Summary();
     stats_->telemetry_dropped = static_cast<long long>(telemetry_.dropped());
+    stats_->telemetry_published = telemetry_.Published();
     stats_->foreign_states = static_cast<long long>(plant_.refused());
     stats_->foreign_references = static_cast<long long>(cueing_.refused());
     return 0;
@@ -80,9 +85,9 @@ class ControllerNode {
   void OnState() {
     std::lock_guard<std::mutex> lock(mutex_);
     bool fresh = false;
-    state_reader_.TakeEach([&](const stewart_msg_PlatformState& s, const dds_sample_info_t& info) {
+    state_reader_->TakeEach([&](const stewart_msg_PlatformState& s, const dds_sample_info_t& info) {
       if (s.platform_id != config_.service.platform_id) return;
-      if (!Admit(&plant_, state_reader_, info.publication_handle, "state")) return;
+      if (!Admit(&plant_, *state_reader_, info.publication_handle, "state")) return;
       pending_ = s;
       fresh = true;
     });
@@ -114,10 +119,10 @@ class ControllerNode {
     std::lock_guard<std::mutex> lock(mutex_);
     // Every sample, not just the newest: the cueing runs a step ahead, so the references for
     // steps k and k + 1 can arrive together and step k's is still the one state k needs.
-    reference_reader_.TakeEach(
+    reference_reader_->TakeEach(
         [&](const stewart_msg_Reference& ref, const dds_sample_info_t& info) {
           if (ref.platform_id != config_.service.platform_id) return;
-          if (!Admit(&cueing_, reference_reader_, info.publication_handle, "reference")) return;
+          if (!Admit(&cueing_, *reference_reader_, info.publication_handle, "reference")) return;
           const size_t slot = ref.state_seq % kReferenceRing;
           references_[slot] = ref;
           reference_filled_[slot] = true;
@@ -288,8 +293,10 @@ class ControllerNode {
   dds::GuardCondition guard_;
   dds::WaitSet waitset_;
   StopWake stop_wake_;  // after guard_: removed before it is destroyed
-  dds::Reader<stewart_msg_PlatformState> state_reader_;
-  dds::Reader<stewart_msg_Reference> reference_reader_;
+  // Optional only to be deleted at the end of Run(), which waits for their listeners: what
+  // the statistics then say was published is all that was.
+  std::optional<dds::Reader<stewart_msg_PlatformState>> state_reader_;
+  std::optional<dds::Reader<stewart_msg_Reference>> reference_reader_;
 };
 
 }  // namespace

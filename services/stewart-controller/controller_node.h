@@ -16,6 +16,7 @@
 #include <string>
 
 #include "common/config/stewart_config.h"
+#include "common/dds/telemetry.h"
 #include "common/service/service.h"
 #include "common/sim/closed_loop.h"
 
@@ -29,7 +30,8 @@ struct ControllerRunStats {
   long long stale_references = 0;
   long long extrapolated_references = 0;  // answered on the newest reference carried on
   long long law_faults = 0;
-  long long telemetry_dropped = 0;   // telemetry copies dropped (common/dds/telemetry.h)
+  long long telemetry_dropped = 0;  // telemetry copies dropped (common/dds/telemetry.h)
+  std::vector<dds::TelemetryPublished> telemetry_published;  // commands and statuses
   long long foreign_states = 0;      // states of another writer than the bound plant: refused
   long long foreign_references = 0;  // references of another writer than the bound cueing
 };

@@ -21,8 +21,11 @@ int main(int argc, char** argv) {
     stewart::ControllerRunStats stats;
     const int rc = stewart::RunController(c, &stop, &stats);
     if (!stewart::WriteSummaryFile(
-            summary_path,
-            stewart::FormatSummaryJson(stats.tracking, stewart::MakeScenarioConfig(c))))
+            summary_path, stewart::FormatSummaryJson(stats.tracking, stewart::MakeScenarioConfig(c),
+                                                     [&](stewart::JsonWriter* w) {
+                                                       stewart::dds::WriteTelemetryPublished(
+                                                           w, stats.telemetry_published);
+                                                     })))
       return 1;
     spdlog::info(
         "{} states, {} commands, {} stale states, {} stale references, {} extrapolated references, "

@@ -90,6 +90,7 @@ class CueingNode {
     stats_->follower_braking_steps = follower_.braking_steps;
     stats_->follower_limit_overrides = follower_.limit_overrides;
     stats_->telemetry_dropped = static_cast<long long>(telemetry_.dropped());
+    stats_->telemetry_published = telemetry_.Published();
     return 0;
   }
 

@@ -14,6 +14,7 @@
 // mode holds the parked pose. When demands stop for demand_timeout the last one is held.
 
 #include "common/config/stewart_config.h"
+#include "common/dds/telemetry.h"
 #include "common/service/service.h"
 
 namespace stewart {
@@ -36,6 +37,7 @@ struct CueingRunStats {
   long long washout_envelope_clamps = 0;
   long long tilt_rate_limited = 0;
   long long telemetry_dropped = 0;  // telemetry copies dropped (common/dds/telemetry.h)
+  std::vector<dds::TelemetryPublished> telemetry_published;  // the references
 };
 
 int RunCueing(const StewartConfig& config, StopSignal* stop, CueingRunStats* stats);

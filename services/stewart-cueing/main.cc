@@ -62,8 +62,9 @@ int main(int argc, char** argv) {
           .Key("tilt_rate_limited")
           .Value(stats.tilt_rate_limited)
           .Key("telemetry_dropped")
-          .Value(stats.telemetry_dropped)
-          .EndObject();
+          .Value(stats.telemetry_dropped);
+      stewart::dds::WriteTelemetryPublished(&w, stats.telemetry_published);
+      w.EndObject();
       if (!stewart::WriteSummaryFile(summary_path, w.str())) return 1;
     }
     spdlog::info("{} states answered, {} demands taken", stats.states, stats.demands);

@@ -127,6 +127,7 @@ class PlantNode {
     stats_->faults = supervisor_.mode().faults;
     stats_->dds_missed_deadlines = command_reader_.MissedDeadlines();
     stats_->telemetry_dropped = telemetry_.dropped();
+    stats_->telemetry_published = telemetry_.Published();
     stats_->supervisor = supervisor_.counters();
     stats_->final_mode = ToString(supervisor_.mode().mode);
     stats_->final_pose = sensed_.pose;
@@ -707,6 +708,7 @@ std::string FormatPlantStatsJson(const PlantRunStats& s) {
   w.EndObject();
   w.Key("dds_missed_deadlines").Value(static_cast<long long>(s.dds_missed_deadlines));
   w.Key("telemetry_dropped").Value(static_cast<long long>(s.telemetry_dropped));
+  dds::WriteTelemetryPublished(&w, s.telemetry_published);
   w.Key("lockstep_retries").Value(static_cast<long long>(s.lockstep_retries));
   w.Key("commands").Value(static_cast<long long>(s.commands));
   w.Key("fault_bits").Value(static_cast<long long>(s.faults));

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "common/config/stewart_config.h"
+#include "common/dds/telemetry.h"
 #include "common/plant/safety_supervisor.h"
 #include "common/service/service.h"
 #include "common/util/latency_histogram.h"
@@ -42,6 +43,7 @@ struct PlantRunStats {
   LatencyHistogram state_to_apply_us;
   std::uint32_t dds_missed_deadlines = 0;
   std::uint64_t telemetry_dropped = 0;  // telemetry copies dropped (common/dds/telemetry.h)
+  std::vector<dds::TelemetryPublished> telemetry_published;  // the states
   std::int64_t lockstep_retries = 0;
   std::uint32_t faults = 0;
   std::int64_t commands = 0;                 // accepted by the safety supervisor

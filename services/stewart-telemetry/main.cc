@@ -167,6 +167,7 @@ int main(int argc, char** argv) {
           },
           platform);
       if (!Load(files, &rec, &sink)) return 1;
+      ReadPublishedCounts(stewart::mcap::ExpandFileSet(files), &rec);
       std::string note;
       const auto scenario = RecordedScenario(rec, &note);
       if (!note.empty()) std::fprintf(stderr, "stewart-telemetry: %s\n", note.c_str());

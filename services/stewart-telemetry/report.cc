@@ -152,6 +152,26 @@ void SafetyText(const Recording& rec, std::uint32_t platform_id, std::ostream& o
   }
 }
 
+// What the services published against what the files hold, when their statistics files were
+// found beside the recording: the samples in no file, and of those the ones no later sample
+// showed as a gap (the run's tail after the recorder's last sample, or its start).
+void PublishedText(const Recording& rec, std::ostringstream& os) {
+  if (rec.published.empty()) return;
+  os << "\npublished, as the services' statistics files say (" << rec.published_sources.size()
+     << " files beside the recording):\n";
+  os << Format("%-26s %8s %10s %10s %10s\n", "topic", "platform", "published", "in no file",
+               "at the ends");
+  for (const auto& [key, published] : rec.published) {
+    const auto it = rec.streams.find(key);
+    const TopicStream none;
+    const TopicStream& s = it == rec.streams.end() ? none : it->second;
+    const long long missing = SamplesInNoFile(rec, key, s).value_or(0);
+    os << Format("%-26s %8u %10llu %10lld %10lld%s\n", key.first.c_str(), key.second,
+                 static_cast<unsigned long long>(published), missing, missing - s.seq.lost,
+                 missing < 0 ? "  (more recorded than published: a service restarted?)" : "");
+  }
+}
+
 std::string SummaryText(const Recording& rec, const std::vector<PlatformAnalysis>& platforms) {
   std::ostringstream os;
   const auto& f = rec.file;
@@ -198,6 +218,7 @@ std::string SummaryText(const Recording& rec, const std::vector<PlatformAnalysis
                  key.second, s.seq.samples, rate, s.seq.lost, s.seq.gaps, s.seq.duplicates,
                  s.seq.restarts, s.max_interval_s);
   }
+  PublishedText(rec, os);
   WritersText(rec, os);
   for (const auto& p : platforms) {
     os << "\nplatform " << p.platform_id
@@ -294,6 +315,18 @@ std::string SummaryJson(const Recording& rec, const std::vector<PlatformAnalysis
     w.EndArray().EndObject();
   }
   w.EndArray();
+  w.Key("published_from").BeginArray();
+  for (const auto& p : rec.published_sources) w.Value(p);
+  w.EndArray();
+  // Published, as the services' statistics files say, and in no file at all.
+  w.Key("unrecorded_topics").BeginArray();
+  for (const auto& [key, n] : rec.published) {
+    if (rec.streams.count(key) > 0) continue;
+    w.BeginObject().Key("topic").Value(key.first);
+    w.Key("platform_id").Value(static_cast<long long>(key.second));
+    w.Key("published").Value(static_cast<long long>(n)).EndObject();
+  }
+  w.EndArray();
   w.Key("topics").BeginArray();
   for (const auto& [key, s] : rec.streams) {
     const double span = Seconds(s.last_log_ns - s.first_log_ns);
@@ -302,6 +335,11 @@ std::string SummaryJson(const Recording& rec, const std::vector<PlatformAnalysis
     w.Key("samples").Value(s.seq.samples).Key("lost").Value(s.seq.lost);
     w.Key("gaps").Value(s.seq.gaps).Key("duplicates").Value(s.seq.duplicates);
     w.Key("restarts").Value(s.seq.restarts);
+    if (const auto missing = SamplesInNoFile(rec, key, s)) {
+      w.Key("published").Value(static_cast<long long>(rec.published.at(key)));
+      w.Key("in_no_file").Value(*missing);
+      w.Key("in_no_file_at_the_ends").Value(*missing - s.seq.lost);
+    }
     w.Key("first_log_time_ns").Value(static_cast<long long>(s.first_log_ns));
     w.Key("span_s").Value(span);
     w.Key("rate_hz").Value(span > 0 ? static_cast<double>(s.seq.samples - 1) / span : 0.0);

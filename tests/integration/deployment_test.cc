@@ -71,6 +71,19 @@ TEST(DeploymentTest, LockstepRunWithTheIntegralLawAndPlatformEffectsMatchesStewa
   EXPECT_LT(expected["rms_error"].array()[2].number(), 2e-5);
 }
 
+// A service that crashes says where: "fatal signal 11" and its stack in its log, and it still
+// dies of the signal (the launcher and the tests see SIGSEGV, not an exit code).
+TEST(DeploymentTest, AServiceThatCrashesLeavesItsStackInItsLog) {
+  const std::string d = FreshDir("crash_report");
+  Process controller({Exe("stewart-controller"), "--domain", "172"}, d + "/controller.log");
+  WaitForLog(d + "/controller.log", "controller ready");
+  ASSERT_EQ(kill(controller.pid(), SIGSEGV), 0);
+  EXPECT_EQ(controller.Wait(std::chrono::seconds(20)), 128 + SIGSEGV);
+  const std::string log = ReadText(d + "/controller.log");
+  EXPECT_NE(log.find("fatal signal 11, stack:"), std::string::npos) << log;
+  EXPECT_NE(log.find("stewart-controller("), std::string::npos) << log;  // frames in the binary
+}
+
 // Must show: SIGKILL of the controller mid-run: the plant detects the loss within its deadline
 // plus one period, parks without a NaN or a force over its limit, and latches the fault; the
 // recording stays readable and holds the run up to the kill and after it.

@@ -213,6 +213,54 @@ TEST(RecordingTest, ARecorderRestartedAfterTheCatchUpWindowReportsTheGapExactly)
   EXPECT_LT(replayed_age, 2.5);  // not the states of the silence: those are lost
 }
 
+// Must show: a recorder killed for good mid-run leaves the rest of the run in no file, and
+// summary of the run directory counts it exactly, from the services' statistics files beside
+// the recording. A second recorder, started before the run and never killed, hears all of it:
+// the services published what it holds, and the first set lacks exactly what it has more.
+TEST(RecordingTest, ARecorderKilledForGoodLeavesTheTailOfTheRunCountedExactly) {
+  const std::string d = FreshDir("recorder_tail");
+  std::filesystem::create_directories(d + "/whole");
+  std::ofstream(d + "/whole.toml") << "[service]\nloop = \"realtime\"\n";
+  Process whole({Exe("stewart-recorder"), "--config", d + "/whole.toml", "--domain", "155",
+                 "--output", d + "/whole/run.mcap"},
+                d + "/whole.log");
+  WaitForLog(d + "/whole.log", "recording domain");
+  // The launcher reports the recorder's early end (exit 1); the platform flies on without it.
+  EXPECT_EQ(RunWith(d, 155, 6.0, "",
+                    [&](const std::string& run) {
+                      ASSERT_EQ(kill(PidOf(run, "stewart-recorder"), SIGKILL), 0);
+                    }),
+            1);
+  const JsonValue plant = JsonValue::Parse(ReadText(d + "/run/plant.json"));
+  EXPECT_EQ(plant["fault_bits"].number(), 0);
+  EXPECT_GT(plant["steps"].number(), 5000);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  kill(whole.pid(), SIGTERM);
+  ASSERT_EQ(whole.Wait(std::chrono::seconds(30)), 0);
+
+  const JsonValue cut = SummaryJsonOf(mcap::ExpandFileSet({d + "/run"}), d + "/cut.json");
+  const JsonValue all = SummaryJsonOf({d + "/whole/run.mcap"}, d + "/all.json");
+  EXPECT_FALSE(cut["file"]["complete"].boolean());      // killed: no footer
+  EXPECT_GE(cut["published_from"].array().size(), 3u);  // plant, controller, cueing
+  for (const char* topic : kLoopTopics) {
+    const JsonValue* a = Stream(cut, topic);
+    const JsonValue* b = Stream(all, topic);
+    ASSERT_TRUE(a != nullptr && b != nullptr) << topic;
+    ASSERT_TRUE((*a).has("published")) << topic;
+    const double whole_distinct = (*b)["samples"].number() - (*b)["duplicates"].number();
+    const double cut_distinct = (*a)["samples"].number() - (*a)["duplicates"].number();
+    EXPECT_EQ((*b)["lost"].number(), 0) << topic;
+    EXPECT_EQ((*a)["published"].number(), whole_distinct) << topic;
+    EXPECT_EQ((*a)["in_no_file"].number(), whole_distinct - cut_distinct) << topic;
+    EXPECT_EQ((*a)["in_no_file_at_the_ends"].number(), (*a)["in_no_file"].number()) << topic;
+    EXPECT_GT((*a)["in_no_file"].number(), 1000) << topic;  // ~4 s at 1 kHz unrecorded
+  }
+  // The text says it too.
+  Process text({Exe("stewart-telemetry"), "summary", d + "/run"}, d + "/cut.txt");
+  ASSERT_EQ(text.Wait(std::chrono::seconds(60)), 0) << ReadText(d + "/cut.txt");
+  EXPECT_NE(ReadText(d + "/cut.txt").find("in no file"), std::string::npos);
+}
+
 // Must show: a real-time run recorded by a rotating recorder (2 s files) and, at the same time,
 // by an unrotated one: 12+ files whose union is the unrotated recording (same counts per topic,
 // same summary of the run).

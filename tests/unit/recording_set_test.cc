@@ -206,5 +206,45 @@ TEST(RotatingWriterTest, ARestartContinuesTheSetAndTheGapIsCountedExactly) {
   EXPECT_EQ(rec.platforms.at(0).states.size(), 2316u);
 }
 
+// What the services published, from their statistics files beside the recording: only files
+// with a "telemetry_published" array count (others, and files that are not JSON, are skipped);
+// counts of several files add up; a malformed array names its file.
+TEST(PublishedCountsTest, StatisticsFilesBesideTheRecordingSayWhatIsInNoFile) {
+  const std::string d = FreshDir("published");
+  std::ofstream(d + "/plant.json")
+      << R"({"steps": 3, "telemetry_published": [{"topic": "t", "platform_id": 0, "samples": 10}]})";
+  std::ofstream(d + "/standby.json")
+      << R"({"telemetry_published": [{"topic": "t", "platform_id": 0, "samples": 5},
+                                    {"topic": "u", "platform_id": 2, "samples": 7}]})";
+  std::ofstream(d + "/summary.json") << R"({"plant": {"telemetry_published": []}})";  // nested
+  std::ofstream(d + "/notes.json") << "not JSON at all";
+  std::ofstream(d + "/list.json") << "[1, 2]";
+  Touch(d + "/run.mcap");
+  telemetry::Recording rec;
+  telemetry::ReadPublishedCounts({d + "/run.mcap"}, &rec);
+  ASSERT_EQ(rec.published_sources.size(), 2u);
+  EXPECT_EQ(rec.published.size(), 2u);
+  EXPECT_EQ(rec.published.at({"t", 0}), 15u);
+  EXPECT_EQ(rec.published.at({"u", 2}), 7u);
+
+  telemetry::TopicStream stream;
+  stream.seq.samples = 12;  // 2 of them duplicates, 3 lost in a gap
+  stream.seq.duplicates = 2;
+  stream.seq.lost = 3;
+  EXPECT_EQ(telemetry::SamplesInNoFile(rec, {"t", 0}, stream), 5);
+  EXPECT_EQ(telemetry::SamplesInNoFile(rec, {"v", 0}, stream), std::nullopt);
+
+  std::ofstream(d + "/broken.json")
+      << R"({"telemetry_published": [{"topic": "t", "platform_id": -1, "samples": 1}]})";
+  telemetry::Recording again;
+  try {
+    telemetry::ReadPublishedCounts({d + "/run.mcap"}, &again);
+    ADD_FAILURE() << "a negative platform id was read";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("broken.json: telemetry_published"), std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace stewart
