@@ -149,7 +149,8 @@ class TelemetryQueue final : public TelemetryQueueBase {
   // full and the copy was dropped.
   bool Push(const T& sample) {
     const std::lock_guard<PiMutex> lock(mutex_);
-    // One platform per service: the first one's count (another's samples count as dropped).
+    // One platform per service: the count is the first platform's (another platform's
+    // samples are sent all the same, but not counted here).
     if (!pushed_any_) {
       pushed_any_ = true;
       platform_id_ = sample.platform_id;
