@@ -51,6 +51,10 @@ std::pair<std::string, int> StemAndIndex(const std::string& name) {
 
 }  // namespace
 
+std::string FileSetStem(const std::string& path) {
+  return StemAndIndex(fs::path(path).filename().string()).first;
+}
+
 std::string FileSetPath(const std::string& base, int index) {
   if (index == 0) return base;
   const std::string stem = WithoutExtension(base);

@@ -19,6 +19,9 @@ std::string FileSetPath(const std::string& base, int index);
 // ".mcap", "-", i in 4 to 6 digits, ".mcap").
 std::vector<int> FileSetIndices(const std::string& base);
 
+// The name of the set a file belongs to: "dir/run.mcap" and "dir/run-0012.mcap" -> "run".
+std::string FileSetStem(const std::string& path);
+
 // The index the next file of `base`'s set gets: 0 when no file of the set exists, else one past
 // the highest index present.
 int NextFileIndex(const std::string& base);

@@ -4,11 +4,13 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <set>
 #include <sstream>
 #include <stdexcept>
 #include <tuple>
 
+#include "common/mcap/file_set.h"
 #include "common/util/json_reader.h"
 
 namespace stewart::telemetry {
@@ -261,14 +263,35 @@ Recording LoadRecording(const std::vector<std::string>& paths, SampleSink* sink)
 }
 
 void ReadPublishedCounts(const std::vector<std::string>& files, Recording* rec) {
-  std::set<std::filesystem::path> dirs;
-  for (const auto& f : files) dirs.insert(std::filesystem::absolute(f).parent_path());
-  for (const auto& dir : dirs) {
+  // The sets read, by directory.
+  std::map<std::filesystem::path, std::set<std::string>> sets;
+  for (const auto& f : files) {
+    sets[std::filesystem::absolute(f).parent_path()].insert(mcap::FileSetStem(f));
+  }
+  constexpr std::uintmax_t kMaxStatisticsBytes = 16u << 20;  // a statistics file is small
+  for (const auto& [dir, stems] : sets) {
     std::error_code ec;
-    std::vector<std::filesystem::path> stats;
+    std::set<std::string> stems_here;  // of every recording in the directory
+    std::vector<std::filesystem::path> json;
     for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
-      if (e.path().extension() == ".json" && e.is_regular_file(ec)) stats.push_back(e.path());
+      if (!e.is_regular_file(ec)) continue;
+      if (e.path().extension() == ".mcap") stems_here.insert(mcap::FileSetStem(e.path()));
+      if (e.path().extension() == ".json" && e.file_size(ec) <= kMaxStatisticsBytes) {
+        json.push_back(e.path());
+      }
     }
+    // Whose statistics a file holds, by its name: "<set>.<service>.json" (the compose
+    // deployment's /data, many runs side by side) is the set's; "<service>.json" (a
+    // stewart-launch run directory) is the only recording's in its directory, and nobody's
+    // where there are several.
+    auto ours = [&](const std::filesystem::path& p) {
+      const std::string name = p.stem().string();
+      if (name.find('.') == std::string::npos) return stems_here.size() == 1;
+      return std::any_of(stems.begin(), stems.end(),
+                         [&](const std::string& s) { return name.starts_with(s + "."); });
+    };
+    std::vector<std::filesystem::path> stats;
+    std::copy_if(json.begin(), json.end(), std::back_inserter(stats), ours);
     std::sort(stats.begin(), stats.end());
     for (const auto& path : stats) {
       std::ifstream in(path);

@@ -85,10 +85,12 @@ struct Recording {
 };
 
 // Reads the statistics files of the services (*.json holding a "telemetry_published" array,
-// common/dds/telemetry.h) in the directories of `files` into rec->published: stewart-launch
-// writes them into its run directory beside the recording. Then the samples in no file are
-// known even where no later sample shows the gap (a run's tail after the recorder's final
-// death, or its start before the first recorder). Other JSON files are not read as such.
+// common/dds/telemetry.h) beside `files` into rec->published: "<service>.json" in a
+// directory that holds only this recording (stewart-launch's run directory), or
+// "<set>.<service>.json" beside the set (the compose deployment's /data). Then the samples in
+// no file are known even where no later sample shows the gap (a run's tail after the
+// recorder's final death, or its start before the first recorder). Other JSON files are not
+// read as such; a malformed "telemetry_published" throws std::runtime_error naming its file.
 void ReadPublishedCounts(const std::vector<std::string>& files, Recording* rec);
 
 // The samples of `stream` (topic, platform) that the services published and no file holds

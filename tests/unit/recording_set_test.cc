@@ -234,6 +234,24 @@ TEST(PublishedCountsTest, StatisticsFilesBesideTheRecordingSayWhatIsInNoFile) {
   EXPECT_EQ(telemetry::SamplesInNoFile(rec, {"t", 0}, stream), 5);
   EXPECT_EQ(telemetry::SamplesInNoFile(rec, {"v", 0}, stream), std::nullopt);
 
+  // Several runs side by side (the compose deployment's /data): "<set>.<service>.json" is the
+  // set's own; a bare "<service>.json" belongs to no one there.
+  const std::string shared = FreshDir("published_shared");
+  for (const char* run : {"run", "run2"}) {
+    Touch(shared + "/" + run + ".mcap");
+    std::ofstream(shared + "/" + run + ".plant.json")
+        << R"({"telemetry_published": [{"topic": "t", "platform_id": 0, "samples": )"
+        << (std::string(run) == "run" ? 100 : 200) << "}]}";
+  }
+  Touch(shared + "/run-0001.mcap");
+  std::ofstream(shared + "/plant.json")
+      << R"({"telemetry_published": [{"topic": "t", "platform_id": 0, "samples": 1000}]})";
+  telemetry::Recording one;
+  telemetry::ReadPublishedCounts({shared + "/run.mcap", shared + "/run-0001.mcap"}, &one);
+  ASSERT_EQ(one.published_sources.size(), 1u);
+  EXPECT_EQ(one.published_sources[0], shared + "/run.plant.json");
+  EXPECT_EQ(one.published.at({"t", 0}), 100u);
+
   std::ofstream(d + "/broken.json")
       << R"({"telemetry_published": [{"topic": "t", "platform_id": -1, "samples": 1}]})";
   telemetry::Recording again;
