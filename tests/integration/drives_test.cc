@@ -233,6 +233,15 @@ class RealTimeDrives {
   std::unique_ptr<Process> drive_, controller_, cueing_, plant_;
 };
 
+// The drive simulator's STO trips so far, as its log tells them.
+size_t StoCount(const std::string& log) {
+  size_t n = 0;
+  for (size_t at = log.find("-> STO"); at != std::string::npos; at = log.find("-> STO", at + 1)) {
+    ++n;
+  }
+  return n;
+}
+
 // Must show: SIGKILL of stewart-plant during motion -> the drive simulator's STO within
 // watchdog_timeout (+1 period), legs braked to a stop with bounded deceleration, recorded in its
 // log and statistics; a restarted plant reads the drives' state, stays braked, and RESET +
@@ -242,6 +251,9 @@ TEST(DrivesTest, AKilledPlantEndsInStoAndBrakesAndARestartedPlantResumesAfterRes
   RealTimeDrives run(d, 146, 47146);
   Operator op(146);
   ASSERT_TRUE(RealTimeDrives::EngageAndRun(op, 2.5)) << ReadText(d + "/plant.log");
+  // A loaded machine can stall the plant past the 20 ms watchdog before the kill (an STO that
+  // EngageAndRun resets): the kill's STO is the one after those.
+  const size_t stos_before = StoCount(ReadText(d + "/drive-sim.log"));
   ASSERT_EQ(kill(run.plant()->pid(), SIGKILL), 0);  // on the paper trajectory
   run.plant()->Wait(std::chrono::seconds(5));
   std::this_thread::sleep_for(std::chrono::seconds(1));
@@ -257,8 +269,8 @@ TEST(DrivesTest, AKilledPlantEndsInStoAndBrakesAndARestartedPlantResumesAfterRes
   run.StopAll();
 
   const JsonValue drive = JsonValue::Parse(ReadText(d + "/drive-sim.json"));
-  ASSERT_GE(drive["brake_events"].array().size(), 1u) << ReadText(d + "/drive-sim.log");
-  const JsonValue& sto = drive["brake_events"].array()[0];
+  ASSERT_GT(drive["brake_events"].array().size(), stos_before) << ReadText(d + "/drive-sim.log");
+  const JsonValue& sto = drive["brake_events"].array()[stos_before];
   const double timeout = kTestWatchdog, dt = 0.001, decel = 5.0;
   // Tripped at the first drive period past the watchdog timeout.
   EXPECT_LE(sto["previous_step_since"].number(), timeout);
@@ -287,9 +299,15 @@ TEST(DrivesTest, AKilledPlantEndsInStoAndBrakesAndARestartedPlantResumesAfterRes
   // did not move at all.
   const auto rows = ReadTrace(d + "/drive-sim.csv");
   ASSERT_GT(rows.size(), 1000u);
+  // The kill's STO: the trace's (stos_before + 1)-th entry into state 3.
   size_t trip = 0;
-  while (trip < rows.size() && rows[trip].state != 3) ++trip;
-  ASSERT_LT(trip, rows.size());
+  for (size_t entered = 0;; ++trip) {
+    ASSERT_LT(trip, rows.size());
+    if (rows[trip].state == 3 && (trip == 0 || rows[trip - 1].state != 3) &&
+        entered++ == stos_before) {
+      break;
+    }
+  }
   size_t reset = trip;
   while (reset < rows.size() && rows[reset].state == 3) ++reset;
   ASSERT_LT(reset, rows.size()) << "never reset";
