@@ -58,11 +58,17 @@ class CueingNode {
     washout_ref_ = StillReference(config.geometry.neutral_pose);
     demand_ref_ = follower_.output;
     // Readers last: their listeners may fire at once, and use everything above. A lockstep
-    // host's demands are all kept (each applies at its own platform time); otherwise only
-    // the newest matters.
+    // host's demands are all kept (each applies at its own platform time), and all reach this
+    // reader, those written before it matched the host's writer included: transient-local
+    // (the host's writer is, HostWriterQos). A volatile reader starts from the writer's next
+    // sample once it has matched; the writer may have matched it, and sent, a moment before
+    // (discovery is not symmetric), and those demands never came (a replay under load lost
+    // its first second so, the cueing then waited for a horizon that had passed). Otherwise
+    // only the newest demand matters.
     if (config.cueing.host_lockstep) {
-      demand_reader_.emplace(participant_, topics_.pose_demand,
-                             dds::TopicQos(dds::kPoseDemandTopic, dds::Role::kRecorder),
+      dds::Qos lockstep_host_qos = dds::TopicQos(dds::kPoseDemandTopic, dds::Role::kRecorder);
+      lockstep_host_qos.TransientLocal();
+      demand_reader_.emplace(participant_, topics_.pose_demand, lockstep_host_qos,
                              [this] { OnHostDemand(); });
     } else {
       demand_reader_.emplace(participant_, topics_.pose_demand,

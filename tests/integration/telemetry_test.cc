@@ -1,9 +1,12 @@
 // Process-level tests of stewart-telemetry on real recordings of the loopback deployment:
 // each test on its own domain id, bounded in time, cleaned up.
 
+#include <chrono>
 #include <fstream>
+#include <optional>
 #include <random>
 #include <sstream>
+#include <thread>
 
 #include <gtest/gtest.h>
 
@@ -130,7 +133,9 @@ TEST(TelemetryTest, RecordingOfALockstepRunGivesStewartSimsSummary) {
 // Must show: `replay` of a recorded flight into a fresh deployment reproduces its tracking
 // summary (lockstep) exactly. Flight A: a lockstep run with a live host publishing pose
 // demands on its own clock. B: a fresh lockstep deployment with a lockstep host, fed by
-// `replay --lockstep` from A's recording.
+// `replay --lockstep` from A's recording. C: the same with the replay started first, its
+// first second of demands written before the cueing exists (it must still get them all: a
+// replay's writer can match the cueing, and send, before the cueing's reader has matched it).
 TEST(TelemetryTest, ReplayOfARecordedFlightReproducesItExactly) {
   const std::string d = FreshDir("telemetry_replay");
   const std::string base =
@@ -147,41 +152,77 @@ TEST(TelemetryTest, ReplayOfARecordedFlightReproducesItExactly) {
       d + "/a.log");
   ASSERT_EQ(a.Wait(std::chrono::seconds(120)), 0) << ReadText(d + "/a.log");
   host.Wait(std::chrono::seconds(30));
-
-  Process b(
-      {Exe("stewart-launch"), "--config", d + "/b.toml", "--domain", "107", "--out", d + "/b"},
-      d + "/b.log");
-  std::string out;
-  EXPECT_EQ(Telemetry({"replay", d + "/a/run.mcap", "--lockstep", "--domain", "107"},
-                      d + "/replay.log", &out),
-            0)
-      << out;
-  ASSERT_EQ(b.Wait(std::chrono::seconds(120)), 0) << ReadText(d + "/b.log");
-
-  // A's flight did use the host's demands (the platform moved), and B is A, state by state.
-  std::string sa, sb;
+  std::string sa, out;
   ASSERT_EQ(Telemetry({"summary", "--json", d + "/a/run.mcap"}, d + "/sa.json", &sa), 0);
-  ASSERT_EQ(Telemetry({"summary", "--json", d + "/b/run.mcap"}, d + "/sb.json", &sb), 0);
-  const JsonValue ja = JsonValue::Parse(sa), jb = JsonValue::Parse(sb);
+  const JsonValue ja = JsonValue::Parse(sa);
   const JsonValue& pa = ja["platforms"].array()[0];
-  const JsonValue& pb = jb["platforms"].array()[0];
+  // A's flight did use the host's demands (the platform moved).
   EXPECT_GT(pa["leg_length_max"].number() - pa["leg_length_min"].number(), 0.02);
   EXPECT_EQ(pa["summary"]["steps"].number(), 10000);
-  for (const char* k : {"rms_error", "max_error", "max_abs_sliding"}) {
-    for (size_t i = 0; i < 6; ++i) {
-      EXPECT_EQ(pa["summary"][k].array()[i].number(), pb["summary"][k].array()[i].number())
-          << k << "[" << i << "]";
+
+  // Replays A into a fresh deployment on `domain`, and checks it is A, state by state.
+  auto replay_into = [&](const std::string& name, const std::string& domain, bool replay_first) {
+    SCOPED_TRACE(name);
+    const std::vector<std::string> launch{
+        Exe("stewart-launch"), "--config", d + "/b.toml", "--domain", domain, "--out",
+        d + "/" + name};
+    std::vector<std::string> replay{
+        Exe("stewart-telemetry"), "replay", d + "/a/run.mcap", "--lockstep", "--domain", domain};
+    if (replay_first) replay.insert(replay.end(), {"--wait-readers", "0"});
+    std::optional<Process> run, player;
+    if (replay_first) {
+      player.emplace(replay, d + "/" + name + "-replay.log");
+      // Its first second is written, to no reader, once the replay logs its schedule.
+      for (int i = 0; i < 500 && ReadText(d + "/" + name + "-replay.log").find("inputs over") ==
+                                     std::string::npos;
+           ++i) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(300));
+      run.emplace(launch, d + "/" + name + ".log");
+    } else {
+      run.emplace(launch, d + "/" + name + ".log");
+      player.emplace(replay, d + "/" + name + "-replay.log");
     }
-  }
-  for (const char* k : {"peak_leg_force", "force_total_variation", "leg_length_min",
-                        "leg_length_max", "steps", "window_samples"}) {
-    EXPECT_EQ(pa["summary"][k].number(), pb["summary"][k].number()) << k;
-  }
-  EXPECT_EQ(Telemetry({"compare", d + "/a/run.mcap", d + "/b/run.mcap", "--expect-identical"},
-                      d + "/compare.log", &out),
-            0)
-      << out;
-  EXPECT_NE(out.find("the runs are identical"), std::string::npos) << out;
+    EXPECT_EQ(player->Wait(std::chrono::seconds(120)), 0)
+        << ReadText(d + "/" + name + "-replay.log");
+    ASSERT_EQ(run->Wait(std::chrono::seconds(120)), 0) << ReadText(d + "/" + name + ".log");
+
+    std::string sb;
+    ASSERT_EQ(Telemetry({"summary", "--json", d + "/" + name + "/run.mcap"},
+                        d + "/s" + name + ".json", &sb),
+              0);
+    const JsonValue jb = JsonValue::Parse(sb);
+    const JsonValue& pb = jb["platforms"].array()[0];
+    for (const char* k : {"rms_error", "max_error", "max_abs_sliding"}) {
+      for (size_t i = 0; i < 6; ++i) {
+        EXPECT_EQ(pa["summary"][k].array()[i].number(), pb["summary"][k].array()[i].number())
+            << k << "[" << i << "]";
+      }
+    }
+    for (const char* k : {"peak_leg_force", "force_total_variation", "leg_length_min",
+                          "leg_length_max", "steps", "window_samples"}) {
+      EXPECT_EQ(pa["summary"][k].number(), pb["summary"][k].number()) << k;
+    }
+    EXPECT_EQ(Telemetry({"compare", d + "/a/run.mcap", d + "/" + name + "/run.mcap",
+                         "--expect-identical"},
+                        d + "/compare-" + name + ".log", &out),
+              0)
+        << out;
+    EXPECT_NE(out.find("the runs are identical"), std::string::npos) << out;
+    // Every demand the replay sent was applied: none lost on the way.
+    const std::string cueing = ReadText(d + "/" + name + "/cueing.log");
+    const std::string sent = ReadText(d + "/" + name + "-replay.log");
+    const auto inputs = sent.find("replay: ");
+    ASSERT_NE(inputs, std::string::npos) << sent;
+    const long long n_sent = std::stoll(sent.substr(inputs + 8));
+    const auto taken = cueing.find(" demands taken");
+    ASSERT_NE(taken, std::string::npos) << cueing;
+    const auto from = cueing.rfind(' ', taken - 1) + 1;
+    EXPECT_EQ(std::stoll(cueing.substr(from, taken - from)), n_sent) << cueing;
+  };
+  replay_into("b", "107", false);
+  replay_into("c", "157", true);
 }
 
 }  // namespace

@@ -13,7 +13,10 @@
 // discovery), XCDR1 (what Cyclone writes for final types), the platform's partition on the
 // publisher and the subscriber, USER_DATA naming the host (the recorder shows it).
 //
-// Usage: fastdds_host --domain D [--platform-id P] [--timeout S]
+// Usage: fastdds_host --domain D [--platform-id P] [--request-readers N] [--timeout S]
+// --request-readers (1): the first ENGAGE waits until the ModeRequest writer has matched that
+// many readers (the plant, and a recorder that is to hold the requests: they are volatile, so
+// a reader matched after the ENGAGE never sees it).
 
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
@@ -117,6 +120,7 @@ SineFit FitSine(const std::vector<Heave>& h) {
 struct Options {
   int domain = -1;
   uint32_t platform_id = 0;
+  int request_readers = 1;
   double timeout_s = 60;
 };
 
@@ -139,6 +143,8 @@ bool ParseArgs(int argc, char** argv, Options* o) {
       o->domain = static_cast<int>(value);
     } else if (k == "--platform-id" && value >= 0 && value <= 1000000000) {
       o->platform_id = static_cast<uint32_t>(value);
+    } else if (k == "--request-readers" && value >= 0 && value <= 100) {
+      o->request_readers = static_cast<int>(value);
     } else if (k == "--timeout" && value > 0 && value <= 3600) {
       o->timeout_s = static_cast<double>(value);
     } else {
@@ -164,7 +170,9 @@ std::string Num(double v) {
 int main(int argc, char** argv) {
   Options opt;
   if (!ParseArgs(argc, argv, &opt)) {
-    std::fprintf(stderr, "usage: fastdds_host --domain D [--platform-id P] [--timeout S]\n");
+    std::fprintf(stderr,
+                 "usage: fastdds_host --domain D [--platform-id P] [--request-readers N] "
+                 "[--timeout S]\n");
     return 2;
   }
   const auto deadline = Clock::now() + std::chrono::duration<double>(opt.timeout_s);
@@ -271,7 +279,11 @@ int main(int argc, char** argv) {
 
   while (phase != Phase::kDone) {
     if (Clock::now() > deadline) {
-      error = "timeout in phase " + std::to_string(static_cast<int>(phase));
+      PublicationMatchedStatus matched;
+      request_writer->get_publication_matched_status(matched);
+      error = "timeout in phase " + std::to_string(static_cast<int>(phase)) + " (" +
+              std::to_string(states) + " states, " + std::to_string(matched.current_count) +
+              " request readers matched)";
       break;
     }
     msg::PlatformState s;
@@ -294,7 +306,11 @@ int main(int argc, char** argv) {
       }
     }
     const auto now = Clock::now();
-    if (phase == Phase::kWaitState && states > 0) {
+    PublicationMatchedStatus request_matched;
+    if (phase == Phase::kWaitState && states > 0 &&
+        request_writer->get_publication_matched_status(request_matched) ==
+            ReturnCode_t::RETCODE_OK &&
+        request_matched.current_count >= opt.request_readers) {
       phase = Phase::kEngaging;
       origin_ns = WallNs();
     }

@@ -51,17 +51,22 @@ case "$vendor" in
       skip "rticonnextdds-connector does not load: $(printf '%s' "$load_err" | grep -m1 -E '^[A-Za-z]*Error' || echo "$load_err" | head -n1)"
     fi
     host_cmd=(node "$src/tests/interop/rti_host.js" --domain "$domain" --platform-id 0
-              --xml "$src/tests/interop/rti_host.xml" --connector "$connector" --timeout 60)
+              --xml "$src/tests/interop/rti_host.xml" --connector "$connector" --timeout 60
+              --request-readers 2)
     participant_re="^rti-connext"  # its USER_DATA (rti_host.xml)
     ;;
   fastdds)
     exe="$build/tests/interop/fastdds_host"
     [ -x "$exe" ] || skip "Fast DDS 2.9 was not found at build time (apt-get install libfastrtps-dev fastddsgen, then reconfigure)"
-    host_cmd=("$exe" --domain "$domain" --platform-id 0 --timeout 60)
+    host_cmd=("$exe" --domain "$domain" --platform-id 0 --timeout 60 --request-readers 2)
     participant_re="^fast-dds"  # its USER_DATA (fastdds_host.cc)
     ;;
   *) echo "usage: $0 rti|fastdds BUILD_DIR SOURCE_DIR DOMAIN" >&2; exit 2 ;;
 esac
+
+# --request-readers 2: the hosts send their first ENGAGE once the plant and the recorder both
+# read mode requests (volatile: a recorder matched after it never holds it; CI once recorded 1 of
+# 2 so).
 
 # --- the deployment ----------------------------------------------------------------------------
 work=$(mktemp -d "${TMPDIR:-/tmp}/$vendor-host-test.XXXXXX")

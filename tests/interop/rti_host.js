@@ -1,7 +1,9 @@
 // A flight-sim host written against RTI Connext (npm's rticonnextdds-connector, XML App
 // Creation: rti_host.xml) that drives the Cyclone DDS platform services over loopback DDS:
 //
-//   1. waits until it reads PlatformState for its platform;
+//   1. waits until it reads PlatformState for its platform and its ModeRequest writer has
+//      matched --request-readers (1) readers (the plant, and a recorder that is to hold the
+//      requests: they are volatile, so a reader matched after the ENGAGE never sees it);
 //   2. sends ModeRequest ENGAGE (repeated every 250 ms until the state's mode shows it taken:
 //      mode requests are volatile, and the plant refuses an ENGAGE until the controller and
 //      the cueing have answered `engage_answers` states in a row, docs/service.md);
@@ -25,7 +27,7 @@
 //
 // Usage: node rti_host.js --domain N [--platform-id N] [--xml FILE] [--connector DIR]
 //          [--rate HZ] [--demand-seconds S] [--min-engaged S] [--settle S] [--decode-every N]
-//          [--wait-state S] [--engage-timeout S] [--park-timeout S] [--timeout S]
+//          [--wait-state S] [--request-readers N] [--engage-timeout S] [--park-timeout S] [--timeout S]
 // --connector: the rticonnextdds-connector package directory (default: require's search path,
 // e.g. NODE_PATH).
 'use strict'
@@ -53,6 +55,7 @@ function parseArgs (argv) {
     settle: 1.0,
     decodeEvery: 4,
     waitState: 20,
+    requestReaders: 1,
     engageTimeout: 12,
     parkTimeout: 12,
     timeout: 60
@@ -66,6 +69,7 @@ function parseArgs (argv) {
     '--settle': 'settle',
     '--decode-every': 'decodeEvery',
     '--wait-state': 'waitState',
+    '--request-readers': 'requestReaders',
     '--engage-timeout': 'engageTimeout',
     '--park-timeout': 'parkTimeout',
     '--timeout': 'timeout'
@@ -77,7 +81,7 @@ function parseArgs (argv) {
       process.stdout.write('usage: node rti_host.js --domain N [--platform-id N] [--xml FILE] ' +
         '[--connector DIR] [--rate HZ] [--demand-seconds S] [--min-engaged S] [--settle S] ' +
         '[--decode-every N] ' +
-        '[--wait-state S] [--engage-timeout S] [--park-timeout S] [--timeout S]\n')
+        '[--wait-state S] [--request-readers N] [--engage-timeout S] [--park-timeout S] [--timeout S]\n')
       process.exit(0)
     }
     if (v === undefined) usage(`${a} needs a value`)
@@ -394,14 +398,17 @@ async function main () {
       const inPhase = (now - phaseSince) / 1000
       switch (phase) {
         case 'wait_state':
-          if (seen.states > 0) {
+          if (seen.states > 0 && requestOut.matchedSubscriptions.length >= opt.requestReaders) {
             t0 = now
             enter('engage', now)
           } else if (inPhase > opt.waitState) {
             const pubs = stateIn.matchedPublications.length
             const subs = demandOut.matchedSubscriptions.length
-            return fail(`no PlatformState for platform ${opt.platformId} within ` +
-              `${opt.waitState} s (matched: ${pubs} state writers, ${subs} demand readers)`)
+            const reqs = requestOut.matchedSubscriptions.length
+            return fail(`no PlatformState for platform ${opt.platformId}, or fewer than ` +
+              `${opt.requestReaders} request readers, within ${opt.waitState} s (${seen.states} ` +
+              `states; matched: ${pubs} state writers, ${subs} demand readers, ${reqs} request ` +
+              'readers)')
           }
           break
         case 'engage':
