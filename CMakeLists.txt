@@ -20,6 +20,10 @@ if(stewart_ipo_supported AND CMAKE_BUILD_TYPE STREQUAL "Release")
 endif()
 # No code reads errno after a math call; without it sqrt is a single instruction.
 add_compile_options(-fno-math-errno)
+# Eigen's "strong" inlines are plain `inline` on g++, which left 6-vector sums and differences
+# as calls on the hot paths (4 % of a simulated period in one assignment); forced, the paper
+# case runs 7 % faster with the same results bit for bit (docs/benchmarks.md).
+add_compile_definitions("EIGEN_STRONG_INLINE=inline __attribute__((always_inline))")
 
 option(STEWART_WERROR "Treat compiler warnings as errors" OFF)
 option(STEWART_BUILD_BENCHMARKS "Build the Google Benchmark executables" ON)

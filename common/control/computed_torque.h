@@ -29,8 +29,8 @@ template <typename Sliding, typename Demand>
 SmcOutput CalcComputedTorque(const ControllerModel& model, const SmcInput& in,
                              const PoseKinematics* at_pose, Sliding&& sliding, Demand&& demand) {
   SmcOutput out;
-  if (!in.pose.allFinite() || !in.pose_dot.allFinite() || !in.pose_ref.allFinite() ||
-      !in.pose_dot_ref.allFinite() || !in.pose_ddot_ref.allFinite()) {
+  if (!AllFinite(in.pose) || !AllFinite(in.pose_dot) || !AllFinite(in.pose_ref) ||
+      !AllFinite(in.pose_dot_ref) || !AllFinite(in.pose_ddot_ref)) {
     out.status = SmcStatus::kNonFiniteInput;
     return out;
   }
@@ -53,7 +53,7 @@ SmcOutput CalcComputedTorque(const ControllerModel& model, const SmcInput& in,
   const Vector6d wrench =
       CalcInverseDynamics(model.nominal, at_pose->legs.trig, in.pose_dot, acc_cmd);
   const Vector6d forces = at_pose->lu_J.SolveTransposed(wrench);
-  if (!forces.allFinite()) {
+  if (!AllFinite(forces)) {
     out.status = SmcStatus::kNonFiniteOutput;
     return out;
   }

@@ -49,7 +49,7 @@ FkResult SolveForwardKinematics(const PlatformGeometry& geometry, const Vector6d
                                 LegKinematics* legs_at_solution, const PoseKinematics* near) {
   FkResult result;
   result.pose = pose_guess;
-  if (!leg_lengths.allFinite() || !pose_guess.allFinite() ||
+  if (!AllFinite(leg_lengths) || !AllFinite(pose_guess) ||
       (leg_lengths.array() < geometry.leg_length_min - options.stroke_margin).any() ||
       (leg_lengths.array() > geometry.leg_length_max + options.stroke_margin).any() ||
       !geometry.fk_domain.Contains(pose_guess)) {

@@ -18,6 +18,15 @@ inline constexpr int kPitch = 4;
 inline constexpr int kYaw = 5;
 inline constexpr int kNumLegs = 6;
 
+// True when every coefficient is finite. x − x is +0 for a finite x and NaN for ±inf or NaN,
+// and one NaN makes the sum NaN: a vectorised pass with no branch per coefficient. (Eigen's
+// allFinite compares x − x with itself coefficient by coefficient, and g++ does not inline it:
+// the ten checks of a simulated period took 10 % of its time.)
+template <typename Derived>
+inline bool AllFinite(const Eigen::MatrixBase<Derived>& v) {
+  return (v - v).sum() == 0.0;
+}
+
 // Position part p_BoPo_B and Euler-angle part Θ = [roll pitch yaw] of a pose.
 inline Eigen::Vector3d PositionOf(const Vector6d& pose) { return pose.head<3>(); }
 inline Eigen::Vector3d AnglesOf(const Vector6d& pose) { return pose.tail<3>(); }

@@ -187,7 +187,7 @@ namespace {
 bool SolvePoseRate(const PoseKinematics& k, const Vector6d& leg_rates, Vector6d* pose_dot) {
   if (!(k.pivot_ratio >= kSingularPivotRatio)) return false;
   *pose_dot = k.lu_J.Solve(leg_rates);
-  return pose_dot->allFinite();
+  return AllFinite(*pose_dot);
 }
 
 }  // namespace
@@ -213,7 +213,7 @@ SensedState SensePlatform(const PlatformGeometry& geometry, const LegMeasurement
   if (sensed.fk.status != FkStatus::kOk) return sensed;
   sensed.pose = sensed.fk.pose;
   FactorPoseJacobian(k);
-  sensed.valid = legs.rate.allFinite() && SolvePoseRate(*k, legs.rate, &sensed.pose_dot);
+  sensed.valid = AllFinite(legs.rate) && SolvePoseRate(*k, legs.rate, &sensed.pose_dot);
   return sensed;
 }
 
@@ -235,9 +235,9 @@ void ValidatePayload(const Payload& p) {
   std::ostringstream os;
   if (!(std::isfinite(p.mass) && p.mass >= 0.0)) {
     os << "payload mass " << p.mass << " kg must be finite and >= 0";
-  } else if (!p.p_PoPc_P.allFinite()) {
+  } else if (!AllFinite(p.p_PoPc_P)) {
     os << "payload centre of mass [" << p.p_PoPc_P.transpose() << "] m must be finite";
-  } else if (!(p.inertia_Pc.allFinite() && (p.inertia_Pc.array() >= 0.0).all())) {
+  } else if (!(AllFinite(p.inertia_Pc) && (p.inertia_Pc.array() >= 0.0).all())) {
     os << "payload inertia [" << p.inertia_Pc.transpose() << "] kg·m² must be finite and >= 0";
   } else {
     return;

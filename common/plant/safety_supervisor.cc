@@ -216,7 +216,7 @@ bool SafetySupervisor::OfferCommand(WriterId writer, std::uint64_t state_seq,
   // Writer 0: the node could not tell who wrote it (no longer matched): nobody's command.
   if (writer == 0) return RefuseCommand(Refusal::kForeignWriter, writer, state_seq);
   const bool bound_writer = IsBoundController(writer);
-  if (!leg_forces.allFinite()) {
+  if (!AllFinite(leg_forces)) {
     if (bound_writer) bad_command_ = true;  // a broken controller: the mode machine faults
     return RefuseCommand(Refusal::kNonFinite, writer, state_seq);
   }
@@ -261,8 +261,8 @@ void SafetySupervisor::OfferReference(WriterId writer, std::uint64_t state_seq,
     RefuseReference(Refusal::kForeignWriter, writer, state_seq);
     return;
   }
-  if (!std::isfinite(platform_time) || !r.pose.allFinite() || !r.pose_dot.allFinite() ||
-      !r.pose_ddot.allFinite()) {
+  if (!std::isfinite(platform_time) || !AllFinite(r.pose) || !AllFinite(r.pose_dot) ||
+      !AllFinite(r.pose_ddot)) {
     RefuseReference(Refusal::kNonFinite, writer, state_seq);
     return;
   }
@@ -457,7 +457,7 @@ SupervisorOutput SafetySupervisor::Tick(const SupervisorTick& in) {
       break;
     }
   }
-  if (!brakes && !forces.allFinite()) {
+  if (!brakes && !AllFinite(forces)) {
     ++counters_.nonfinite_forces;
     brakes = true;
     out.source = AppliedSource::kBrakes;

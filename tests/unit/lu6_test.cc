@@ -1,9 +1,11 @@
 // The hand-written 6×6 LU (common/math/lu6.h) against Eigen's PartialPivLU on random
 // matrices: the same solutions of A·x = b and Aᵀ·x = b, and singular matrices reported by a
-// zero pivot ratio.
+// zero pivot ratio; and AllFinite (common/math/types.h) against Eigen's allFinite.
 
 #include "common/math/lu6.h"
 
+#include <iterator>
+#include <limits>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -54,6 +56,40 @@ TEST(Lu6Test, PivotRatioIsZeroForSingularMatrices) {
   Lu6 lu;
   EXPECT_EQ(lu.Factor(Matrix6d::Zero()), 0.0);
   EXPECT_EQ(lu.Factor(Matrix6d::Identity()), 1.0);
+}
+
+// AllFinite (common/math/types.h) says what Eigen's allFinite says, on vectors with NaN, ±inf,
+// the largest and smallest doubles, subnormals and signed zeros in random places.
+TEST(AllFiniteTest, AgreesWithEigenOnHostileVectors) {
+  std::mt19937 rng(91);
+  const double specials[] = {std::numeric_limits<double>::quiet_NaN(),
+                             -std::numeric_limits<double>::quiet_NaN(),
+                             std::numeric_limits<double>::infinity(),
+                             -std::numeric_limits<double>::infinity(),
+                             std::numeric_limits<double>::max(),
+                             -std::numeric_limits<double>::max(),
+                             std::numeric_limits<double>::min(),
+                             std::numeric_limits<double>::denorm_min(),
+                             -std::numeric_limits<double>::denorm_min(),
+                             0.0,
+                             -0.0,
+                             1e308,
+                             -1e-308};
+  std::uniform_int_distribution<int> pick(0, static_cast<int>(std::size(specials)) - 1);
+  std::uniform_int_distribution<int> how_many(0, 3), where(0, 5);
+  std::uniform_real_distribution<double> u(-1e6, 1e6);
+  int non_finite = 0;
+  for (int n = 0; n < 20000; ++n) {
+    Vector6d v;
+    for (int i = 0; i < 6; ++i) v[i] = u(rng);
+    for (int k = how_many(rng); k > 0; --k) v[where(rng)] = specials[pick(rng)];
+    ASSERT_EQ(AllFinite(v), v.allFinite()) << v.transpose();
+    const Eigen::Vector3d head = v.head<3>();
+    ASSERT_EQ(AllFinite(head), head.allFinite()) << head.transpose();
+    non_finite += v.allFinite() ? 0 : 1;
+  }
+  EXPECT_GT(non_finite, 5000);  // both answers were exercised
+  EXPECT_LT(non_finite, 15000);
 }
 
 }  // namespace
