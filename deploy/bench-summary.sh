@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The summary of a long recording in bounded memory (issue 17): writes SECONDS (default 2500,
 # ~2.1 GB) of a 1 kHz platform as the recorder would, into a set of 512 MiB files
-# (tests/bench/synthetic_recording), then times `stewart-telemetry summary` of the set and
-# reports its peak RSS (GNU time). Usage: bench-summary.sh [SECONDS] [BUILD_DIR]
+# (tests/bench/synthetic_recording), then times `stewart-telemetry summary` and `export
+# --joined` of the set and reports their peak RSS (GNU time). Usage: bench-summary.sh [SECONDS] [BUILD_DIR]
 set -euo pipefail
 seconds=${1:-2500}
 build=${2:-"$(dirname "$0")/../build"}
@@ -17,3 +17,8 @@ echo "set: $(ls "$work"/*.mcap | wc -l) files, $bytes bytes"
 grep -E "messages in|^stewart_platform_state|rms error|   x |   z " "$work/summary.txt" | head -8
 tail -1 "$work/time.txt"
 awk -v b="$bytes" '/ s, peak RSS/ { printf "%.2f s per GB\n", $1 / (b / 1e9) }' "$work/time.txt"
+# The joined table of the same set in one pass (export --joined, StateJoiner): the whole set is
+# read and joined, the rows of 100 s of it written.
+/usr/bin/time -f "%e s, peak RSS %M KiB" "$build/services/stewart-telemetry/stewart-telemetry" \
+  export "$work" --joined --start 1000 --end 1100 --out "$work/joined" > /dev/null 2> "$work/time.txt"
+echo "export --joined (rows of 1000..1100 s: $(($(wc -l < "$work/joined/platform_0.csv") - 1))): $(tail -1 "$work/time.txt")"

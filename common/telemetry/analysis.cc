@@ -197,44 +197,104 @@ PlatformAnalysis AnalysePlatform(std::uint32_t platform_id, const PlatformData& 
 }
 
 std::vector<JoinedRow> JoinByState(const PlatformData& data) {
-  std::map<std::uint64_t, JoinedRow> rows;
-  for (const auto& s : data.states) {
-    JoinedRow& r = rows[s.msg.seq()];
-    r.seq = s.msg.seq();
-    r.t = s.msg.platform_time();
-    r.pose = Six(s.msg.pose());
-    r.applied = Six(s.msg.leg_force());
-    r.leg_length = Six(s.msg.leg_length());
-    r.mode = s.msg.mode();
-    r.fault_bits = s.msg.fault_bits();
-  }
-  auto row = [&](std::uint64_t k) -> JoinedRow* {
-    auto it = rows.find(k);
-    return it == rows.end() ? nullptr : &it->second;
-  };
-  for (const auto& x : data.references) {
-    if (JoinedRow* r = row(x.msg.state_seq())) {
-      r->pose_ref = Six(x.msg.pose());
-      r->has_reference = true;
-    }
-  }
-  for (const auto& x : data.statuses) {
-    if (JoinedRow* r = row(x.msg.state_seq())) {
-      r->error = Six(x.msg.error());
-      r->sliding = Six(x.msg.sliding());
-      r->has_status = true;
-    }
-  }
-  for (const auto& x : data.commands) {
-    if (JoinedRow* r = row(x.msg.state_seq())) {
-      r->command = Six(x.msg.leg_force());
-      r->has_command = true;
-    }
-  }
   std::vector<JoinedRow> out;
-  out.reserve(rows.size());
-  for (auto& [k, r] : rows) out.push_back(r);
+  StateJoiner joiner([&](const JoinedRow& r) { out.push_back(r); });
+  for (const auto& s : data.states) joiner.AddState(s.msg);
+  for (const auto& x : data.references) joiner.AddReference(x.msg);
+  for (const auto& x : data.statuses) joiner.AddStatus(x.msg);
+  for (const auto& x : data.commands) joiner.AddCommand(x.msg);
+  joiner.Finish();
   return out;
+}
+
+StateJoiner::StateJoiner(RowOut out, std::uint64_t window)
+    : out_(std::move(out)), window_(window) {}
+
+StateJoiner::Pending* StateJoiner::PartOf(std::uint64_t state_seq) {
+  if (state_seq < given_out_to_) return nullptr;  // its row has gone
+  if (window_ != PlatformAnalyser::kUnbounded) {
+    // Not further ahead than the window: a part with a wild seq would otherwise be held
+    // until the states reached it.
+    if (any_state_ ? state_seq > newest_ && state_seq - newest_ > window_
+                   : rows_.size() >= window_ && rows_.find(state_seq) == rows_.end()) {
+      return nullptr;
+    }
+  }
+  return &rows_[state_seq];
+}
+
+void StateJoiner::GiveOut(std::uint64_t below) {
+  while (!rows_.empty() && rows_.begin()->first < below) {
+    if (rows_.begin()->second.has_state) out_(rows_.begin()->second.row);
+    rows_.erase(rows_.begin());
+  }
+  given_out_to_ = std::max(given_out_to_, below);
+}
+
+void StateJoiner::AddState(const msg::PlatformState& s) {
+  if (s.seq() < given_out_to_) {  // a plant counting again from the start
+    GiveOut(PlatformAnalyser::kUnbounded);
+    given_out_to_ = 0;
+    any_state_ = false;
+    newest_ = 0;
+  }
+  Pending* p = PartOf(s.seq());
+  if (p == nullptr) return;
+  p->has_state = true;
+  JoinedRow& r = p->row;
+  r.seq = s.seq();
+  r.t = s.platform_time();
+  r.pose = Six(s.pose());
+  r.applied = Six(s.leg_force());
+  r.leg_length = Six(s.leg_length());
+  r.mode = s.mode();
+  r.fault_bits = s.fault_bits();
+  newest_ = any_state_ ? std::max(newest_, s.seq()) : s.seq();
+  any_state_ = true;
+  if (window_ != PlatformAnalyser::kUnbounded && newest_ > window_) GiveOut(newest_ - window_);
+}
+
+void StateJoiner::AddReference(const msg::Reference& x) {
+  if (Pending* p = PartOf(x.state_seq())) {
+    p->row.pose_ref = Six(x.pose());
+    p->row.has_reference = true;
+  }
+}
+
+void StateJoiner::AddStatus(const msg::ControllerStatus& x) {
+  if (Pending* p = PartOf(x.state_seq())) {
+    p->row.error = Six(x.error());
+    p->row.sliding = Six(x.sliding());
+    p->row.has_status = true;
+  }
+}
+
+void StateJoiner::AddCommand(const msg::ActuatorCommand& x) {
+  if (Pending* p = PartOf(x.state_seq())) {
+    p->row.command = Six(x.leg_force());
+    p->row.has_command = true;
+  }
+}
+
+void StateJoiner::Finish() { GiveOut(PlatformAnalyser::kUnbounded); }
+
+StateJoiner& JoinSink::Of(std::uint32_t platform_id) {
+  auto& j = joiners_[platform_id];
+  if (!j) {
+    j = std::make_unique<StateJoiner>(
+        [this, platform_id](const JoinedRow& r) { out_(platform_id, r); }, window_);
+  }
+  return *j;
+}
+
+void JoinSink::Finish() {
+  for (auto& [id, j] : joiners_) j->Finish();
+}
+
+std::size_t JoinSink::held() const {
+  std::size_t n = 0;
+  for (const auto& [id, j] : joiners_) n += j->held();
+  return n;
 }
 
 RunComparison CompareRuns(const PlatformData& a, const PlatformData& b) {

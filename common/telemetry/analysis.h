@@ -157,6 +157,63 @@ struct JoinedRow {
 };
 std::vector<JoinedRow> JoinByState(const PlatformData& data);
 
+// JoinByState in one pass over the samples in the order they were recorded, in bounded
+// memory: a row is given out, in seq order, once its state is `window` seqs older than the
+// newest state (or at Finish); a part (reference, status, command) that comes later than that,
+// or further than `window` ahead of the newest state, is missing from its row. Of the parts
+// for one state seq the last recorded wins, as in JoinByState. A state older than the rows
+// already given out starts over (a restarted plant counting from 0 again): the rows held go
+// out first. With an unbounded window, fed every state, reference, status and command, Finish
+// gives exactly JoinByState's rows (which is how JoinByState is made).
+class StateJoiner {
+ public:
+  using RowOut = std::function<void(const JoinedRow&)>;
+  explicit StateJoiner(RowOut out, std::uint64_t window = PlatformAnalyser::kUnbounded);
+  void AddState(const msg::PlatformState& s);
+  void AddReference(const msg::Reference& r);
+  void AddStatus(const msg::ControllerStatus& s);
+  void AddCommand(const msg::ActuatorCommand& c);
+  void Finish();                                     // gives out every row still held
+  std::size_t held() const { return rows_.size(); }  // rows waiting, with a state or not yet
+
+ private:
+  struct Pending {
+    JoinedRow row;
+    bool has_state = false;
+  };
+  Pending* PartOf(std::uint64_t state_seq);  // nullptr: out of the window
+  void GiveOut(std::uint64_t below);         // the rows below this seq, in order
+  RowOut out_;
+  std::uint64_t window_;
+  bool any_state_ = false;
+  std::uint64_t newest_ = 0;        // the newest state seq seen
+  std::uint64_t given_out_to_ = 0;  // rows below this seq have been given out
+  std::map<std::uint64_t, Pending> rows_;
+};
+
+// StateJoiners per platform as the samples stream by (LoadRecording with this sink): rows out
+// with their platform id. 1 << 16 states: beyond a restarted recorder's catch-up (10 s at
+// 1 kHz), whose samples come again in the next file of the set.
+class JoinSink final : public SampleSink {
+ public:
+  using RowOut = std::function<void(std::uint32_t platform_id, const JoinedRow&)>;
+  explicit JoinSink(RowOut out, std::uint64_t window = std::uint64_t{1} << 16)
+      : out_(std::move(out)), window_(window) {}
+  void Metadata(const std::string&, const std::map<std::string, std::string>&) override {}
+  void State(const msg::PlatformState& s) override { Of(s.platform_id()).AddState(s); }
+  void Reference(const msg::Reference& r) override { Of(r.platform_id()).AddReference(r); }
+  void Status(const msg::ControllerStatus& s) override { Of(s.platform_id()).AddStatus(s); }
+  void Command(const msg::ActuatorCommand& c) override { Of(c.platform_id()).AddCommand(c); }
+  void Finish();
+  std::size_t held() const;
+
+ private:
+  StateJoiner& Of(std::uint32_t platform_id);
+  RowOut out_;
+  std::uint64_t window_;
+  std::map<std::uint32_t, std::unique_ptr<StateJoiner>> joiners_;
+};
+
 // B against A, state by state (matched by platform time).
 struct RunComparison {
   long long matched = 0, only_a = 0, only_b = 0;

@@ -155,7 +155,7 @@ Recording Load(const std::vector<std::string>& paths, const mcap::ReadOptions& o
           } else if (sink != nullptr && t == "stewart_actuator_cmd") {
             if ((ok = stream(&command, m, &platform, &seq))) sink->Command(command);
           } else if (sink != nullptr && t == "stewart_reference") {
-            ok = stream(&reference, m, &platform, &seq);
+            if ((ok = stream(&reference, m, &platform, &seq))) sink->Reference(reference);
           } else if (sink != nullptr && t == "stewart_pose_demand") {
             ok = stream(&demand, m, &platform, &seq);
           } else if (sink != nullptr && t == "stewart_vehicle_motion") {

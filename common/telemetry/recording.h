@@ -133,6 +133,7 @@ class SampleSink {
   virtual void State(const msg::PlatformState& s) = 0;
   virtual void Status(const msg::ControllerStatus& s) = 0;
   virtual void Command(const msg::ActuatorCommand& c) = 0;
+  virtual void Reference(const msg::Reference&) {}  // (not kept in the Recording either)
 };
 Recording LoadRecording(const std::vector<std::string>& paths, SampleSink* sink);
 

@@ -20,6 +20,8 @@
 #include <algorithm>
 #include <cstdio>
 #include <limits>
+#include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -192,11 +194,23 @@ int main(int argc, char** argv) {
     if (*exp) {
       if (!MakeDir(out_dir)) return 1;
       if (joined) {
-        if (!Load(files, &rec)) return 1;
-        for (const auto& [id, data] : rec.platforms) {
-          const std::string name = out_dir + "/platform_" + std::to_string(id) + ".csv";
-          WriteJoinedCsv(JoinByState(data), name, start_s, end_s);
-          std::printf("%s\n", name.c_str());
+        // In one pass, in bounded memory: rows are written as the join gives them out.
+        std::map<std::uint32_t, std::unique_ptr<JoinedCsvWriter>> writers;
+        auto writer = [&](std::uint32_t id) -> JoinedCsvWriter& {
+          auto& w = writers[id];
+          if (!w) {
+            w = std::make_unique<JoinedCsvWriter>(
+                out_dir + "/platform_" + std::to_string(id) + ".csv", start_s, end_s);
+          }
+          return *w;
+        };
+        JoinSink sink([&](std::uint32_t id, const JoinedRow& r) { writer(id).Add(r); });
+        if (!Load(files, &rec, &sink)) return 1;
+        sink.Finish();
+        for (const auto& [id, data] : rec.platforms) writer(id);  // those with no state too
+        for (auto& [id, w] : writers) {
+          w->Close();
+          std::printf("%s/platform_%u.csv\n", out_dir.c_str(), id);
         }
         return 0;
       }

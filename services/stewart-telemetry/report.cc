@@ -525,33 +525,45 @@ std::vector<std::string> ExportTopics(const std::vector<std::string>& paths, con
   return written;
 }
 
-void WriteJoinedCsv(const std::vector<JoinedRow>& rows, const std::string& file, double start_s,
-                    double end_s) {
-  std::ofstream out(file);
-  if (!out) throw std::runtime_error(file + ": cannot write");
-  out << "t_s,seq";
+JoinedCsvWriter::JoinedCsvWriter(const std::string& file, double start_s, double end_s)
+    : file_(file), start_s_(start_s), end_s_(end_s), out_(file) {
+  if (!out_) throw std::runtime_error(file + ": cannot write");
+  out_ << "t_s,seq";
   for (const char* group : {"pose", "pose_ref", "error", "sliding"}) {
-    for (const char* a : kAxes) out << "," << group << "_" << a;
+    for (const char* a : kAxes) out_ << "," << group << "_" << a;
   }
   for (const char* group : {"command_force", "applied_force", "leg_length"}) {
-    for (int i = 1; i <= 6; ++i) out << "," << group << "_" << i;
+    for (int i = 1; i <= 6; ++i) out_ << "," << group << "_" << i;
   }
-  out << ",has_reference,has_status,has_command,mode,fault_bits\n";
+  out_ << ",has_reference,has_status,has_command,mode,fault_bits\n";
+}
+
+void JoinedCsvWriter::Add(const JoinedRow& r) {
+  if (r.t < start_s_ || r.t > end_s_) return;
   char buf[32];
-  for (const auto& r : rows) {
-    if (r.t < start_s || r.t > end_s) continue;
-    std::snprintf(buf, sizeof buf, "%.9f", r.t);
-    out << buf << "," << r.seq;
-    for (const Vector6d* v :
-         {&r.pose, &r.pose_ref, &r.error, &r.sliding, &r.command, &r.applied, &r.leg_length}) {
-      for (int i = 0; i < 6; ++i) {
-        std::snprintf(buf, sizeof buf, ",%.17g", (*v)[i]);
-        out << buf;
-      }
+  std::snprintf(buf, sizeof buf, "%.9f", r.t);
+  out_ << buf << "," << r.seq;
+  for (const Vector6d* v :
+       {&r.pose, &r.pose_ref, &r.error, &r.sliding, &r.command, &r.applied, &r.leg_length}) {
+    for (int i = 0; i < 6; ++i) {
+      std::snprintf(buf, sizeof buf, ",%.17g", (*v)[i]);
+      out_ << buf;
     }
-    out << "," << r.has_reference << "," << r.has_status << "," << r.has_command << ","
-        << PlatformModeName(r.mode) << "," << r.fault_bits << "\n";
   }
+  out_ << "," << r.has_reference << "," << r.has_status << "," << r.has_command << ","
+       << PlatformModeName(r.mode) << "," << r.fault_bits << "\n";
+}
+
+void JoinedCsvWriter::Close() {
+  out_.close();
+  if (!out_) throw std::runtime_error(file_ + ": write failed (disk full?)");
+}
+
+void WriteJoinedCsv(const std::vector<JoinedRow>& rows, const std::string& file, double start_s,
+                    double end_s) {
+  JoinedCsvWriter w(file, start_s, end_s);
+  for (const auto& r : rows) w.Add(r);
+  w.Close();
 }
 
 std::string ComparisonText(const RunComparison& c, const PlatformAnalysis& a,

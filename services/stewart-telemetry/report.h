@@ -4,6 +4,7 @@
 // the analysis itself is common/telemetry).
 
 #include <cstdint>
+#include <fstream>
 #include <optional>
 #include <string>
 #include <vector>
@@ -28,7 +29,20 @@ std::vector<std::string> ExportTopics(const std::vector<std::string>& paths, con
                                       const std::vector<std::string>& topics, double start_s,
                                       double end_s);
 
-// The joined table of one platform on its own clock (platform time in [start_s, end_s]).
+// The joined table of one platform on its own clock (platform time in [start_s, end_s]), a
+// row at a time (export --joined streams a recording of any length through it). Throws
+// std::runtime_error naming the file when it cannot be written.
+class JoinedCsvWriter {
+ public:
+  JoinedCsvWriter(const std::string& file, double start_s, double end_s);
+  void Add(const JoinedRow& r);
+  void Close();  // flushes; throws when a write failed (a full disk)
+
+ private:
+  std::string file_;
+  double start_s_, end_s_;
+  std::ofstream out_;
+};
 void WriteJoinedCsv(const std::vector<JoinedRow>& rows, const std::string& file, double start_s,
                     double end_s);
 

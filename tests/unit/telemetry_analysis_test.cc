@@ -235,5 +235,133 @@ TEST(PlatformAnalyserTest, OnePassInBoundedMemoryEqualsTheWholeRecordingAnalysis
   }
 }
 
+// Must show (issue 17): the streaming join (export --joined in bounded memory) gives
+// JoinByState's rows exactly when the samples arrive as a recorder writes them: each stream
+// in its own order, lagging each other by up to a few hundred states, a reference for the
+// next state before its state, repeated states and answers, parts missing; it holds about a
+// window of rows; a part later than the window is missing from its row, and a plant counting
+// from 0 again gives both runs' rows, in the order they came.
+TEST(StateJoinerTest, OnePassInBoundedMemoryEqualsJoinByState) {
+  std::mt19937 rng(29);
+  struct Item {
+    double at;
+    int kind;  // 0 state, 1 reference, 2 status, 3 command
+    size_t index;
+  };
+  for (int trial = 0; trial < 20; ++trial) {
+    const int n = 3000 + static_cast<int>(rng() % 2000);
+    PlatformData d;
+    std::vector<Item> items;
+    std::uniform_real_distribution<double> lag(0.0, 300.0);
+    for (int k = 0; k < n; ++k) {
+      Stamped<msg::PlatformState> s;
+      s.msg.set_seq(static_cast<uint64_t>(k));
+      s.msg.set_platform_time(k * 1e-3);
+      Fill(s.msg.mutable_pose(), Axis(0.01, k));
+      Fill(s.msg.mutable_leg_length(), Axis(0.1, k % 97));
+      Fill(s.msg.mutable_leg_force(), Axis(100.0, (k * 7) % 113));
+      s.msg.set_mode(k % 700 < 650 ? msg::MODE_ENGAGED : msg::MODE_PARKING);
+      s.msg.set_fault_bits(k % 1500 < 1400 ? 0u : 4u);
+      const int copies = rng() % 50 == 0 ? 2 : 1;  // lockstep re-publishes
+      for (int c = 0; c < copies; ++c) {
+        items.push_back({k + lag(rng), 0, d.states.size()});
+        d.states.push_back(s);
+      }
+      if (rng() % 25 != 0) {  // the cueing answers state k - 1 with this one's reference
+        Stamped<msg::Reference> r;
+        r.msg.set_state_seq(static_cast<uint64_t>(k));
+        Fill(r.msg.mutable_pose(), Axis(0.02, k));
+        items.push_back({k - 1 + lag(rng), 1, d.references.size()});
+        d.references.push_back(r);
+      }
+      if (rng() % 40 != 0) {
+        Stamped<msg::ControllerStatus> st;
+        st.msg.set_state_seq(static_cast<uint64_t>(k));
+        Fill(st.msg.mutable_error(), Axis(1e-6 * static_cast<double>(1 + rng() % 5), k));
+        Fill(st.msg.mutable_sliding(), Axis(1e-5, k));
+        items.push_back({k + lag(rng), 2, d.statuses.size()});
+        d.statuses.push_back(st);
+      }
+      if (rng() % 30 != 0) {
+        const int answers = rng() % 60 == 0 ? 2 : 1;  // a standby's answer too: the last wins
+        for (int a = 0; a < answers; ++a) {
+          Stamped<msg::ActuatorCommand> c;
+          c.msg.set_state_seq(static_cast<uint64_t>(k));
+          Fill(c.msg.mutable_leg_force(), Axis(50.0 + a, (k * 13) % 101));
+          items.push_back({k + lag(rng) + a, 3, d.commands.size()});
+          d.commands.push_back(c);
+        }
+      }
+    }
+    std::stable_sort(items.begin(), items.end(),
+                     [](const Item& a, const Item& b) { return a.at < b.at; });
+    PlatformData ordered;  // each stream in the order the file holds it
+    for (const Item& it : items) {
+      if (it.kind == 0) ordered.states.push_back(d.states[it.index]);
+      if (it.kind == 1) ordered.references.push_back(d.references[it.index]);
+      if (it.kind == 2) ordered.statuses.push_back(d.statuses[it.index]);
+      if (it.kind == 3) ordered.commands.push_back(d.commands[it.index]);
+    }
+    const std::vector<JoinedRow> want = JoinByState(ordered);
+    std::vector<JoinedRow> got;
+    StateJoiner joiner([&](const JoinedRow& r) { got.push_back(r); }, /*window=*/1024);
+    std::size_t most_held = 0;
+    for (const Item& it : items) {
+      if (it.kind == 0) joiner.AddState(d.states[it.index].msg);
+      if (it.kind == 1) joiner.AddReference(d.references[it.index].msg);
+      if (it.kind == 2) joiner.AddStatus(d.statuses[it.index].msg);
+      if (it.kind == 3) joiner.AddCommand(d.commands[it.index].msg);
+      most_held = std::max(most_held, joiner.held());
+    }
+    joiner.Finish();
+    EXPECT_LT(most_held, 1024u + 400u) << trial;
+    ASSERT_EQ(got.size(), want.size()) << trial;
+    ASSERT_EQ(got.size(), static_cast<size_t>(n)) << trial;
+    for (size_t i = 0; i < got.size(); ++i) {
+      const JoinedRow &x = got[i], &y = want[i];
+      ASSERT_EQ(x.seq, y.seq) << trial << " row " << i;
+      EXPECT_EQ(x.t, y.t);
+      EXPECT_EQ(x.pose, y.pose);
+      EXPECT_EQ(x.pose_ref, y.pose_ref);
+      EXPECT_EQ(x.error, y.error);
+      EXPECT_EQ(x.sliding, y.sliding);
+      EXPECT_EQ(x.command, y.command) << trial << " row " << i;
+      EXPECT_EQ(x.applied, y.applied);
+      EXPECT_EQ(x.leg_length, y.leg_length);
+      EXPECT_EQ(x.has_reference, y.has_reference);
+      EXPECT_EQ(x.has_status, y.has_status);
+      EXPECT_EQ(x.has_command, y.has_command);
+      EXPECT_EQ(x.mode, y.mode);
+      EXPECT_EQ(x.fault_bits, y.fault_bits);
+    }
+  }
+
+  // Out of the window: a command 200 states late with a window of 100 is missing; a status
+  // with a wild seq far ahead is not held; a plant starting again from 0 gives its rows after.
+  std::vector<JoinedRow> got;
+  StateJoiner joiner([&](const JoinedRow& r) { got.push_back(r); }, /*window=*/100);
+  auto state = [](uint64_t k) {
+    msg::PlatformState s;
+    s.set_seq(k);
+    s.set_platform_time(static_cast<double>(k) * 1e-3);
+    return s;
+  };
+  for (uint64_t k = 0; k < 300; ++k) joiner.AddState(state(k));
+  msg::ActuatorCommand late;
+  late.set_state_seq(50);
+  joiner.AddCommand(late);
+  msg::ControllerStatus wild;
+  wild.set_state_seq(uint64_t{1} << 40);
+  joiner.AddStatus(wild);
+  EXPECT_LE(joiner.held(), 101u);
+  for (uint64_t k = 0; k < 10; ++k) joiner.AddState(state(k));  // the plant restarted
+  joiner.Finish();
+  ASSERT_EQ(got.size(), 310u);
+  EXPECT_FALSE(got[50].has_command);
+  EXPECT_EQ(got[299].seq, 299u);
+  EXPECT_EQ(got[300].seq, 0u);
+  EXPECT_EQ(got[309].seq, 9u);
+}
+
 }  // namespace
 }  // namespace stewart::telemetry
