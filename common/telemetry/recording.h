@@ -137,4 +137,35 @@ class SampleSink {
 };
 Recording LoadRecording(const std::vector<std::string>& paths, SampleSink* sink);
 
+// Every sample to both sinks, a first (e.g. an analysis and a join in the same pass).
+class TeeSink final : public SampleSink {
+ public:
+  TeeSink(SampleSink* a, SampleSink* b) : a_(a), b_(b) {}
+  void Metadata(const std::string& name,
+                const std::map<std::string, std::string>& entries) override {
+    a_->Metadata(name, entries);
+    b_->Metadata(name, entries);
+  }
+  void State(const msg::PlatformState& s) override {
+    a_->State(s);
+    b_->State(s);
+  }
+  void Status(const msg::ControllerStatus& s) override {
+    a_->Status(s);
+    b_->Status(s);
+  }
+  void Command(const msg::ActuatorCommand& c) override {
+    a_->Command(c);
+    b_->Command(c);
+  }
+  void Reference(const msg::Reference& r) override {
+    a_->Reference(r);
+    b_->Reference(r);
+  }
+
+ private:
+  SampleSink* a_;
+  SampleSink* b_;
+};
+
 }  // namespace stewart::telemetry

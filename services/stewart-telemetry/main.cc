@@ -221,21 +221,43 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*plot) {
-      if (!Load(files, &rec)) return 1;
       if (!MakeDir(out_dir)) return 1;
+      // In one pass, in bounded memory: the analysis (the mode changes to mark) and the joined
+      // table, written to DIR/platform_<id>.csv for gnuplot, as the samples stream by.
+      AnalysisSink analysis(
+          [&](const std::string& toml) {
+            Recording config_only;
+            config_only.config_toml = toml;
+            std::string unused;
+            return std::make_pair(RecordedScenario(config_only, &unused).metrics_start, kInf);
+          },
+          platform);
+      std::map<std::uint32_t, std::unique_ptr<JoinedCsvWriter>> tables;
+      JoinSink join([&](std::uint32_t id, const JoinedRow& r) {
+        if (platform >= 0 && id != static_cast<std::uint32_t>(platform)) return;
+        auto& w = tables[id];
+        if (!w) {
+          w = std::make_unique<JoinedCsvWriter>(
+              out_dir + "/platform_" + std::to_string(id) + ".csv", -kInf, kInf);
+        }
+        w->Add(r);
+      });
+      TeeSink both(&analysis, &join);
+      if (!Load(files, &rec, &both)) return 1;
+      join.Finish();
+      for (auto& [id, w] : tables) w->Close();
       std::string note;
       const auto scenario = RecordedScenario(rec, &note);
       bool any = false;
-      for (const auto& [id, data] : rec.platforms) {
-        if (platform >= 0 && id != static_cast<std::uint32_t>(platform)) continue;
-        if (data.states.empty()) continue;
-        const PlatformAnalysis a = AnalysePlatform(id, data, scenario.metrics_start);
+      for (const PlatformAnalysis& a : analysis.Finish()) {
+        const auto table = tables.find(a.platform_id);
+        if (table == tables.end()) continue;  // no platform states
         const std::string t =
             (title.empty() ? file.substr(file.find_last_of('/') + 1) : title) +
-            (rec.platforms.size() > 1 ? " (platform " + std::to_string(id) + ")" : "");
-        for (const auto& png :
-             PlotRun(JoinByState(data), a.mode_changes, out_dir, "platform_" + std::to_string(id),
-                     t, scenario.metrics_start)) {
+            (rec.platforms.size() > 1 ? " (platform " + std::to_string(a.platform_id) + ")" : "");
+        for (const auto& png : PlotJoinedCsv(
+                 a.mode_changes, out_dir, "platform_" + std::to_string(a.platform_id), t,
+                 scenario.metrics_start, table->second->t_min(), table->second->t_max())) {
           std::printf("%s\n", png.c_str());
         }
         any = true;

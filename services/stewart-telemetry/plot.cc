@@ -25,9 +25,15 @@ std::vector<std::string> PlotRun(const std::vector<JoinedRow>& rows,
                                  const std::string& prefix, const std::string& title,
                                  double window_start) {
   if (rows.empty()) throw std::runtime_error("no platform states to plot");
-  const std::string csv = dir + "/" + prefix + ".csv";
-  WriteJoinedCsv(rows, csv, -std::numeric_limits<double>::infinity(),
+  WriteJoinedCsv(rows, dir + "/" + prefix + ".csv", -std::numeric_limits<double>::infinity(),
                  std::numeric_limits<double>::infinity());
+  return PlotJoinedCsv(modes, dir, prefix, title, window_start, rows.front().t, rows.back().t);
+}
+
+std::vector<std::string> PlotJoinedCsv(const std::vector<ModeChange>& modes, const std::string& dir,
+                                       const std::string& prefix, const std::string& title,
+                                       double window_start, double t_first, double t_last) {
+  const std::string csv = dir + "/" + prefix + ".csv";
   std::ostringstream gp;
   gp << "# Written by stewart-telemetry plot; run with: gnuplot " << prefix << ".gp\n"
      << "set datafile separator ','\nset datafile columnheaders\n"
@@ -100,7 +106,7 @@ std::vector<std::string> PlotRun(const std::vector<JoinedRow>& rows,
     gp << "\nunset multiplot\nset xrange [*:*]\n";
   };
   errors("tracking_error", "", 0.0);
-  if (window_start > rows.front().t && window_start < rows.back().t) {
+  if (window_start > t_first && window_start < t_last) {
     char what[64];
     std::snprintf(what, sizeof what, ", t >= %.1f s", window_start);
     errors("tracking_error_window", what, window_start);

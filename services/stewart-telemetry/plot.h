@@ -18,5 +18,10 @@ std::vector<std::string> PlotRun(const std::vector<JoinedRow>& rows,
                                  const std::vector<ModeChange>& modes, const std::string& dir,
                                  const std::string& prefix, const std::string& title,
                                  double window_start);
+// The same from the joined table already written to DIR/<prefix>.csv (JoinedCsvWriter, the
+// whole run: plot streams the recording into it), its rows from t_first to t_last (s).
+std::vector<std::string> PlotJoinedCsv(const std::vector<ModeChange>& modes, const std::string& dir,
+                                       const std::string& prefix, const std::string& title,
+                                       double window_start, double t_first, double t_last);
 
 }  // namespace stewart::telemetry

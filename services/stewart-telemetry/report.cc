@@ -540,6 +540,8 @@ JoinedCsvWriter::JoinedCsvWriter(const std::string& file, double start_s, double
 
 void JoinedCsvWriter::Add(const JoinedRow& r) {
   if (r.t < start_s_ || r.t > end_s_) return;
+  t_min_ = std::min(t_min_, r.t);
+  t_max_ = std::max(t_max_, r.t);
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.9f", r.t);
   out_ << buf << "," << r.seq;

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <fstream>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -37,10 +38,15 @@ class JoinedCsvWriter {
   JoinedCsvWriter(const std::string& file, double start_s, double end_s);
   void Add(const JoinedRow& r);
   void Close();  // flushes; throws when a write failed (a full disk)
+  // The platform times of the rows written (+inf, -inf before any).
+  double t_min() const { return t_min_; }
+  double t_max() const { return t_max_; }
 
  private:
   std::string file_;
   double start_s_, end_s_;
+  double t_min_ = std::numeric_limits<double>::infinity();
+  double t_max_ = -std::numeric_limits<double>::infinity();
   std::ofstream out_;
 };
 void WriteJoinedCsv(const std::vector<JoinedRow>& rows, const std::string& file, double start_s,
