@@ -20,8 +20,6 @@
 #include <algorithm>
 #include <cstdio>
 #include <limits>
-#include <map>
-#include <memory>
 #include <string>
 #include <vector>
 
@@ -64,6 +62,15 @@ bool Load(const std::vector<std::string>& paths, Recording* rec, SampleSink* sin
 }
 bool Load(const std::string& path, Recording* rec) {
   return Load(std::vector<std::string>{path}, rec);
+}
+
+// The tracking window's start of a recorded config text (the stewart_run metadata, "" when the
+// recording has none: the defaults'), for the analysis sinks, which learn it before any sample.
+double RecordedMetricsStart(const std::string& config_toml) {
+  Recording config_only;
+  config_only.config_toml = config_toml;
+  std::string unused;
+  return RecordedScenario(config_only, &unused).metrics_start;
 }
 
 bool MakeDir(const std::string& dir) {
@@ -159,13 +166,8 @@ int main(int argc, char** argv) {
       // In one pass, in bounded memory: the loop's samples are analysed as they are read.
       AnalysisSink sink(
           [&](const std::string& toml) {
-            Recording config_only;
-            config_only.config_toml = toml;
-            std::string unused;
-            const double start = window_start >= 0
-                                     ? window_start
-                                     : RecordedScenario(config_only, &unused).metrics_start;
-            return std::make_pair(start, window_end);
+            return std::make_pair(window_start >= 0 ? window_start : RecordedMetricsStart(toml),
+                                  window_end);
           },
           platform);
       if (!Load(files, &rec, &sink)) return 1;
@@ -195,22 +197,14 @@ int main(int argc, char** argv) {
       if (!MakeDir(out_dir)) return 1;
       if (joined) {
         // In one pass, in bounded memory: rows are written as the join gives them out.
-        std::map<std::uint32_t, std::unique_ptr<JoinedCsvWriter>> writers;
-        auto writer = [&](std::uint32_t id) -> JoinedCsvWriter& {
-          auto& w = writers[id];
-          if (!w) {
-            w = std::make_unique<JoinedCsvWriter>(
-                out_dir + "/platform_" + std::to_string(id) + ".csv", start_s, end_s);
-          }
-          return *w;
-        };
-        JoinSink sink([&](std::uint32_t id, const JoinedRow& r) { writer(id).Add(r); });
+        JoinedTables tables(out_dir, start_s, end_s);
+        JoinSink sink([&](std::uint32_t id, const JoinedRow& r) { tables.Of(id).Add(r); });
         if (!Load(files, &rec, &sink)) return 1;
         sink.Finish();
-        for (const auto& [id, data] : rec.platforms) writer(id);  // those with no state too
-        for (auto& [id, w] : writers) {
+        for (const auto& [id, data] : rec.platforms) tables.Of(id);  // those with no state too
+        for (const auto& [id, w] : tables.tables()) {
           w->Close();
-          std::printf("%s/platform_%u.csv\n", out_dir.c_str(), id);
+          std::printf("%s/%s.csv\n", out_dir.c_str(), JoinedTables::Name(id).c_str());
         }
         return 0;
       }
@@ -225,38 +219,27 @@ int main(int argc, char** argv) {
       // In one pass, in bounded memory: the analysis (the mode changes to mark) and the joined
       // table, written to DIR/platform_<id>.csv for gnuplot, as the samples stream by.
       AnalysisSink analysis(
-          [&](const std::string& toml) {
-            Recording config_only;
-            config_only.config_toml = toml;
-            std::string unused;
-            return std::make_pair(RecordedScenario(config_only, &unused).metrics_start, kInf);
-          },
+          [&](const std::string& toml) { return std::make_pair(RecordedMetricsStart(toml), kInf); },
           platform);
-      std::map<std::uint32_t, std::unique_ptr<JoinedCsvWriter>> tables;
+      JoinedTables tables(out_dir, -kInf, kInf);
       JoinSink join([&](std::uint32_t id, const JoinedRow& r) {
-        if (platform >= 0 && id != static_cast<std::uint32_t>(platform)) return;
-        auto& w = tables[id];
-        if (!w) {
-          w = std::make_unique<JoinedCsvWriter>(
-              out_dir + "/platform_" + std::to_string(id) + ".csv", -kInf, kInf);
-        }
-        w->Add(r);
+        if (platform < 0 || id == static_cast<std::uint32_t>(platform)) tables.Of(id).Add(r);
       });
       TeeSink both(&analysis, &join);
       if (!Load(files, &rec, &both)) return 1;
       join.Finish();
-      for (auto& [id, w] : tables) w->Close();
+      for (const auto& [id, w] : tables.tables()) w->Close();
       std::string note;
       const auto scenario = RecordedScenario(rec, &note);
       bool any = false;
       for (const PlatformAnalysis& a : analysis.Finish()) {
-        const auto table = tables.find(a.platform_id);
-        if (table == tables.end()) continue;  // no platform states
+        const auto table = tables.tables().find(a.platform_id);
+        if (table == tables.tables().end()) continue;  // no platform states
         const std::string t =
             (title.empty() ? file.substr(file.find_last_of('/') + 1) : title) +
             (rec.platforms.size() > 1 ? " (platform " + std::to_string(a.platform_id) + ")" : "");
         for (const auto& png : PlotJoinedCsv(
-                 a.mode_changes, out_dir, "platform_" + std::to_string(a.platform_id), t,
+                 a.mode_changes, out_dir, JoinedTables::Name(a.platform_id), t,
                  scenario.metrics_start, table->second->t_min(), table->second->t_max())) {
           std::printf("%s\n", png.c_str());
         }

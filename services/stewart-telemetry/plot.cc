@@ -12,23 +12,13 @@
 namespace stewart::telemetry {
 namespace {
 
-// Columns of WriteJoinedCsv (1-based): t, seq, pose 3-8, pose_ref 9-14, error 15-20,
+// Columns of JoinedCsvWriter (1-based): t, seq, pose 3-8, pose_ref 9-14, error 15-20,
 // sliding 21-26, command 27-32, applied 33-38, leg_length 39-44, has_reference 45,
 // has_status 46, has_command 47.
 constexpr int kPose = 3, kRef = 9, kError = 15, kSliding = 21, kCommand = 27, kLegLength = 39;
 constexpr int kHasRef = 45, kHasStatus = 46, kHasCommand = 47;
 
 }  // namespace
-
-std::vector<std::string> PlotRun(const std::vector<JoinedRow>& rows,
-                                 const std::vector<ModeChange>& modes, const std::string& dir,
-                                 const std::string& prefix, const std::string& title,
-                                 double window_start) {
-  if (rows.empty()) throw std::runtime_error("no platform states to plot");
-  WriteJoinedCsv(rows, dir + "/" + prefix + ".csv", -std::numeric_limits<double>::infinity(),
-                 std::numeric_limits<double>::infinity());
-  return PlotJoinedCsv(modes, dir, prefix, title, window_start, rows.front().t, rows.back().t);
-}
 
 std::vector<std::string> PlotJoinedCsv(const std::vector<ModeChange>& modes, const std::string& dir,
                                        const std::string& prefix, const std::string& title,

@@ -11,15 +11,11 @@
 
 namespace stewart::telemetry {
 
-// window_start (s of platform time): a second tracking-error figure from there on.
-// Writes DIR/<prefix>.csv, DIR/<prefix>.gp and the PNGs, and runs gnuplot. Returns the PNG
-// paths; throws std::runtime_error when gnuplot is missing or fails.
-std::vector<std::string> PlotRun(const std::vector<JoinedRow>& rows,
-                                 const std::vector<ModeChange>& modes, const std::string& dir,
-                                 const std::string& prefix, const std::string& title,
-                                 double window_start);
-// The same from the joined table already written to DIR/<prefix>.csv (JoinedCsvWriter, the
-// whole run: plot streams the recording into it), its rows from t_first to t_last (s).
+// From the joined table already written to DIR/<prefix>.csv (JoinedCsvWriter, the whole run:
+// plot streams the recording into it), its rows from t_first to t_last (s). window_start (s of
+// platform time): a second tracking-error figure from there on. Writes DIR/<prefix>.gp and the
+// PNGs, and runs gnuplot. Returns the PNG paths; throws std::runtime_error when gnuplot is
+// missing or fails.
 std::vector<std::string> PlotJoinedCsv(const std::vector<ModeChange>& modes, const std::string& dir,
                                        const std::string& prefix, const std::string& title,
                                        double window_start, double t_first, double t_last);

@@ -561,11 +561,17 @@ void JoinedCsvWriter::Close() {
   if (!out_) throw std::runtime_error(file_ + ": write failed (disk full?)");
 }
 
-void WriteJoinedCsv(const std::vector<JoinedRow>& rows, const std::string& file, double start_s,
-                    double end_s) {
-  JoinedCsvWriter w(file, start_s, end_s);
-  for (const auto& r : rows) w.Add(r);
-  w.Close();
+std::string JoinedTables::Name(std::uint32_t platform_id) {
+  return "platform_" + std::to_string(platform_id);
+}
+
+JoinedCsvWriter& JoinedTables::Of(std::uint32_t platform_id) {
+  auto& w = tables_[platform_id];
+  if (!w) {
+    w = std::make_unique<JoinedCsvWriter>(dir_ + "/" + Name(platform_id) + ".csv", start_s_,
+                                          end_s_);
+  }
+  return *w;
 }
 
 std::string ComparisonText(const RunComparison& c, const PlatformAnalysis& a,

@@ -6,8 +6,11 @@
 #include <cstdint>
 #include <fstream>
 #include <limits>
+#include <map>
+#include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "common/sim/closed_loop.h"
@@ -49,8 +52,25 @@ class JoinedCsvWriter {
   double t_max_ = -std::numeric_limits<double>::infinity();
   std::ofstream out_;
 };
-void WriteJoinedCsv(const std::vector<JoinedRow>& rows, const std::string& file, double start_s,
-                    double end_s);
+
+// The joined tables of a run, DIR/platform_<id>.csv: each platform's writer opened at its first
+// row (or by Of), all closed together.
+class JoinedTables {
+ public:
+  JoinedTables(std::string dir, double start_s, double end_s)
+      : dir_(std::move(dir)), start_s_(start_s), end_s_(end_s) {}
+  JoinedCsvWriter& Of(std::uint32_t platform_id);
+  // By platform id; Close() each before reading the files.
+  const std::map<std::uint32_t, std::unique_ptr<JoinedCsvWriter>>& tables() const {
+    return tables_;
+  }
+  static std::string Name(std::uint32_t platform_id);  // "platform_<id>"
+
+ private:
+  std::string dir_;
+  double start_s_, end_s_;
+  std::map<std::uint32_t, std::unique_ptr<JoinedCsvWriter>> tables_;
+};
 
 std::string ComparisonText(const RunComparison& c, const PlatformAnalysis& a,
                            const PlatformAnalysis& b);

@@ -132,6 +132,84 @@ TEST(TelemetryAnalysisTest, JoinAndCompare) {
 namespace stewart::telemetry {
 namespace {
 
+// A platform's samples as a recorder writes them, for the one-pass tests: 3000-5000 states at
+// 1 kHz (one in 50 re-published, as a lockstep retry), the cueing's reference for each state
+// sent a state early, statuses and commands for most states (one in 60 answered twice, the
+// second answer different: a standby's), each stream lagging the others by up to 300 states.
+struct Interleaved {
+  struct Item {
+    double at;  // when the recorder "wrote" it
+    int kind;   // 0 state, 1 reference, 2 status, 3 command
+    size_t index;
+  };
+  PlatformData samples;     // each stream in the order made
+  std::vector<Item> items;  // all of them, in the file's order
+  PlatformData ordered;     // each stream in the file's order (what a whole-recording load sees)
+};
+Interleaved MakeInterleavedRun(std::mt19937& rng) {
+  Interleaved run;
+  PlatformData& d = run.samples;
+  auto& items = run.items;
+  const int n = 3000 + static_cast<int>(rng() % 2000);
+  std::uniform_real_distribution<double> lag(0.0, 300.0);
+  for (int k = 0; k < n; ++k) {
+    Stamped<msg::PlatformState> s;
+    s.msg.set_seq(static_cast<uint64_t>(k));
+    s.msg.set_platform_time(k * 1e-3);
+    Fill(s.msg.mutable_pose(), Axis(0.01, k));
+    Fill(s.msg.mutable_leg_length(), Axis(0.1, k % 97));
+    Fill(s.msg.mutable_leg_force(), Axis(100.0, (k * 7) % 113));
+    s.msg.set_fk_iterations(static_cast<uint32_t>(1 + rng() % 4));
+    s.msg.set_fk_residual(1e-12 * static_cast<double>(rng() % 1000));
+    s.msg.set_mode(k % 700 < 650 ? msg::MODE_ENGAGED : msg::MODE_PARKING);
+    s.msg.set_fault_bits(k % 1500 < 1400 ? 0u : 4u);
+    s.msg.set_force_source(msg::FORCE_CONTROLLER);
+    s.msg.add_controller_guid(k < n / 2 ? 1 : 2);
+    s.msg.add_controller_guid(7);
+    const int copies = rng() % 50 == 0 ? 2 : 1;
+    for (int c = 0; c < copies; ++c) {
+      items.push_back({k + lag(rng), 0, d.states.size()});
+      d.states.push_back(s);
+    }
+    if (rng() % 25 != 0) {  // the cueing answers state k - 1 with this one's reference
+      Stamped<msg::Reference> r;
+      r.msg.set_state_seq(static_cast<uint64_t>(k));
+      Fill(r.msg.mutable_pose(), Axis(0.02, k));
+      items.push_back({k - 1 + lag(rng), 1, d.references.size()});
+      d.references.push_back(r);
+    }
+    if (rng() % 40 != 0) {  // sometimes no status
+      Stamped<msg::ControllerStatus> st;
+      st.msg.set_state_seq(static_cast<uint64_t>(k));
+      Fill(st.msg.mutable_error(), Axis(1e-6 * static_cast<double>(1 + rng() % 5), k));
+      Fill(st.msg.mutable_sliding(), Axis(1e-5, k));
+      st.msg.set_saturated_mask(rng() % 100 == 0 ? 1 : 0);
+      items.push_back({k + lag(rng), 2, d.statuses.size()});
+      d.statuses.push_back(st);
+    }
+    if (rng() % 30 != 0) {  // sometimes unanswered
+      const int answers = rng() % 60 == 0 ? 2 : 1;
+      for (int a = 0; a < answers; ++a) {
+        Stamped<msg::ActuatorCommand> c;
+        c.msg.set_state_seq(static_cast<uint64_t>(k));
+        Fill(c.msg.mutable_leg_force(), Axis(50.0 + a, (k * 13) % 101));
+        items.push_back({k + lag(rng) + a, 3, d.commands.size()});
+        d.commands.push_back(c);
+      }
+    }
+  }
+  std::stable_sort(
+      items.begin(), items.end(),
+      [](const Interleaved::Item& a, const Interleaved::Item& b) { return a.at < b.at; });
+  for (const auto& it : items) {
+    if (it.kind == 0) run.ordered.states.push_back(d.states[it.index]);
+    if (it.kind == 1) run.ordered.references.push_back(d.references[it.index]);
+    if (it.kind == 2) run.ordered.statuses.push_back(d.statuses[it.index]);
+    if (it.kind == 3) run.ordered.commands.push_back(d.commands[it.index]);
+  }
+  return run;
+}
+
 // Must show (issue 17): the one-pass analyser in bounded memory gives AnalysePlatform's result
 // exactly when the samples arrive interleaved as a recorder writes them (each stream in its own
 // order, the streams lagging each other by up to a few hundred states, repeats, states no
@@ -139,70 +217,15 @@ namespace {
 TEST(PlatformAnalyserTest, OnePassInBoundedMemoryEqualsTheWholeRecordingAnalysis) {
   std::mt19937 rng(23);
   for (int trial = 0; trial < 20; ++trial) {
-    const int n = 3000 + static_cast<int>(rng() % 2000);
-    PlatformData d;
-    // In the order of a file: (key, kind, index) sorted by when each sample was "written".
-    struct Item {
-      double at;
-      int kind;  // 0 state, 1 status, 2 command
-      size_t index;
-    };
-    std::vector<Item> items;
-    std::uniform_real_distribution<double> lag(0.0, 300.0);
-    for (int k = 0; k < n; ++k) {
-      Stamped<msg::PlatformState> s;
-      s.msg.set_seq(static_cast<uint64_t>(k));
-      s.msg.set_platform_time(k * 1e-3);
-      Fill(s.msg.mutable_leg_length(), Axis(0.1, k % 97));
-      Fill(s.msg.mutable_leg_force(), Axis(100.0, (k * 7) % 113));
-      s.msg.set_fk_iterations(static_cast<uint32_t>(1 + rng() % 4));
-      s.msg.set_fk_residual(1e-12 * static_cast<double>(rng() % 1000));
-      s.msg.set_mode(k % 700 < 650 ? msg::MODE_ENGAGED : msg::MODE_PARKING);
-      s.msg.set_fault_bits(k % 1500 < 1400 ? 0u : 4u);
-      s.msg.set_force_source(msg::FORCE_CONTROLLER);
-      s.msg.add_controller_guid(k < n / 2 ? 1 : 2);
-      s.msg.add_controller_guid(7);
-      const int copies = rng() % 50 == 0 ? 2 : 1;  // lockstep re-publishes
-      for (int c = 0; c < copies; ++c) {
-        items.push_back({k + lag(rng), 0, d.states.size()});
-        d.states.push_back(s);
-      }
-      if (rng() % 40 != 0) {  // sometimes no status
-        Stamped<msg::ControllerStatus> st;
-        st.msg.set_state_seq(static_cast<uint64_t>(k));
-        Fill(st.msg.mutable_error(), Axis(1e-6 * static_cast<double>(1 + rng() % 5), k));
-        Fill(st.msg.mutable_sliding(), Axis(1e-5, k));
-        st.msg.set_saturated_mask(rng() % 100 == 0 ? 1 : 0);
-        items.push_back({k + lag(rng), 1, d.statuses.size()});
-        d.statuses.push_back(st);
-      }
-      if (rng() % 30 != 0) {  // sometimes unanswered
-        Stamped<msg::ActuatorCommand> c;
-        c.msg.set_state_seq(static_cast<uint64_t>(k));
-        Fill(c.msg.mutable_leg_force(), Axis(50.0, (k * 13) % 101));
-        const int answers = rng() % 60 == 0 ? 2 : 1;  // a repeated answer
-        for (int r = 0; r < answers; ++r) {
-          items.push_back({k + lag(rng) + r, 2, d.commands.size()});
-          d.commands.push_back(c);
-        }
-      }
-    }
-    std::stable_sort(items.begin(), items.end(),
-                     [](const Item& a, const Item& b) { return a.at < b.at; });
-    // The whole-recording analysis sees each stream in the order the file holds it.
-    PlatformData ordered;
-    for (const Item& it : items) {
-      if (it.kind == 0) ordered.states.push_back(d.states[it.index]);
-      if (it.kind == 1) ordered.statuses.push_back(d.statuses[it.index]);
-      if (it.kind == 2) ordered.commands.push_back(d.commands[it.index]);
-    }
-    const PlatformAnalysis want = AnalysePlatform(0, ordered, 0.5, 3.5);
+    const Interleaved run = MakeInterleavedRun(rng);
+    const PlatformData& d = run.samples;
+    const PlatformAnalysis want = AnalysePlatform(0, run.ordered, 0.5, 3.5);
     PlatformAnalyser one_pass(0, 0.5, 3.5, /*window=*/1024);
     std::size_t most_held = 0;
-    for (const Item& it : items) {
+    for (const auto& it : run.items) {
       if (it.kind == 0) one_pass.AddState(d.states[it.index].msg);
-      if (it.kind == 1) one_pass.AddStatus(d.statuses[it.index].msg);
-      if (it.kind == 2) one_pass.AddCommand(d.commands[it.index].msg);
+      if (it.kind == 2) one_pass.AddStatus(d.statuses[it.index].msg);
+      if (it.kind == 3) one_pass.AddCommand(d.commands[it.index].msg);
       most_held = std::max(most_held, one_pass.held());
     }
     const PlatformAnalysis got = one_pass.Finish();
@@ -243,70 +266,14 @@ TEST(PlatformAnalyserTest, OnePassInBoundedMemoryEqualsTheWholeRecordingAnalysis
 // from 0 again gives both runs' rows, in the order they came.
 TEST(StateJoinerTest, OnePassInBoundedMemoryEqualsJoinByState) {
   std::mt19937 rng(29);
-  struct Item {
-    double at;
-    int kind;  // 0 state, 1 reference, 2 status, 3 command
-    size_t index;
-  };
   for (int trial = 0; trial < 20; ++trial) {
-    const int n = 3000 + static_cast<int>(rng() % 2000);
-    PlatformData d;
-    std::vector<Item> items;
-    std::uniform_real_distribution<double> lag(0.0, 300.0);
-    for (int k = 0; k < n; ++k) {
-      Stamped<msg::PlatformState> s;
-      s.msg.set_seq(static_cast<uint64_t>(k));
-      s.msg.set_platform_time(k * 1e-3);
-      Fill(s.msg.mutable_pose(), Axis(0.01, k));
-      Fill(s.msg.mutable_leg_length(), Axis(0.1, k % 97));
-      Fill(s.msg.mutable_leg_force(), Axis(100.0, (k * 7) % 113));
-      s.msg.set_mode(k % 700 < 650 ? msg::MODE_ENGAGED : msg::MODE_PARKING);
-      s.msg.set_fault_bits(k % 1500 < 1400 ? 0u : 4u);
-      const int copies = rng() % 50 == 0 ? 2 : 1;  // lockstep re-publishes
-      for (int c = 0; c < copies; ++c) {
-        items.push_back({k + lag(rng), 0, d.states.size()});
-        d.states.push_back(s);
-      }
-      if (rng() % 25 != 0) {  // the cueing answers state k - 1 with this one's reference
-        Stamped<msg::Reference> r;
-        r.msg.set_state_seq(static_cast<uint64_t>(k));
-        Fill(r.msg.mutable_pose(), Axis(0.02, k));
-        items.push_back({k - 1 + lag(rng), 1, d.references.size()});
-        d.references.push_back(r);
-      }
-      if (rng() % 40 != 0) {
-        Stamped<msg::ControllerStatus> st;
-        st.msg.set_state_seq(static_cast<uint64_t>(k));
-        Fill(st.msg.mutable_error(), Axis(1e-6 * static_cast<double>(1 + rng() % 5), k));
-        Fill(st.msg.mutable_sliding(), Axis(1e-5, k));
-        items.push_back({k + lag(rng), 2, d.statuses.size()});
-        d.statuses.push_back(st);
-      }
-      if (rng() % 30 != 0) {
-        const int answers = rng() % 60 == 0 ? 2 : 1;  // a standby's answer too: the last wins
-        for (int a = 0; a < answers; ++a) {
-          Stamped<msg::ActuatorCommand> c;
-          c.msg.set_state_seq(static_cast<uint64_t>(k));
-          Fill(c.msg.mutable_leg_force(), Axis(50.0 + a, (k * 13) % 101));
-          items.push_back({k + lag(rng) + a, 3, d.commands.size()});
-          d.commands.push_back(c);
-        }
-      }
-    }
-    std::stable_sort(items.begin(), items.end(),
-                     [](const Item& a, const Item& b) { return a.at < b.at; });
-    PlatformData ordered;  // each stream in the order the file holds it
-    for (const Item& it : items) {
-      if (it.kind == 0) ordered.states.push_back(d.states[it.index]);
-      if (it.kind == 1) ordered.references.push_back(d.references[it.index]);
-      if (it.kind == 2) ordered.statuses.push_back(d.statuses[it.index]);
-      if (it.kind == 3) ordered.commands.push_back(d.commands[it.index]);
-    }
-    const std::vector<JoinedRow> want = JoinByState(ordered);
+    const Interleaved run = MakeInterleavedRun(rng);
+    const PlatformData& d = run.samples;
+    const std::vector<JoinedRow> want = JoinByState(run.ordered);
     std::vector<JoinedRow> got;
     StateJoiner joiner([&](const JoinedRow& r) { got.push_back(r); }, /*window=*/1024);
     std::size_t most_held = 0;
-    for (const Item& it : items) {
+    for (const auto& it : run.items) {
       if (it.kind == 0) joiner.AddState(d.states[it.index].msg);
       if (it.kind == 1) joiner.AddReference(d.references[it.index].msg);
       if (it.kind == 2) joiner.AddStatus(d.statuses[it.index].msg);
@@ -316,7 +283,7 @@ TEST(StateJoinerTest, OnePassInBoundedMemoryEqualsJoinByState) {
     joiner.Finish();
     EXPECT_LT(most_held, 1024u + 400u) << trial;
     ASSERT_EQ(got.size(), want.size()) << trial;
-    ASSERT_EQ(got.size(), static_cast<size_t>(n)) << trial;
+    ASSERT_EQ(got.size(), static_cast<size_t>(d.states.back().msg.seq() + 1)) << trial;
     for (size_t i = 0; i < got.size(); ++i) {
       const JoinedRow &x = got[i], &y = want[i];
       ASSERT_EQ(x.seq, y.seq) << trial << " row " << i;
