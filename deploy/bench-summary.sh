@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# The summary of a long recording in bounded memory (issue 17): writes SECONDS (default 2500,
-# ~2.1 GB) of a 1 kHz platform as the recorder would, into a set of 512 MiB files
-# (tests/bench/synthetic_recording), then times `stewart-telemetry summary` and `export
-# --joined` of the set and reports their peak RSS (GNU time). Usage: bench-summary.sh [SECONDS] [BUILD_DIR]
+# stewart-telemetry on a long recording, in bounded memory (issue 17): writes SECONDS (default
+# 2500, ~2.2 GB) of a 1 kHz platform and its host as the recorder would, into a set of 512 MiB
+# files (tests/bench/synthetic_recording), then times `stewart-telemetry summary`, `export
+# --joined`, `fidelity` and `compare` (the set against itself) of the set and reports their peak
+# RSS (GNU time). Usage: bench-summary.sh [SECONDS] [BUILD_DIR]
 set -euo pipefail
 seconds=${1:-2500}
 build=${2:-"$(dirname "$0")/../build"}
@@ -22,3 +23,12 @@ awk -v b="$bytes" '/ s, peak RSS/ { printf "%.2f s per GB\n", $1 / (b / 1e9) }' 
 /usr/bin/time -f "%e s, peak RSS %M KiB" "$build/services/stewart-telemetry/stewart-telemetry" \
   export "$work" --joined --start 1000 --end 1100 --out "$work/joined" > /dev/null 2> "$work/time.txt"
 echo "export --joined (rows of 1000..1100 s: $(($(wc -l < "$work/joined/platform_0.csv") - 1))): $(tail -1 "$work/time.txt")"
+# The cueing fidelity of the whole set in one pass (FidelitySink: 500 delays searched per axis).
+/usr/bin/time -f "%e s, peak RSS %M KiB" "$build/services/stewart-telemetry/stewart-telemetry" \
+  fidelity "$work" > "$work/fidelity.txt" 2> "$work/time.txt"
+echo "fidelity ($(head -1 "$work/fidelity.txt")): $(tail -1 "$work/time.txt")"
+# Two runs state by state (the set against itself: each read on its own thread, merged as they
+# come): twice the data of the others.
+/usr/bin/time -f "%e s, peak RSS %M KiB" "$build/services/stewart-telemetry/stewart-telemetry" \
+  compare --expect-identical "$work" "$work" > "$work/compare.txt" 2> "$work/time.txt"
+echo "compare ($(head -1 "$work/compare.txt")): $(tail -1 "$work/time.txt")"

@@ -9,6 +9,8 @@
 // beyond a threshold). Pure.
 
 #include <array>
+#include <cstddef>
+#include <functional>
 #include <vector>
 
 #include <Eigen/Core>
@@ -22,6 +24,35 @@ namespace stewart {
 // pilot_P: the pilot's reference point in the platform frame (m); poses in B (z up).
 std::vector<VehicleMotionSample> CalcFeltMotion(const std::vector<Vector6d>& poses, double dt,
                                                 const Eigen::Vector3d& pilot_P, double gravity);
+
+// CalcFeltMotion one pose at a time, in constant memory, with the same values: pose i's felt
+// motion goes out once pose i + 1 is in (the first two once the third is), the last one's at
+// Finish.
+class FeltMotionStream {
+ public:
+  using Out = std::function<void(const VehicleMotionSample&)>;
+  FeltMotionStream(double dt, const Eigen::Vector3d& pilot_P, double gravity, Out out);
+  void Add(const Vector6d& pose);
+  // Throws std::invalid_argument when fewer than three poses came.
+  void Finish();
+  long long poses() const { return n_; }
+
+ private:
+  const Vector6d& Pose(long long i) const { return pose_[static_cast<std::size_t>(i % 3)]; }
+  const Eigen::Vector3d& Pilot(long long i) const {
+    return pilot_[static_cast<std::size_t>(i % 3)];
+  }
+  // The differences centred on pose k (k − 1, k and k + 1 are in), then pose i's felt motion.
+  void Differences(long long k);
+  void Emit(long long i);
+  double dt_, gravity_;
+  Eigen::Vector3d pilot_P_;
+  Out out_;
+  long long n_ = 0;
+  std::array<Vector6d, 3> pose_;          // the last three, by index mod 3
+  std::array<Eigen::Vector3d, 3> pilot_;  // their pilot points in B
+  Eigen::Vector3d acc_ = Eigen::Vector3d::Zero(), rpy_dot_ = Eigen::Vector3d::Zero();
+};
 
 struct FidelityAxis {
   double demanded_rms = 0.0, felt_rms = 0.0;
@@ -51,5 +82,40 @@ struct FidelityParams {
 FidelityReport CompareCues(const std::vector<VehicleMotionSample>& demanded,
                            const std::vector<VehicleMotionSample>& felt, double dt,
                            const FidelityParams& params);
+
+// CompareCues one pair at a time, in memory bounded by the lags searched (max_delay / dt):
+// the RMS figures and false cues are CompareCues' own; the correlations come from running sums
+// (of each series less its first value, so a constant stretch has exactly no variance) and agree
+// with a two-pass computation to rounding. CompareCues is this.
+class CueComparer {
+ public:
+  CueComparer(double dt, const FidelityParams& params);
+  void Add(const VehicleMotionSample& demanded, const VehicleMotionSample& felt);
+  // Throws std::invalid_argument when fewer than two pairs came.
+  FidelityReport Finish() const;
+  long long samples() const { return n_; }
+
+ private:
+  // One axis: demanded d against felt f.
+  struct Axis {
+    double threshold = 0.0;
+    double sd = 0.0, sf = 0.0, se = 0.0;  // Σd², Σf², Σ(f − d)²
+    long long false_cue_samples = 0, false_cues = 0;
+    bool in_false = false;
+    double d0 = 0.0, f0 = 0.0;     // the first values, taken off the sums below
+    double sa = 0.0, saa = 0.0;    // Σa, Σa² of a = d − d0
+    double sb = 0.0, sbb = 0.0;    // of b = f − f0
+    std::vector<double> recent_a;  // the last max_lag + 1 values of a, by index mod size
+    std::vector<double> first_b;   // the first max_lag values of b
+    std::vector<double> sab;       // Σ a[i] b[i + lag], lag 0 ... max_lag
+  };
+  void AddAxis(Axis* a, double d, double f);
+  FidelityAxis FinishAxis(const Axis& a) const;
+  double dt_;
+  std::size_t max_lag_;  // max_delay / dt; fewer at Finish for a short run
+  long long n_ = 0;
+  std::array<Axis, 6> axes_;  // specific force x y z (less 1 g), angular velocity p q r
+  Eigen::Vector3d one_g_;
+};
 
 }  // namespace stewart

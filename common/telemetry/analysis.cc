@@ -165,7 +165,7 @@ PlatformAnalyser* AnalysisSink::Of(std::uint32_t platform_id) {
   return a.get();
 }
 
-void AnalysisSink::State(const msg::PlatformState& s) {
+void AnalysisSink::State(const msg::PlatformState& s, const SampleTime&) {
   if (PlatformAnalyser* a = Of(s.platform_id())) a->AddState(s);
 }
 void AnalysisSink::Status(const msg::ControllerStatus& s) {
@@ -298,20 +298,36 @@ std::size_t JoinSink::held() const {
 }
 
 RunComparison CompareRuns(const PlatformData& a, const PlatformData& b) {
-  RunComparison c;
   const std::vector<JoinedRow> ra = JoinByState(a), rb = JoinByState(b);
-  std::map<double, const JoinedRow*> by_time;
-  for (const auto& r : rb) by_time.emplace(r.t, &r);
+  auto from = [](const std::vector<JoinedRow>& rows) {
+    return [&rows, i = std::size_t{0}](JoinedRow* r) mutable {
+      if (i == rows.size()) return false;
+      *r = rows[i++];
+      return true;
+    };
+  };
+  return CompareRowStreams(from(ra), from(rb));
+}
+
+RunComparison CompareRowStreams(const std::function<bool(JoinedRow*)>& next_a,
+                                const std::function<bool(JoinedRow*)>& next_b) {
+  RunComparison c;
   Vector6d sum_sq = Vector6d::Zero();
   double force_sq = 0.0;
   bool identical = true;
-  for (const auto& x : ra) {
-    const auto it = by_time.find(x.t);
-    if (it == by_time.end()) {
+  JoinedRow x, y;
+  bool have_x = next_a(&x), have_y = next_b(&y);
+  while (have_x && have_y) {
+    if (x.t < y.t) {
       ++c.only_a;
+      have_x = next_a(&x);
       continue;
     }
-    const JoinedRow& y = *it->second;
+    if (!(x.t == y.t)) {  // y earlier (or a time that is no number)
+      ++c.only_b;
+      have_y = next_b(&y);
+      continue;
+    }
     ++c.matched;
     const Vector6d de = (y.error - x.error).cwiseAbs();
     sum_sq += de.cwiseProduct(de);
@@ -322,8 +338,11 @@ RunComparison CompareRuns(const PlatformData& a, const PlatformData& b) {
     c.command_diff_max = std::max(c.command_diff_max, df.maxCoeff());
     identical = identical && x.error == y.error && x.pose == y.pose && x.command == y.command &&
                 x.has_command == y.has_command && x.mode == y.mode;
+    have_x = next_a(&x);
+    have_y = next_b(&y);
   }
-  c.only_b = static_cast<long long>(rb.size()) - c.matched;
+  for (; have_x; have_x = next_a(&x)) ++c.only_a;
+  for (; have_y; have_y = next_b(&y)) ++c.only_b;
   if (c.matched > 0) {
     const auto n = static_cast<double>(c.matched);
     c.error_diff_rms = (sum_sq / n).cwiseSqrt();

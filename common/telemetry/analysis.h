@@ -120,7 +120,7 @@ class AnalysisSink final : public SampleSink {
                std::uint64_t join_window = std::uint64_t{1} << 16);
   void Metadata(const std::string& name,
                 const std::map<std::string, std::string>& entries) override;
-  void State(const msg::PlatformState& s) override;
+  void State(const msg::PlatformState& s, const SampleTime& when) override;
   void Status(const msg::ControllerStatus& s) override;
   void Command(const msg::ActuatorCommand& c) override;
   // By platform id.
@@ -200,7 +200,9 @@ class JoinSink final : public SampleSink {
   explicit JoinSink(RowOut out, std::uint64_t window = std::uint64_t{1} << 16)
       : out_(std::move(out)), window_(window) {}
   void Metadata(const std::string&, const std::map<std::string, std::string>&) override {}
-  void State(const msg::PlatformState& s) override { Of(s.platform_id()).AddState(s); }
+  void State(const msg::PlatformState& s, const SampleTime&) override {
+    Of(s.platform_id()).AddState(s);
+  }
   void Reference(const msg::Reference& r) override { Of(r.platform_id()).AddReference(r); }
   void Status(const msg::ControllerStatus& s) override { Of(s.platform_id()).AddStatus(s); }
   void Command(const msg::ActuatorCommand& c) override { Of(c.platform_id()).AddCommand(c); }
@@ -223,5 +225,12 @@ struct RunComparison {
   bool identical = false;  // every matched row bit-identical and none unmatched
 };
 RunComparison CompareRuns(const PlatformData& a, const PlatformData& b);
+// The same for two streams of rows in the order the joins give them out (StateJoiner): a
+// merge on platform time, in constant memory. next_a / next_b give the next row, false at the
+// end of their run. A row matches the other run's row of the same time; one the other run
+// passed over is only in its own. (The times of a run increase; a run whose plant restarted,
+// its time from 0 again, is matched in its order, not as a set.) CompareRuns is this.
+RunComparison CompareRowStreams(const std::function<bool(JoinedRow*)>& next_a,
+                                const std::function<bool(JoinedRow*)>& next_b);
 
 }  // namespace stewart::telemetry

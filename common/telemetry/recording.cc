@@ -148,8 +148,9 @@ Recording Load(const std::vector<std::string>& paths, const mcap::ReadOptions& o
           std::uint64_t seq = 0;
           bool ok = false;
           const std::string& t = ch.topic;
+          const SampleTime when{m.log_time, m.publish_time};
           if (sink != nullptr && t == "stewart_platform_state") {
-            if ((ok = stream(&state, m, &platform, &seq))) sink->State(state);
+            if ((ok = stream(&state, m, &platform, &seq))) sink->State(state, when);
           } else if (sink != nullptr && t == "stewart_controller_status") {
             if ((ok = stream(&status, m, &platform, &seq))) sink->Status(status);
           } else if (sink != nullptr && t == "stewart_actuator_cmd") {
@@ -159,7 +160,7 @@ Recording Load(const std::vector<std::string>& paths, const mcap::ReadOptions& o
           } else if (sink != nullptr && t == "stewart_pose_demand") {
             ok = stream(&demand, m, &platform, &seq);
           } else if (sink != nullptr && t == "stewart_vehicle_motion") {
-            ok = stream(&motion, m, &platform, &seq);
+            if ((ok = stream(&motion, m, &platform, &seq))) sink->VehicleMotion(motion, when);
           } else if (t == "stewart_platform_state") {
             ok = Decode(m, &PlatformData::states, &rec, &platform, &seq);
           } else if (t == "stewart_reference") {

@@ -121,6 +121,11 @@ Recording LoadRecording(const std::string& path, const mcap::ReadOptions& option
 Recording LoadRecording(const std::vector<std::string>& paths,
                         const mcap::ReadOptions& options = {});
 
+// When a sample was taken (Stamped's times).
+struct SampleTime {
+  std::uint64_t log_time_ns = 0, publish_time_ns = 0;
+};
+
 // Where the loop's high-rate samples go instead of Recording::platforms, as they are read:
 // a recording of any length in bounded memory (references, demands and vehicle motion are then
 // counted in the streams but not kept; modes, mode requests and safety events are kept).
@@ -130,10 +135,11 @@ class SampleSink {
   // The run's metadata records, as they are read (stewart_run comes before any sample).
   virtual void Metadata(const std::string& name,
                         const std::map<std::string, std::string>& entries) = 0;
-  virtual void State(const msg::PlatformState& s) = 0;
+  virtual void State(const msg::PlatformState& s, const SampleTime& when) = 0;
   virtual void Status(const msg::ControllerStatus& s) = 0;
   virtual void Command(const msg::ActuatorCommand& c) = 0;
   virtual void Reference(const msg::Reference&) {}  // (not kept in the Recording either)
+  virtual void VehicleMotion(const msg::VehicleMotion&, const SampleTime&) {}
 };
 Recording LoadRecording(const std::vector<std::string>& paths, SampleSink* sink);
 
@@ -146,9 +152,9 @@ class TeeSink final : public SampleSink {
     a_->Metadata(name, entries);
     b_->Metadata(name, entries);
   }
-  void State(const msg::PlatformState& s) override {
-    a_->State(s);
-    b_->State(s);
+  void State(const msg::PlatformState& s, const SampleTime& when) override {
+    a_->State(s, when);
+    b_->State(s, when);
   }
   void Status(const msg::ControllerStatus& s) override {
     a_->Status(s);
@@ -161,6 +167,10 @@ class TeeSink final : public SampleSink {
   void Reference(const msg::Reference& r) override {
     a_->Reference(r);
     b_->Reference(r);
+  }
+  void VehicleMotion(const msg::VehicleMotion& m, const SampleTime& when) override {
+    a_->VehicleMotion(m, when);
+    b_->VehicleMotion(m, when);
   }
 
  private:

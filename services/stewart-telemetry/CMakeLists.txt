@@ -1,4 +1,4 @@
-add_executable(stewart-telemetry main.cc report.cc plot.cc replay.cc fidelity_report.cc)
+add_executable(stewart-telemetry main.cc report.cc plot.cc replay.cc fidelity_report.cc compare.cc)
 target_link_libraries(stewart-telemetry PRIVATE stewart_telemetry stewart_config stewart_util
                                                 stewart_service stewart_dds stewart_security stewart_cueing CLI11::CLI11
                                                 spdlog::spdlog)

@@ -1,57 +1,12 @@
 #include "services/stewart-telemetry/fidelity_report.h"
 
 #include <cstdio>
-#include <map>
 #include <sstream>
 #include <string>
 
 #include "common/util/json_writer.h"
 
 namespace stewart::telemetry {
-FidelityRun AnalyseFidelity(const PlatformData& data, double dt, const Eigen::Vector3d& pilot_P,
-                            const FidelityParams& params) {
-  FidelityRun run;
-  std::map<std::uint64_t, const Stamped<msg::PlatformState>*> states;
-  for (const auto& s : data.states) states.emplace(s.msg.seq(), &s);
-  if (states.size() < 3 || data.vehicle_motion.empty()) {
-    run.error = "the recording needs platform states and vehicle motion";
-    return run;
-  }
-  std::vector<Vector6d> poses;
-  std::vector<VehicleMotionSample> demanded;
-  std::size_t next = 0;
-  VehicleMotionSample held;  // level flight before the first sample
-  held.specific_force = Eigen::Vector3d(0.0, 0.0, -params.gravity);
-  bool started = false;
-  for (const auto& [seq, s] : states) {
-    while (next < data.vehicle_motion.size() &&
-           data.vehicle_motion[next].publish_time_ns <= s->publish_time_ns) {
-      const auto& m = data.vehicle_motion[next].msg;
-      held.specific_force = FixedVector<3>(m.specific_force());
-      held.angular_velocity = FixedVector<3>(m.angular_velocity());
-      started = true;
-      ++next;
-    }
-    if (!started) continue;  // compare from the host's first sample on
-    if (s->msg.pose_size() != 6) {
-      run.error = "platform state " + std::to_string(seq) + " does not hold a 6-value pose";
-      return run;
-    }
-    Vector6d pose;
-    for (int i = 0; i < 6; ++i) pose[i] = s->msg.pose(i);
-    poses.push_back(pose);
-    demanded.push_back(held);
-  }
-  if (poses.size() < 3) {
-    run.error = "fewer than three platform states after the first vehicle-motion sample";
-    return run;
-  }
-  const auto felt = CalcFeltMotion(poses, dt, pilot_P, params.gravity);
-  run.report = CompareCues(demanded, felt, dt, params);
-  run.duration = static_cast<double>(poses.size()) * dt;
-  run.ok = true;
-  return run;
-}
 
 std::string FidelityText(const FidelityRun& run) {
   if (!run.ok) return run.error + "\n";

@@ -20,6 +20,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <limits>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,7 @@
 #include "common/mcap/file_set.h"
 #include "common/telemetry/analysis.h"
 #include "common/telemetry/recording.h"
+#include "services/stewart-telemetry/compare.h"
 #include "services/stewart-telemetry/fidelity_report.h"
 #include "services/stewart-telemetry/plot.h"
 #include "services/stewart-telemetry/replay.h"
@@ -59,9 +61,6 @@ bool Load(const std::vector<std::string>& paths, Recording* rec, SampleSink* sin
                  f.path.c_str(), f.error.c_str(), static_cast<unsigned long long>(f.messages));
   }
   return true;
-}
-bool Load(const std::string& path, Recording* rec) {
-  return Load(std::vector<std::string>{path}, rec);
 }
 
 // The tracking window's start of a recorded config text (the stewart_run metadata, "" when the
@@ -135,7 +134,7 @@ int main(int argc, char** argv) {
   compare->add_option("a", file, "MCAP recording A (the baseline): a file or a directory")
       ->required();
   compare->add_option("b", file_b, "MCAP recording B: a file or a directory")->required();
-  compare->add_option("--platform", platform, "platform id (default: the first in A)");
+  compare->add_option("--platform", platform, "platform id (default: that of A's first state)");
   compare->add_flag("--json", json, "machine-readable output");
   compare->add_flag("--expect-identical", expect_identical,
                     "exit 1 unless the runs are identical state by state");
@@ -252,32 +251,55 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*compare) {
+      // In one pass over each, in bounded memory (each read on its own thread).
       Recording rec_b;
-      if (!Load(file, &rec) || !Load(file_b, &rec_b)) return 1;
-      if (rec.platforms.empty()) {
-        std::fprintf(stderr, "stewart-telemetry: %s: no platforms\n", file.c_str());
+      const StreamedComparison sc = CompareRecordings(
+          file, file_b, platform, RecordedMetricsStart,
+          [](const std::vector<std::string>& paths, Recording* r, SampleSink* sink) {
+            return Load(paths, r, sink);
+          },
+          &rec, &rec_b);
+      if (!sc.loaded) return 1;
+      if (!sc.platform_id) {
+        std::fprintf(stderr, "stewart-telemetry: %s: no platform states\n", file.c_str());
         return 1;
       }
-      const std::uint32_t id =
-          platform >= 0 ? static_cast<std::uint32_t>(platform) : rec.platforms.begin()->first;
-      if (!rec.platforms.count(id) || !rec_b.platforms.count(id)) {
-        std::fprintf(stderr, "stewart-telemetry: platform %u is not in both recordings\n", id);
+      if (!sc.a || !sc.b) {
+        std::fprintf(stderr, "stewart-telemetry: platform %u is not in both recordings\n",
+                     *sc.platform_id);
         return 1;
+      }
+      if (platform < 0 && sc.platforms_a.size() > 1) {
+        std::string ids;
+        for (const std::uint32_t p : sc.platforms_a) ids += " " + std::to_string(p);
+        std::fprintf(stderr,
+                     "stewart-telemetry: %s holds platforms%s; compared platform %u, that of its "
+                     "first state (--platform chooses)\n",
+                     file.c_str(), ids.c_str(), *sc.platform_id);
       }
       std::string note;
       const auto scenario = RecordedScenario(rec, &note);
-      const auto& a = rec.platforms.at(id);
-      const auto& b = rec_b.platforms.at(id);
-      const PlatformAnalysis pa = AnalysePlatform(id, a, scenario.metrics_start);
-      const PlatformAnalysis pb = AnalysePlatform(id, b, scenario.metrics_start);
-      const RunComparison c = CompareRuns(a, b);
-      const std::string text =
-          json ? ComparisonJson(c, pa, pb, scenario) : ComparisonText(c, pa, pb);
+      const std::string text = json ? ComparisonJson(sc.comparison, *sc.a, *sc.b, scenario)
+                                    : ComparisonText(sc.comparison, *sc.a, *sc.b);
       std::fwrite(text.data(), 1, text.size(), stdout);
-      return expect_identical && !c.identical ? 1 : 0;
+      return expect_identical && !sc.comparison.identical ? 1 : 0;
     }
     if (*fidelity) {
-      if (!Load(files, &rec)) return 1;
+      // In one pass, in bounded memory, with the recorded config's period and pilot position.
+      FidelitySink sink(
+          [](const std::string& toml) {
+            stewart::StewartConfig config;
+            if (!toml.empty()) {
+              config = stewart::ParseConfig(toml, "recording:stewart_run.config_toml");
+            }
+            FidelitySetup setup;
+            setup.dt = config.dt;
+            setup.pilot_P = config.pilot_position_P;
+            setup.params.gravity = config.washout.gravity;
+            return setup;
+          },
+          platform);
+      if (!Load(files, &rec, &sink)) return 1;
       if (rec.platforms.empty()) {
         std::fprintf(stderr, "stewart-telemetry: %s: no platforms\n", file.c_str());
         return 1;
@@ -288,14 +310,10 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "stewart-telemetry: no platform %u\n", id);
         return 1;
       }
-      stewart::StewartConfig config;
-      if (!rec.config_toml.empty()) {
-        config = stewart::ParseConfig(rec.config_toml, "recording:stewart_run.config_toml");
-      }
-      stewart::FidelityParams params;
-      params.gravity = config.washout.gravity;
-      const FidelityRun run =
-          AnalyseFidelity(rec.platforms.at(id), config.dt, config.pilot_position_P, params);
+      std::map<std::uint32_t, FidelityRun> runs = sink.Finish();
+      FidelityRun run;
+      run.error = "the recording needs platform states and vehicle motion";
+      if (runs.count(id)) run = runs.at(id);
       const std::string text = json ? FidelityJson(run) : FidelityText(run);
       std::fwrite(text.data(), 1, text.size(), run.ok ? stdout : stderr);
       return run.ok ? 0 : 1;

@@ -1,7 +1,8 @@
 // A long recording without flying it: SECONDS of one platform at 1 kHz as stewart-recorder
-// writes it (the four loop topics, one message each per step, their channels' metadata, the run
-// metadata with a config), into a rotating set of files. For the bounded-memory summary
-// benchmark (deploy/bench-summary.sh): a 2 GB set is ~40 min of flight.
+// writes it (the four loop topics, one message each per step, a host's vehicle motion at 100 Hz,
+// their channels' metadata, the run metadata with a config), into a rotating set of files. For
+// the bounded-memory benchmark of stewart-telemetry (deploy/bench-summary.sh): a 2 GB set is
+// ~40 min of flight.
 //
 // Usage: synthetic_recording BASE.mcap SECONDS [MAX_FILE_BYTES]
 
@@ -60,10 +61,12 @@ int main(int argc, char** argv) {
   const auto ch_cmd = channel(msg::ActuatorCommand::descriptor(), "stewart_actuator_cmd", "c");
   const auto ch_status =
       channel(msg::ControllerStatus::descriptor(), "stewart_controller_status", "c");
+  const auto ch_motion = channel(msg::VehicleMotion::descriptor(), "stewart_vehicle_motion", "h");
   msg::PlatformState s;
   msg::Reference r;
   msg::ActuatorCommand c;
   msg::ControllerStatus st;
+  msg::VehicleMotion m;
   std::string bytes;
   const auto steps = static_cast<std::uint64_t>(seconds * 1000.0);
   for (std::uint64_t k = 0; k < steps; ++k) {
@@ -114,6 +117,17 @@ int main(int argc, char** argv) {
     Six(c.mutable_leg_force(), 2000.0, t);
     c.SerializeToString(&bytes);
     w.WriteMessage(ch_cmd, static_cast<std::uint32_t>(k), now, now, bytes);
+    if (k % 10 == 0) {  // the aircraft, felt as the platform's own motion plus turbulence
+      m.Clear();
+      m.set_seq(k / 10);
+      m.set_stamp_ns(static_cast<std::int64_t>(now));
+      m.add_specific_force(0.3 * std::sin(0.5 * t) + 0.05 * std::sin(31.0 * t));
+      m.add_specific_force(0.2 * std::cos(0.4 * t));
+      m.add_specific_force(-9.80665 + 0.4 * std::sin(2.0 * t));
+      for (int i = 0; i < 3; ++i) m.add_angular_velocity(0.025 * std::cos(0.5 * t + i));
+      m.SerializeToString(&bytes);
+      w.WriteMessage(ch_motion, static_cast<std::uint32_t>(k / 10), now, now, bytes);
+    }
     if (k % 100 == 99) {
       w.Flush();
       w.MaybeRotate(now);

@@ -9,6 +9,7 @@
 
 #include "common/sim/tracking_metrics.h"
 #include "common/telemetry/analysis.h"
+#include "common/telemetry/cue_fidelity.h"
 #include "common/util/sequence_tracker.h"
 
 namespace stewart::telemetry {
@@ -328,6 +329,220 @@ TEST(StateJoinerTest, OnePassInBoundedMemoryEqualsJoinByState) {
   EXPECT_EQ(got[299].seq, 299u);
   EXPECT_EQ(got[300].seq, 0u);
   EXPECT_EQ(got[309].seq, 9u);
+}
+
+// Must show (issue 17, compare in bounded memory): the merge of two row streams on platform time
+// gives what matching every row of A against B's rows by time gives, on runs that each miss
+// random states, differ in some rows and agree bit for bit in others.
+TEST(CompareRowStreamsTest, MergeEqualsMatchingByTime) {
+  std::mt19937 rng(1218);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int trial = 0; trial < 30; ++trial) {
+    std::vector<JoinedRow> a, b;
+    const int n = 500 + static_cast<int>(rng() % 3000);
+    const double keep = trial % 3 == 0 ? 1.0 : 0.9;
+    const bool same_values = trial % 5 == 0;
+    for (int k = 0; k < n; ++k) {
+      JoinedRow r;
+      r.seq = static_cast<std::uint64_t>(k);
+      r.t = static_cast<double>(k) * 1e-3;
+      r.error = Axis(1e-6 * unit(rng), k);
+      r.pose = Axis(0.01, k);
+      r.command = Axis(50.0 * unit(rng), k);
+      r.has_command = unit(rng) < 0.95;
+      r.mode = unit(rng) < 0.99 ? 3 : 5;
+      JoinedRow other = r;
+      if (!same_values && unit(rng) < 0.3) {
+        other.error[static_cast<int>(rng() % 6)] += 1e-7 * unit(rng);
+        other.command[static_cast<int>(rng() % 6)] += unit(rng);
+      }
+      if (unit(rng) < keep) a.push_back(r);
+      if (unit(rng) < keep) b.push_back(other);
+    }
+    // The definition: each row of A looked up by time among B's.
+    RunComparison want;
+    std::map<double, const JoinedRow*> by_time;
+    for (const auto& r : b) by_time.emplace(r.t, &r);
+    Vector6d sum_sq = Vector6d::Zero();
+    double force_sq = 0.0;
+    bool identical = true;
+    for (const auto& x : a) {
+      const auto it = by_time.find(x.t);
+      if (it == by_time.end()) {
+        ++want.only_a;
+        continue;
+      }
+      const JoinedRow& y = *it->second;
+      ++want.matched;
+      const Vector6d de = (y.error - x.error).cwiseAbs();
+      sum_sq += de.cwiseProduct(de);
+      want.error_diff_max = want.error_diff_max.cwiseMax(de);
+      want.pose_diff_max = want.pose_diff_max.cwiseMax((y.pose - x.pose).cwiseAbs());
+      const Vector6d df = (y.command - x.command).cwiseAbs();
+      force_sq += df.squaredNorm();
+      want.command_diff_max = std::max(want.command_diff_max, df.maxCoeff());
+      identical = identical && x.error == y.error && x.pose == y.pose && x.command == y.command &&
+                  x.has_command == y.has_command && x.mode == y.mode;
+    }
+    want.only_b = static_cast<long long>(b.size()) - want.matched;
+    const auto m = static_cast<double>(want.matched);
+    want.error_diff_rms = (sum_sq / m).cwiseSqrt();
+    want.command_diff_rms = std::sqrt(force_sq / (6.0 * m));
+    want.identical = identical && want.only_a == 0 && want.only_b == 0;
+
+    std::size_t ia = 0, ib = 0;
+    const RunComparison got = CompareRowStreams(
+        [&](JoinedRow* r) { return ia < a.size() ? (*r = a[ia++], true) : false; },
+        [&](JoinedRow* r) { return ib < b.size() ? (*r = b[ib++], true) : false; });
+    SCOPED_TRACE("trial " + std::to_string(trial));
+    EXPECT_EQ(ia, a.size());  // both streams read to their end
+    EXPECT_EQ(ib, b.size());
+    EXPECT_EQ(got.matched, want.matched);
+    EXPECT_EQ(got.only_a, want.only_a);
+    EXPECT_EQ(got.only_b, want.only_b);
+    EXPECT_EQ(got.error_diff_rms, want.error_diff_rms);
+    EXPECT_EQ(got.error_diff_max, want.error_diff_max);
+    EXPECT_EQ(got.pose_diff_max, want.pose_diff_max);
+    EXPECT_EQ(got.command_diff_rms, want.command_diff_rms);
+    EXPECT_EQ(got.command_diff_max, want.command_diff_max);
+    EXPECT_EQ(got.identical, want.identical);
+    if (same_values && keep == 1.0) {
+      EXPECT_TRUE(got.identical);
+    }
+  }
+}
+
+// Must show (issue 17, fidelity in bounded memory): the one-pass fidelity of a platform, fed its
+// states and the host's vehicle motion interleaved as a recorder writes them (states up to 300
+// late, one in 50 recorded twice with a different pose the second time, the host starting late),
+// is exactly that of the definition: the states sorted by seq (the first recorded of a seq),
+// each held with the newest motion published before it, CalcFeltMotion and CompareCues.
+TEST(FidelityAnalyserTest, OnePassEqualsSortedDefinition) {
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::normal_distribution<double> step(0.0, 2e-4);
+  FidelitySetup setup;
+  setup.dt = 1e-3;
+  setup.pilot_P = Eigen::Vector3d(0.2, 0.0, 0.9);
+  for (int trial = 0; trial < 6; ++trial) {
+    struct Item {
+      double at;
+      bool state;
+      msg::PlatformState s;
+      msg::VehicleMotion m;
+      std::uint64_t publish_ns;
+    };
+    std::vector<Item> items;
+    const int n = 3000 + static_cast<int>(rng() % 2000);
+    Vector6d pose = Vector6d::Zero();
+    pose[2] = 0.5;
+    for (int k = 0; k < n; ++k) {
+      for (int i = 0; i < 6; ++i) pose[i] += step(rng);
+      Item it{};
+      it.state = true;
+      it.s.set_seq(static_cast<std::uint64_t>(k));
+      Fill(it.s.mutable_pose(), pose);
+      it.publish_ns = static_cast<std::uint64_t>(k) * 1000000 + rng() % 500000;
+      it.at = k + 300.0 * unit(rng);
+      items.push_back(it);
+      if (rng() % 50 == 0) {  // recorded again, later, with another pose: the first counts
+        Item again = it;
+        Fill(again.s.mutable_pose(), pose + Vector6d::Constant(1e-3));
+        again.at += 1.0 + 100.0 * unit(rng);
+        items.push_back(again);
+      }
+      if (k % 10 == 0 && k >= 400) {  // the host at 100 Hz, from 0.4 s on
+        Item m{};
+        m.state = false;
+        m.m.add_specific_force(std::sin(0.01 * k));
+        m.m.add_specific_force(0.1 * unit(rng));
+        m.m.add_specific_force(-9.80665 + 0.5 * std::cos(0.003 * k));
+        for (int i = 0; i < 3; ++i) m.m.add_angular_velocity(0.05 * std::sin(0.002 * k + i));
+        m.publish_ns = static_cast<std::uint64_t>(k) * 1000000 + 200000;
+        m.at = k + 0.2 + 300.0 * unit(rng);
+        items.push_back(m);
+      }
+    }
+    std::stable_sort(items.begin(), items.end(),
+                     [](const Item& x, const Item& y) { return x.at < y.at; });
+
+    FidelityAnalyser one_pass(setup, /*window=*/1024);
+    std::size_t most_held = 0;
+    for (const Item& it : items) {
+      if (it.state) {
+        one_pass.AddState(it.s, it.publish_ns);
+      } else {
+        one_pass.AddVehicleMotion(it.m, it.publish_ns);
+      }
+      most_held = std::max(most_held, one_pass.held());
+    }
+    const FidelityRun got = one_pass.Finish();
+
+    // The definition.
+    std::map<std::uint64_t, const Item*> states;
+    std::vector<const Item*> motion;
+    for (const Item& it : items) {
+      if (it.state) states.emplace(it.s.seq(), &it);
+      if (!it.state) motion.push_back(&it);
+    }
+    std::vector<Vector6d> poses;
+    std::vector<VehicleMotionSample> demanded;
+    VehicleMotionSample held;
+    held.specific_force = Eigen::Vector3d(0.0, 0.0, -setup.params.gravity);
+    bool started = false;
+    std::size_t next = 0;
+    for (const auto& [seq, s] : states) {
+      for (; next < motion.size() && motion[next]->publish_ns <= s->publish_ns; ++next) {
+        held.specific_force = FixedVector<3>(motion[next]->m.specific_force());
+        held.angular_velocity = FixedVector<3>(motion[next]->m.angular_velocity());
+        started = true;
+      }
+      if (!started) continue;
+      poses.push_back(FixedVector<6>(s->s.pose()));
+      demanded.push_back(held);
+    }
+    const FidelityReport want =
+        CompareCues(demanded, CalcFeltMotion(poses, setup.dt, setup.pilot_P, setup.params.gravity),
+                    setup.dt, setup.params);
+
+    SCOPED_TRACE("trial " + std::to_string(trial));
+    ASSERT_TRUE(got.ok) << got.error;
+    EXPECT_EQ(got.report.samples, want.samples);
+    EXPECT_EQ(got.duration, static_cast<double>(poses.size()) * setup.dt);
+    for (std::size_t k = 0; k < 6; ++k) {
+      const FidelityAxis& x =
+          k < 3 ? got.report.specific_force[k] : got.report.angular_velocity[k - 3];
+      const FidelityAxis& y = k < 3 ? want.specific_force[k] : want.angular_velocity[k - 3];
+      EXPECT_EQ(x.demanded_rms, y.demanded_rms) << k;
+      EXPECT_EQ(x.felt_rms, y.felt_rms) << k;
+      EXPECT_EQ(x.rms_error, y.rms_error) << k;
+      EXPECT_EQ(x.correlation, y.correlation) << k;
+      EXPECT_EQ(x.delay, y.delay) << k;
+      EXPECT_EQ(x.best_correlation, y.best_correlation) << k;
+      EXPECT_EQ(x.false_cue_samples, y.false_cue_samples) << k;
+      EXPECT_EQ(x.false_cues, y.false_cues) << k;
+    }
+    EXPECT_LE(most_held, 1024u + 400u);  // the window of states and the motion ahead of them
+  }
+
+  // What cannot be compared says why.
+  FidelityAnalyser no_host(setup);
+  msg::PlatformState s;
+  Fill(s.mutable_pose(), Vector6d::Zero());
+  for (std::uint64_t k = 0; k < 10; ++k) {
+    s.set_seq(k);
+    no_host.AddState(s, k * 1000000);
+  }
+  EXPECT_EQ(no_host.Finish().error, "the recording needs platform states and vehicle motion");
+  FidelityAnalyser short_pose(setup);
+  msg::VehicleMotion m;
+  short_pose.AddVehicleMotion(m, 0);
+  for (std::uint64_t k = 0; k < 10; ++k) {
+    s.set_seq(k);
+    if (k == 5) s.mutable_pose()->RemoveLast();
+    short_pose.AddState(s, k * 1000000 + 1);
+  }
+  EXPECT_EQ(short_pose.Finish().error, "platform state 5 does not hold a 6-value pose");
 }
 
 }  // namespace

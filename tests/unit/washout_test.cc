@@ -1,13 +1,17 @@
 // The classical washout with tilt coordination, and the fidelity measures, with numbers.
 
+#include <algorithm>
 #include <cmath>
 #include <random>
+#include <stdexcept>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include "common/cueing/fidelity.h"
 #include "common/cueing/washout.h"
 #include "common/geometry/platform_geometry.h"
+#include "common/math/rotation.h"
 
 namespace stewart {
 namespace {
@@ -200,6 +204,198 @@ TEST(FidelityTest, MeasuresErrorCorrelationDelayAndFalseCues) {
   EXPECT_EQ(r.angular_velocity[0].false_cues, 1);
   EXPECT_EQ(r.angular_velocity[0].false_cue_samples, 100);
   EXPECT_EQ(r.specific_force[2].rms_error, 0.0);  // both at 1 g
+}
+
+// The definitions the streaming comparison must agree with: Pearson's correlation of
+// a[0, n − lag) with b[lag, n) in two passes (mean, then deviations), the lag searched to
+// min(n / 2, max_delay / dt).
+double TwoPassCorrelation(const std::vector<double>& a, const std::vector<double>& b,
+                          std::size_t lag) {
+  const std::size_t n = a.size() - lag;
+  if (n < 2) return 0.0;
+  double ma = 0, mb = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    ma += a[i];
+    mb += b[i + lag];
+  }
+  ma /= static_cast<double>(n);
+  mb /= static_cast<double>(n);
+  double sab = 0, saa = 0, sbb = 0, level_a = 0, level_b = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    sab += (a[i] - ma) * (b[i + lag] - mb);
+    saa += (a[i] - ma) * (a[i] - ma);
+    sbb += (b[i + lag] - mb) * (b[i + lag] - mb);
+    level_a += a[i] * a[i];
+    level_b += b[i + lag] * b[i + lag];
+  }
+  // A series whose deviations are its mean's rounding does not vary.
+  return saa > 1e-20 * level_a && sbb > 1e-20 * level_b ? sab / std::sqrt(saa * sbb) : 0.0;
+}
+
+// Hostile series: offsets far from zero, constant stretches, steps, noise, a delayed copy.
+std::vector<double> Series(std::mt19937& rng, std::size_t n, double offset) {
+  std::normal_distribution<double> noise(0.0, 1.0);
+  std::uniform_int_distribution<int> kind(0, 3);
+  std::vector<double> v(n);
+  const int k = kind(rng);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = static_cast<double>(i) * 0.01;
+    switch (k) {
+      case 0:
+        v[i] = offset;
+        break;  // constant
+      case 1:
+        v[i] = offset + (i > n / 3 ? 2.0 : 0.0);
+        break;  // a step
+      case 2:
+        v[i] = offset + std::sin(3.0 * t) + 0.1 * noise(rng);
+        break;
+      default:
+        v[i] = offset + noise(rng);
+        break;
+    }
+  }
+  return v;
+}
+
+TEST(FidelityTest, StreamedComparisonAgreesWithTheTwoPassDefinition) {
+  std::mt19937 rng(20261218);
+  std::uniform_int_distribution<std::size_t> length(2, 2500);
+  std::uniform_real_distribution<double> offset(-50.0, 50.0), unit(0.0, 1.0);
+  for (int trial = 0; trial < 60; ++trial) {
+    const std::size_t n = length(rng);
+    const double dt = 0.001 + 0.01 * unit(rng);
+    FidelityParams p;
+    p.max_delay = 0.05 + 0.5 * unit(rng);
+    std::vector<VehicleMotionSample> d(n), f(n);
+    std::vector<std::vector<double>> dd(6), ff(6);
+    const std::size_t shift = static_cast<std::size_t>(unit(rng) * 30);
+    for (int k = 0; k < 6; ++k) {
+      dd[static_cast<std::size_t>(k)] = Series(rng, n, offset(rng));
+      ff[static_cast<std::size_t>(k)] = Series(rng, n, offset(rng));
+      if (k % 2 == 0) {  // felt: a late, scaled copy of demanded on some axes
+        for (std::size_t i = shift; i < n; ++i) {
+          ff[static_cast<std::size_t>(k)][i] = 0.5 * dd[static_cast<std::size_t>(k)][i - shift];
+        }
+      }
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      for (int k = 0; k < 3; ++k) {
+        d[i].specific_force[k] = dd[static_cast<std::size_t>(k)][i];
+        f[i].specific_force[k] = ff[static_cast<std::size_t>(k)][i];
+        d[i].angular_velocity[k] = dd[static_cast<std::size_t>(k + 3)][i];
+        f[i].angular_velocity[k] = ff[static_cast<std::size_t>(k + 3)][i];
+      }
+    }
+    const FidelityReport r = CompareCues(d, f, dt, p);
+    ASSERT_EQ(r.samples, static_cast<long long>(n));
+    for (int k = 0; k < 6; ++k) {
+      const FidelityAxis& got = k < 3 ? r.specific_force[static_cast<std::size_t>(k)]
+                                      : r.angular_velocity[static_cast<std::size_t>(k - 3)];
+      std::vector<double> a = dd[static_cast<std::size_t>(k)], b = ff[static_cast<std::size_t>(k)];
+      if (k < 3) {  // specific force: as the deviation from 1 g
+        const double g = k == 2 ? -p.gravity : 0.0;
+        for (double& x : a) x -= g;
+        for (double& x : b) x -= g;
+      }
+      const double threshold = k < 3 ? p.force_threshold : p.rate_threshold;
+      double sd = 0, sf = 0, se = 0;
+      long long false_samples = 0, false_runs = 0;
+      bool in_false = false;
+      for (std::size_t i = 0; i < n; ++i) {
+        sd += a[i] * a[i];
+        sf += b[i] * b[i];
+        se += (b[i] - a[i]) * (b[i] - a[i]);
+        const bool opposite =
+            std::abs(a[i]) > threshold && std::abs(b[i]) > threshold && (a[i] > 0) != (b[i] > 0);
+        false_samples += opposite ? 1 : 0;
+        false_runs += opposite && !in_false ? 1 : 0;
+        in_false = opposite;
+      }
+      SCOPED_TRACE("trial " + std::to_string(trial) + " axis " + std::to_string(k));
+      EXPECT_EQ(got.demanded_rms, std::sqrt(sd / static_cast<double>(n)));
+      EXPECT_EQ(got.felt_rms, std::sqrt(sf / static_cast<double>(n)));
+      EXPECT_EQ(got.rms_error, std::sqrt(se / static_cast<double>(n)));
+      EXPECT_EQ(got.false_cue_samples, false_samples);
+      EXPECT_EQ(got.false_cues, false_runs);
+      const double c0 = TwoPassCorrelation(a, b, 0);
+      EXPECT_NEAR(got.correlation, c0, 1e-9);
+      // The best lag: the streamed one's correlation is the best to rounding.
+      double best = c0;
+      const std::size_t max_lag = std::min(n / 2, static_cast<std::size_t>(p.max_delay / dt));
+      for (std::size_t lag = 1; lag <= max_lag; ++lag)
+        best = std::max(best, TwoPassCorrelation(a, b, lag));
+      EXPECT_NEAR(got.best_correlation, best, 1e-9);
+      const auto lag = static_cast<std::size_t>(std::lround(got.delay / dt));
+      ASSERT_LE(lag, max_lag);
+      EXPECT_NEAR(TwoPassCorrelation(a, b, lag), best, 1e-9);
+      EXPECT_LE(std::abs(got.best_correlation), 1.0);
+    }
+  }
+  // A constant series has no correlation, whatever its level.
+  std::vector<VehicleMotionSample> still(400), moving(400);
+  for (std::size_t i = 0; i < 400; ++i) {
+    still[i].angular_velocity.x() = 0.1;
+    moving[i].angular_velocity.x() = std::sin(0.1 * static_cast<double>(i));
+  }
+  const FidelityReport c = CompareCues(still, moving, 0.01, FidelityParams{});
+  EXPECT_EQ(c.angular_velocity[0].correlation, 0.0);
+  EXPECT_EQ(c.angular_velocity[0].best_correlation, 0.0);
+  EXPECT_THROW(CompareCues(still, std::vector<VehicleMotionSample>(3), 0.01, FidelityParams{}),
+               std::invalid_argument);
+  CueComparer one(0.01, FidelityParams{});
+  one.Add(still[0], moving[0]);
+  EXPECT_THROW(one.Finish(), std::invalid_argument);
+}
+
+TEST(FidelityTest, FeltMotionStreamIsTheCentralDifferenceDefinition) {
+  std::mt19937 rng(7);
+  std::normal_distribution<double> step(0.0, 1e-3);
+  const double dt = 0.002;
+  const Eigen::Vector3d pilot_P(0.3, -0.1, 0.9);
+  for (int trial = 0; trial < 10; ++trial) {
+    const std::size_t n = 3 + static_cast<std::size_t>(rng() % 400);
+    std::vector<Vector6d> poses(n);
+    Vector6d pose = Vector6d::Zero();
+    pose[kZ] = 0.5;
+    for (Vector6d& p : poses) {
+      for (int k = 0; k < 6; ++k) pose[k] += step(rng);
+      p = pose;
+    }
+    // The definition: the pilot point's second difference and the angles' central difference
+    // around k = clamp(i, 1, n − 2), in the frame of pose i.
+    std::vector<Eigen::Vector3d> pilot(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      pilot[i] = PositionOf(poses[i]) + CalcRotation(AnglesOf(poses[i])) * pilot_P;
+    }
+    std::vector<VehicleMotionSample> streamed;
+    FeltMotionStream stream(dt, pilot_P, kG,
+                            [&](const VehicleMotionSample& s) { streamed.push_back(s); });
+    for (const Vector6d& p : poses) stream.Add(p);
+    stream.Finish();
+    const std::vector<VehicleMotionSample> felt = CalcFeltMotion(poses, dt, pilot_P, kG);
+    ASSERT_EQ(streamed.size(), n);
+    ASSERT_EQ(felt.size(), n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t k = std::clamp<std::size_t>(i, 1, n - 2);
+      const Eigen::Vector3d acc = (pilot[k + 1] - 2.0 * pilot[k] + pilot[k - 1]) / (dt * dt);
+      const Eigen::Vector3d rpy_dot =
+          (AnglesOf(poses[k + 1]) - AnglesOf(poses[k - 1])) / (2.0 * dt);
+      const EulerTrig trig = EulerTrig::Of(AnglesOf(poses[i]));
+      const Eigen::Vector3d f =
+          CalcRotation(trig).transpose() * (acc - Eigen::Vector3d(0.0, 0.0, -kG));
+      const Eigen::Vector3d w = CalcEulerRateToBodyOmega(trig) * rpy_dot;
+      const Eigen::Vector3d flip(1.0, -1.0, -1.0);
+      EXPECT_EQ(streamed[i].specific_force, f.cwiseProduct(flip)) << i;
+      EXPECT_EQ(streamed[i].angular_velocity, w.cwiseProduct(flip)) << i;
+      EXPECT_EQ(felt[i].specific_force, streamed[i].specific_force);
+      EXPECT_EQ(felt[i].angular_velocity, streamed[i].angular_velocity);
+    }
+  }
+  FeltMotionStream short_stream(dt, pilot_P, kG, [](const VehicleMotionSample&) {});
+  short_stream.Add(Vector6d::Zero());
+  short_stream.Add(Vector6d::Zero());
+  EXPECT_THROW(short_stream.Finish(), std::invalid_argument);
 }
 
 }  // namespace
