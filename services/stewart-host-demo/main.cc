@@ -9,6 +9,9 @@
 //   climb, turn, turbulence, touchdown (common/cueing/manoeuvres.h), then level flight
 //   until --duration.
 // --request sends one ModeRequest and exits.
+// --summary FILE writes, at exit, the samples it published per topic ("telemetry_published", as
+//   the services' statistics files): beside a recording, stewart-telemetry summary then counts
+//   the host's samples that are in no file, as it does the services'.
 
 #include <time.h>
 
@@ -21,14 +24,39 @@
 
 #include "common/config/stewart_config.h"
 #include "common/cueing/manoeuvres.h"
+#include "common/dds/telemetry.h"
 #include "common/dds/topics.h"
 #include "common/dds/translate.h"
 #include "common/security/identity.h"
 #include "common/service/service.h"
+#include "common/util/json_writer.h"
 
 namespace {
 
 using stewart::Vector6d;
+
+// The samples written per host topic (each writer numbers its samples from 0).
+struct HostPublished {
+  uint64_t pose_demands = 0, vehicle_motions = 0, mode_requests = 0;
+};
+
+bool WriteHostSummary(const std::string& path, const stewart::StewartConfig& c,
+                      const HostPublished& p) {
+  std::vector<stewart::dds::TelemetryPublished> published;
+  auto add = [&](const char* topic, uint64_t n) {
+    if (n > 0) published.push_back({topic, c.service.platform_id, n});
+  };
+  add(stewart::dds::kPoseDemandTopic, p.pose_demands);
+  add(stewart::dds::kVehicleMotionTopic, p.vehicle_motions);
+  add(stewart::dds::kModeRequestTopic, p.mode_requests);
+  stewart::JsonWriter w;
+  w.BeginObject().Key("pose_demands").Value(static_cast<long long>(p.pose_demands));
+  w.Key("vehicle_motions").Value(static_cast<long long>(p.vehicle_motions));
+  w.Key("mode_requests").Value(static_cast<long long>(p.mode_requests));
+  stewart::dds::WriteTelemetryPublished(&w, published);
+  w.EndObject();
+  return stewart::WriteSummaryFile(path, w.str());
+}
 
 Vector6d StepsProfile(const stewart::StewartConfig& c, double t) {
   Vector6d p = c.geometry.neutral_pose;
@@ -63,7 +91,8 @@ Vector6d SineProfile(const stewart::StewartConfig& c, double t) {
 // it was taken (a request written before the plant's reader is discovered is lost: mode
 // requests are read volatile on purpose: the history this writer keeps goes to a recorder that
 // joins late, never to a plant). Returns 0 when acknowledged, 1 on timeout.
-int Request(const stewart::StewartConfig& c, const std::string& what, stewart::StopSignal* stop) {
+int Request(const stewart::StewartConfig& c, const std::string& what, stewart::StopSignal* stop,
+            uint64_t* written) {
   using stewart::dds::Role;
   // Mode requests are the operator's (docs/security.md): a host identity may not publish them,
   // so --request runs as the platform's operator (operator-<platform_id> unless --identity).
@@ -102,6 +131,7 @@ int Request(const stewart::StewartConfig& c, const std::string& what, stewart::S
     r.seq = static_cast<uint64_t>(attempt);
     r.stamp_ns = stewart::dds::WallClockNs();
     w.Write(r);
+    *written = r.seq + 1;
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     modes.Take(&samples, &infos, 16);
     for (const auto& m : samples) {
@@ -120,7 +150,8 @@ int Request(const stewart::StewartConfig& c, const std::string& what, stewart::S
 // the integral of the body rates (small-angle), for the record.
 int PublishManoeuvre(const stewart::StewartConfig& c, const stewart::dds::Participant& participant,
                      const stewart::dds::Topics& topics, const std::string& name, double rate,
-                     double jitter, double duration, std::mt19937* rng, stewart::StopSignal* stop) {
+                     double jitter, double duration, std::mt19937* rng, stewart::StopSignal* stop,
+                     uint64_t* written) {
   stewart::dds::Writer<stewart_msg_VehicleMotion> writer(
       participant, topics.vehicle_motion,
       stewart::dds::HostWriterQos(stewart::dds::kVehicleMotionTopic,
@@ -149,6 +180,7 @@ int PublishManoeuvre(const stewart::StewartConfig& c, const stewart::dds::Partic
     stewart::dds::ToIdl(s.angular_velocity, v.angular_velocity);
     stewart::dds::ToIdl(attitude, v.attitude);
     writer.Write(v);
+    *written = seq;
   }
   spdlog::info("published {} vehicle-motion samples of \"{}\" at {} Hz", seq, name, rate);
   return 0;
@@ -179,8 +211,17 @@ int main(int argc, char** argv) {
   app.add_flag("--engage", engage, "request ENGAGE before the first demand");
   app.add_option("--request", request, "send one mode request and exit")
       ->check(CLI::IsMember({"engage", "park", "estop", "reset"}));
+  std::string summary_path;
+  app.add_option("--summary", summary_path,
+                 "write the samples published per topic (JSON) here at exit");
+  HostPublished published;
   return stewart::RunService(&app, &options, argc, argv, [&](const stewart::StewartConfig& c) {
-    if (!request.empty()) return Request(c, request, &stop);
+    // What was published is written however the run ends.
+    auto summarised = [&](int rc) {
+      if (!summary_path.empty() && !WriteHostSummary(summary_path, c, published)) return 1;
+      return rc;
+    };
+    if (!request.empty()) return summarised(Request(c, request, &stop, &published.mode_requests));
     if (engage && c.security.enabled) {
       // A host identity may not request modes (docs/security.md), and Cyclone gives every
       // participant of a process on one domain the permissions of the first: the operator
@@ -201,11 +242,12 @@ int main(int argc, char** argv) {
     for (int i = 0; i < 500 && writer.MatchedReaders() == 0 && !stop.stop_requested(); ++i) {
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
-    if (engage && Request(c, "engage", &stop) != 0) return 1;
+    if (engage && Request(c, "engage", &stop, &published.mode_requests) != 0) return summarised(1);
     std::mt19937 rng(seed);
-    if (!manoeuvre.empty())
-      return PublishManoeuvre(c, participant, topics, manoeuvre, rate, jitter, duration, &rng,
-                              &stop);
+    if (!manoeuvre.empty()) {
+      return summarised(PublishManoeuvre(c, participant, topics, manoeuvre, rate, jitter, duration,
+                                         &rng, &stop, &published.vehicle_motions));
+    }
     std::uniform_real_distribution<double> j(-jitter, jitter);
     const auto start = std::chrono::steady_clock::now();
     uint64_t seq = 0;
@@ -219,8 +261,9 @@ int main(int argc, char** argv) {
       d.stamp_ns = stewart::dds::WallClockNs();
       stewart::dds::ToIdl(profile == "sine" ? SineProfile(c, t) : StepsProfile(c, t), d.pose);
       writer.Write(d);
+      published.pose_demands = seq;
     }
     spdlog::info("published {} pose demands at {} Hz (jitter ±{} ms)", seq, rate, jitter * 1e3);
-    return 0;
+    return summarised(0);
   });
 }

@@ -18,6 +18,7 @@
 #include <spdlog/spdlog.h>
 
 #include "common/config/stewart_config.h"
+#include "common/dds/telemetry.h"
 #include "common/dds/topics.h"
 #include "common/dds/translate.h"
 #include "common/security/identity.h"
@@ -30,6 +31,7 @@ namespace {
 
 struct BridgeStats {
   long long datagrams = 0, published = 0, malformed = 0;
+  uint64_t numbered = 0;  // VehicleMotion seqs used: 0 .. numbered − 1
   std::map<std::string, long long> reasons;
 };
 
@@ -82,6 +84,7 @@ int RunBridge(const stewart::StewartConfig& c, const std::string& address, int p
     stewart::dds::ToIdl(m.motion.specific_force, v.specific_force);
     stewart::dds::ToIdl(m.motion.angular_velocity, v.angular_velocity);
     stewart::dds::ToIdl(m.attitude, v.attitude);
+    stats->numbered = seq;
     if (writer.Write(v) == DDS_RETCODE_OK) ++stats->published;
   }
   return 0;
@@ -117,7 +120,15 @@ int main(int argc, char** argv) {
       w.Key("published").Value(stats.published).Key("malformed").Value(stats.malformed);
       w.Key("reasons").BeginObject();
       for (const auto& [why, n] : stats.reasons) w.Key(why).Value(n);
-      w.EndObject().EndObject();
+      w.EndObject();
+      // As the services' statistics: beside a recording, summary counts what is in no file.
+      std::vector<stewart::dds::TelemetryPublished> numbered;
+      if (stats.numbered > 0) {
+        numbered.push_back(
+            {stewart::dds::kVehicleMotionTopic, c.service.platform_id, stats.numbered});
+      }
+      stewart::dds::WriteTelemetryPublished(&w, numbered);
+      w.EndObject();
       if (!stewart::WriteSummaryFile(summary_path, w.str())) return 1;
     }
     return rc;

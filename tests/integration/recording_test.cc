@@ -215,8 +215,9 @@ TEST(RecordingTest, ARecorderRestartedAfterTheCatchUpWindowReportsTheGapExactly)
 
 // Must show: a recorder killed for good mid-run leaves the rest of the run in no file, and
 // summary of the run directory counts it exactly, from the services' statistics files beside
-// the recording. A second recorder, started before the run and never killed, hears all of it:
-// the services published what it holds, and the first set lacks exactly what it has more.
+// the recording, and the host's demands likewise from the host's. A second recorder, started
+// before the run and never killed, hears all of it: the services and the host published what it
+// holds, and the first set lacks exactly what it has more.
 TEST(RecordingTest, ARecorderKilledForGoodLeavesTheTailOfTheRunCountedExactly) {
   const std::string d = FreshDir("recorder_tail");
   std::filesystem::create_directories(d + "/whole");
@@ -226,11 +227,22 @@ TEST(RecordingTest, ARecorderKilledForGoodLeavesTheTailOfTheRunCountedExactly) {
                 d + "/whole.log");
   WaitForLog(d + "/whole.log", "recording domain");
   // The launcher reports the recorder's early end (exit 1); the platform flies on without it.
-  EXPECT_EQ(RunWith(d, 155, 6.0, "",
-                    [&](const std::string& run) {
-                      ASSERT_EQ(kill(PidOf(run, "stewart-recorder"), SIGKILL), 0);
-                    }),
-            1);
+  // A host publishes 2.5 s of demands at 100 Hz, 1 s of them before the kill.
+  std::unique_ptr<Process> host;
+  EXPECT_EQ(
+      RunWith(d, 155, 6.0, "",
+              [&](const std::string& run) {
+                host = std::make_unique<Process>(
+                    std::vector<std::string>{Exe("stewart-host-demo"), "--config", d + "/run.toml",
+                                             "--domain", "155", "--rate", "100", "--duration",
+                                             "2.5", "--summary", run + "/host.json"},
+                    run + "/host.log");
+                std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+                ASSERT_EQ(kill(PidOf(run, "stewart-recorder"), SIGKILL), 0);
+              }),
+      1);
+  ASSERT_NE(host, nullptr);
+  ASSERT_EQ(host->Wait(std::chrono::seconds(30)), 0) << ReadText(d + "/run/host.log");
   const JsonValue plant = JsonValue::Parse(ReadText(d + "/run/plant.json"));
   EXPECT_EQ(plant["fault_bits"].number(), 0);
   EXPECT_GT(plant["steps"].number(), 5000);
@@ -241,8 +253,11 @@ TEST(RecordingTest, ARecorderKilledForGoodLeavesTheTailOfTheRunCountedExactly) {
   const JsonValue cut = SummaryJsonOf(mcap::ExpandFileSet({d + "/run"}), d + "/cut.json");
   const JsonValue all = SummaryJsonOf({d + "/whole/run.mcap"}, d + "/all.json");
   EXPECT_FALSE(cut["file"]["complete"].boolean());      // killed: no footer
-  EXPECT_GE(cut["published_from"].array().size(), 3u);  // plant, controller, cueing
-  for (const char* topic : kLoopTopics) {
+  EXPECT_GE(cut["published_from"].array().size(), 4u);  // plant, controller, cueing, host
+  const JsonValue host_stats = JsonValue::Parse(ReadText(d + "/run/host.json"));
+  for (const char* topic :
+       {kLoopTopics[0], kLoopTopics[1], kLoopTopics[2], kLoopTopics[3], "stewart_pose_demand"}) {
+    const bool from_host = std::string(topic) == "stewart_pose_demand";
     const JsonValue* a = Stream(cut, topic);
     const JsonValue* b = Stream(all, topic);
     ASSERT_TRUE(a != nullptr && b != nullptr) << topic;
@@ -253,7 +268,11 @@ TEST(RecordingTest, ARecorderKilledForGoodLeavesTheTailOfTheRunCountedExactly) {
     EXPECT_EQ((*a)["published"].number(), whole_distinct) << topic;
     EXPECT_EQ((*a)["in_no_file"].number(), whole_distinct - cut_distinct) << topic;
     EXPECT_EQ((*a)["in_no_file_at_the_ends"].number(), (*a)["in_no_file"].number()) << topic;
-    EXPECT_GT((*a)["in_no_file"].number(), 1000) << topic;  // ~4 s at 1 kHz unrecorded
+    // ~4 s at 1 kHz unrecorded; 1.5 s of the host's at 100 Hz
+    EXPECT_GT((*a)["in_no_file"].number(), from_host ? 100 : 1000) << topic;
+    if (from_host) {
+      EXPECT_EQ(host_stats["pose_demands"].number(), whole_distinct);
+    }
   }
   // The text says it too.
   Process text({Exe("stewart-telemetry"), "summary", d + "/run"}, d + "/cut.txt");

@@ -97,6 +97,13 @@ TEST(XPlaneBridgeTest, PublishesGoodDatagramsAndDropsMalformedOnes) {
   EXPECT_EQ(stats["datagrams"].number(), 15);
   EXPECT_EQ(stats["published"].number(), 10);
   EXPECT_EQ(stats["malformed"].number(), 5);  // cut, not DATA, no rates, empty, NaN
+  // What it numbered, as the services' statistics: beside a recording, summary counts the
+  // samples in no file.
+  const auto& numbered = stats["telemetry_published"].array();
+  ASSERT_EQ(numbered.size(), 1u);
+  EXPECT_EQ(numbered[0]["topic"].string(), "stewart_vehicle_motion");
+  EXPECT_EQ(numbered[0]["platform_id"].number(), 0);
+  EXPECT_EQ(numbered[0]["samples"].number(), 10);
   EXPECT_NE(ReadText(d + "/bridge.log").find("dropped datagram"), std::string::npos);
 }
 
