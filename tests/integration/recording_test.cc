@@ -280,13 +280,13 @@ TEST(RecordingTest, ARecorderKilledForGoodLeavesTheTailOfTheRunCountedExactly) {
   EXPECT_NE(ReadText(d + "/cut.txt").find("in no file"), std::string::npos);
 }
 
-// Must show: a real-time run recorded by a rotating recorder (2 s files) and, at the same time,
-// by an unrotated one: 12+ files whose union is the unrotated recording (same counts per topic,
-// same summary of the run).
+// Must show: a real-time run recorded by a rotating recorder (5 s files of a 61 s run) and, at the
+// same time, by an unrotated one: 12+ files whose union is the unrotated recording (same counts per
+// topic, same summary of the run).
 TEST(RecordingTest, RotatedFilesAreTheSameRecordingAsAnUnrotatedOne) {
   const std::string d = FreshDir("recorder_rotation");
   std::unique_ptr<Process> whole;
-  const std::string config = WriteConfig(d, "[recorder]\nmax_file_seconds = 2.0\n");
+  const std::string config = WriteConfig(d, "[recorder]\nmax_file_seconds = 5.0\n");
   {
     // The unrotated recorder first, so that it hears the whole run.
     std::filesystem::create_directories(d + "/whole");
@@ -298,7 +298,7 @@ TEST(RecordingTest, RotatedFilesAreTheSameRecordingAsAnUnrotatedOne) {
         d + "/whole.log");
     WaitForLog(d + "/whole.log", "recording domain");
     Process launch({Exe("stewart-launch"), "--config", config, "--domain", "150", "--out",
-                    d + "/run", "--duration", "25"},
+                    d + "/run", "--duration", "61"},
                    d + "/launch.log");
     ASSERT_EQ(launch.Wait(std::chrono::seconds(120)), 0) << ReadText(d + "/launch.log");
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
