@@ -9,11 +9,12 @@ mode="${1:-all}"
 build_packages=(
   g++ cmake make
   libeigen3-dev libtomlplusplus-dev libcli11-dev libspdlog-dev libgtest-dev libgmock-dev
-  cyclonedds-dev cyclonedds-tools libprotobuf-dev protobuf-compiler
+  cyclonedds-dev cyclonedds-tools libprotobuf-dev protobuf-compiler zlib1g-dev
+  nlohmann-json3-dev
   libssl-dev             # DDS Security: identity checks
 )
 runtime_packages=(
-  libddsc0debian libprotobuf32 libspdlog1.10 libfmt9 libtomlplusplus3 libssl3
+  libddsc0debian libprotobuf32 libspdlog1.10 libfmt9 libtomlplusplus3 libssl3 zlib1g
   openssl                # deploy/security/make-pki.sh
 )
 case "$mode" in

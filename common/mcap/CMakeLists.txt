@@ -1,4 +1,5 @@
-# MCAP container (https://mcap.dev/spec): a writer and a reader, no other dependency.
+# MCAP container (https://mcap.dev/spec): a writer and a reader; zlib for the CRC-32.
 add_library(stewart_mcap mcap_writer.cc mcap_reader.cc crc32.cc file_set.cc rotating_writer.cc)
 target_include_directories(stewart_mcap PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(stewart_mcap PRIVATE ZLIB::ZLIB)
 stewart_set_warnings(stewart_mcap)

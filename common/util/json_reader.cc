@@ -1,159 +1,71 @@
 #include "common/util/json_reader.h"
 
-#include <cstdlib>
+#include <cmath>
 #include <stdexcept>
 
-namespace stewart {
+#include <nlohmann/json.hpp>
 
+namespace stewart {
+namespace {
+
+constexpr int kMaxDepth = 64;
+
+}  // namespace
+
+// The document as nlohmann-json parses it (RFC 8259: UTF-8 checked, every escape decoded, no
+// NaN, infinity, hex or leading zeros), turned into the project's tree.
 class JsonParser {
  public:
-  explicit JsonParser(std::string_view s) : s_(s) {}
-
-  JsonValue ParseDocument() {
-    JsonValue v = ParseValue(0);
-    SkipSpace();
-    if (i_ != s_.size()) Fail("trailing characters");
-    return v;
-  }
-
- private:
-  [[noreturn]] void Fail(const std::string& what) const {
-    throw std::runtime_error("JSON: " + what + " at byte " + std::to_string(i_));
-  }
-  void SkipSpace() {
-    while (i_ < s_.size() &&
-           (s_[i_] == ' ' || s_[i_] == '\n' || s_[i_] == '\t' || s_[i_] == '\r')) {
-      ++i_;
-    }
-  }
-  bool Consume(std::string_view word) {
-    if (s_.substr(i_, word.size()) == word) {
-      i_ += word.size();
-      return true;
-    }
-    return false;
-  }
-  JsonValue ParseValue(int depth) {
-    if (depth > 64) Fail("nesting too deep");
-    SkipSpace();
-    if (i_ >= s_.size()) Fail("unexpected end");
+  static JsonValue From(const nlohmann::json& j) {
+    using T = nlohmann::json::value_t;
     JsonValue v;
-    const char c = s_[i_];
-    if (c == '{') {
-      v.type_ = JsonValue::Type::kObject;
-      ++i_;
-      SkipSpace();
-      if (i_ < s_.size() && s_[i_] == '}') {
-        ++i_;
-        return v;
-      }
-      for (;;) {
-        SkipSpace();
-        std::string key = ParseString();
-        SkipSpace();
-        if (i_ >= s_.size() || s_[i_] != ':') Fail("expected ':'");
-        ++i_;
-        v.object_[key] = ParseValue(depth + 1);
-        SkipSpace();
-        if (i_ < s_.size() && s_[i_] == ',') {
-          ++i_;
-          continue;
-        }
-        if (i_ < s_.size() && s_[i_] == '}') {
-          ++i_;
-          return v;
-        }
-        Fail("expected ',' or '}'");
-      }
+    switch (j.type()) {
+      case T::null:
+        break;
+      case T::boolean:
+        v.type_ = JsonValue::Type::kBool;
+        v.bool_ = j.get<bool>();
+        break;
+      case T::number_integer:
+      case T::number_unsigned:
+      case T::number_float:
+        v.type_ = JsonValue::Type::kNumber;
+        v.number_ = j.get<double>();
+        if (!std::isfinite(v.number_)) throw std::runtime_error("JSON: a number out of range");
+        break;
+      case T::string:
+        v.type_ = JsonValue::Type::kString;
+        v.string_ = j.get_ref<const std::string&>();
+        break;
+      case T::array:
+        v.type_ = JsonValue::Type::kArray;
+        v.array_.reserve(j.size());
+        for (const auto& e : j) v.array_.push_back(From(e));
+        break;
+      case T::object:
+        v.type_ = JsonValue::Type::kObject;
+        for (const auto& [key, e] : j.items()) v.object_.emplace(key, From(e));
+        break;
+      default:  // binary, discarded: not from a text parse
+        throw std::runtime_error("JSON: an unsupported value");
     }
-    if (c == '[') {
-      v.type_ = JsonValue::Type::kArray;
-      ++i_;
-      SkipSpace();
-      if (i_ < s_.size() && s_[i_] == ']') {
-        ++i_;
-        return v;
-      }
-      for (;;) {
-        v.array_.push_back(ParseValue(depth + 1));
-        SkipSpace();
-        if (i_ < s_.size() && s_[i_] == ',') {
-          ++i_;
-          continue;
-        }
-        if (i_ < s_.size() && s_[i_] == ']') {
-          ++i_;
-          return v;
-        }
-        Fail("expected ',' or ']'");
-      }
-    }
-    if (c == '"') {
-      v.type_ = JsonValue::Type::kString;
-      v.string_ = ParseString();
-      return v;
-    }
-    if (Consume("true")) {
-      v.type_ = JsonValue::Type::kBool;
-      v.bool_ = true;
-      return v;
-    }
-    if (Consume("false")) {
-      v.type_ = JsonValue::Type::kBool;
-      return v;
-    }
-    if (Consume("null")) return v;
-    const std::string rest(s_.substr(i_, std::min<std::size_t>(64, s_.size() - i_)));
-    char* end = nullptr;
-    const double d = std::strtod(rest.c_str(), &end);
-    if (end == rest.c_str()) Fail("unexpected character");
-    i_ += static_cast<std::size_t>(end - rest.c_str());
-    v.type_ = JsonValue::Type::kNumber;
-    v.number_ = d;
     return v;
   }
-  std::string ParseString() {
-    if (i_ >= s_.size() || s_[i_] != '"') Fail("expected a string");
-    ++i_;
-    std::string out;
-    while (i_ < s_.size() && s_[i_] != '"') {
-      char c = s_[i_++];
-      if (c == '\\') {
-        if (i_ >= s_.size()) Fail("bad escape");
-        const char e = s_[i_++];
-        switch (e) {
-          case 'n':
-            c = '\n';
-            break;
-          case 't':
-            c = '\t';
-            break;
-          case 'r':
-            c = '\r';
-            break;
-          case 'u': {
-            if (s_.size() - i_ < 4) Fail("bad \\u escape");
-            const auto code = std::strtoul(std::string(s_.substr(i_, 4)).c_str(), nullptr, 16);
-            i_ += 4;
-            c = code < 0x80 ? static_cast<char>(code) : '?';
-            break;
-          }
-          default:
-            c = e;
-        }
-      }
-      out += c;
-    }
-    if (i_ >= s_.size()) Fail("unterminated string");
-    ++i_;
-    return out;
-  }
-
-  std::string_view s_;
-  std::size_t i_ = 0;
 };
 
-JsonValue JsonValue::Parse(std::string_view text) { return JsonParser(text).ParseDocument(); }
+JsonValue JsonValue::Parse(std::string_view text) {
+  // Bounded nesting: the tree is built recursively.
+  const nlohmann::json::parser_callback_t depth_limit = [](int depth, nlohmann::json::parse_event_t,
+                                                           nlohmann::json&) {
+    if (depth >= kMaxDepth) throw std::runtime_error("JSON: nesting too deep");  // from 0
+    return true;
+  };
+  try {
+    return JsonParser::From(nlohmann::json::parse(text.begin(), text.end(), depth_limit));
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(std::string("JSON: ") + e.what());
+  }
+}
 
 namespace {
 [[noreturn]] void WrongType(const char* want) {

@@ -1,7 +1,9 @@
 #pragma once
 
-// A small JSON parser for the project's own summaries (launcher, tests, telemetry tools).
-// Numbers are doubles; parse errors throw std::runtime_error with the byte offset.
+// JSON documents (the project's summaries and statistics files: launcher, tests, telemetry
+// tools) as a tree, parsed by nlohmann-json. Numbers are doubles (a number beyond a double's
+// range is an error); nesting deeper than 64 is an error; errors throw std::runtime_error
+// saying where.
 
 #include <map>
 #include <memory>

@@ -42,6 +42,7 @@ class JsonWriter {
   bool after_key_ = false;
 };
 
+// s as the inside of a JSON string: valid UTF-8 kept, bytes that are not replaced by U+FFFD.
 std::string JsonEscape(std::string_view s);
 
 }  // namespace stewart

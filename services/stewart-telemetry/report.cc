@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cinttypes>
 #include <cmath>
-#include <cstdarg>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -12,6 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <fmt/printf.h>
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/dynamic_message.h>
 #include <google/protobuf/message.h>
@@ -25,14 +25,11 @@ namespace {
 
 const auto& kAxes = kPoseAxisNames;
 
-std::string Format(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
-std::string Format(const char* fmt, ...) {
-  char buf[512];
-  va_list ap;
-  va_start(ap, fmt);
-  std::vsnprintf(buf, sizeof buf, fmt, ap);
-  va_end(ap);
-  return buf;
+// printf-style, of any length (fmt's printf: type-safe; a conversion that does not fit its
+// argument throws fmt::format_error instead of printing garbage).
+template <typename... Args>
+std::string Format(const char* format, const Args&... args) {
+  return fmt::sprintf(format, args...);
 }
 
 double Seconds(std::uint64_t ns) { return static_cast<double>(ns) * 1e-9; }
@@ -443,10 +440,9 @@ void AppendValue(std::string* line, const google::protobuf::Message& m,
       std::snprintf(buf, sizeof buf, "%d",
                     (rep ? r->GetRepeatedBool(m, f, index) : r->GetBool(m, f)) ? 1 : 0);
       break;
-    case FD::CPPTYPE_ENUM:
-      std::snprintf(buf, sizeof buf, "%s",
-                    (rep ? r->GetRepeatedEnum(m, f, index) : r->GetEnum(m, f))->name().c_str());
-      break;
+    case FD::CPPTYPE_ENUM:  // a name of any length
+      line->append((rep ? r->GetRepeatedEnum(m, f, index) : r->GetEnum(m, f))->name());
+      return;
     default:
       buf[0] = '\0';
       break;

@@ -80,9 +80,9 @@ TEST(Crc32Test, KnownVectorAndChaining) {
   EXPECT_EQ(Crc32("6789", 4, Crc32("12345", 5)), 0xCBF43926u);
 }
 
-// The eight-bytes-at-a-time CRC against the definition, one bit at a time: every length up to
-// 300 at every alignment, and split anywhere.
-TEST(Crc32Test, SlicedEqualsBitwiseDefinition) {
+// zlib's CRC against the definition, one bit at a time: every length up to 300 at every
+// alignment, and split anywhere.
+TEST(Crc32Test, EqualsBitwiseDefinition) {
   auto bitwise = [](const unsigned char* p, std::size_t n) {
     std::uint32_t crc = 0xFFFFFFFFu;
     for (std::size_t i = 0; i < n; ++i) {
