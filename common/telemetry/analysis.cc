@@ -143,47 +143,38 @@ PlatformAnalysis PlatformAnalyser::Finish() {
 }
 
 AnalysisSink::AnalysisSink(WindowOf window_of, long long only_platform, std::uint64_t join_window)
-    : window_of_(std::move(window_of)), only_platform_(only_platform), join_window_(join_window) {}
+    : platforms_(
+          [window_of = std::move(window_of), join_window](std::uint32_t id,
+                                                          const std::string& toml) {
+            const auto [start, end] = window_of(toml);
+            return std::make_unique<PlatformAnalyser>(id, start, end, join_window);
+          },
+          only_platform) {}
 
 void AnalysisSink::Metadata(const std::string& name,
                             const std::map<std::string, std::string>& entries) {
-  if (name != "stewart_run" || have_config_) return;
-  const auto it = entries.find("config_toml");
-  if (it != entries.end()) config_toml_ = it->second;
-  have_config_ = true;
-}
-
-PlatformAnalyser* AnalysisSink::Of(std::uint32_t platform_id) {
-  if (only_platform_ >= 0 && platform_id != static_cast<std::uint32_t>(only_platform_)) {
-    return nullptr;
-  }
-  auto& a = analysers_[platform_id];
-  if (!a) {
-    const auto [start, end] = window_of_(config_toml_);
-    a = std::make_unique<PlatformAnalyser>(platform_id, start, end, join_window_);
-  }
-  return a.get();
+  platforms_.Metadata(name, entries);
 }
 
 void AnalysisSink::State(const msg::PlatformState& s, const SampleTime&) {
-  if (PlatformAnalyser* a = Of(s.platform_id())) a->AddState(s);
+  if (PlatformAnalyser* a = platforms_.Of(s.platform_id())) a->AddState(s);
 }
 void AnalysisSink::Status(const msg::ControllerStatus& s) {
-  if (PlatformAnalyser* a = Of(s.platform_id())) a->AddStatus(s);
+  if (PlatformAnalyser* a = platforms_.Of(s.platform_id())) a->AddStatus(s);
 }
 void AnalysisSink::Command(const msg::ActuatorCommand& c) {
-  if (PlatformAnalyser* a = Of(c.platform_id())) a->AddCommand(c);
+  if (PlatformAnalyser* a = platforms_.Of(c.platform_id())) a->AddCommand(c);
 }
 
 std::vector<PlatformAnalysis> AnalysisSink::Finish() {
   std::vector<PlatformAnalysis> out;
-  for (auto& [id, a] : analysers_) out.push_back(a->Finish());
+  for (const auto& [id, a] : platforms_.all()) out.push_back(a->Finish());
   return out;
 }
 
 std::size_t AnalysisSink::held() const {
   std::size_t n = 0;
-  for (const auto& [id, a] : analysers_) n += a->held();
+  for (const auto& [id, a] : platforms_.all()) n += a->held();
   return n;
 }
 

@@ -128,13 +128,7 @@ class AnalysisSink final : public SampleSink {
   std::size_t held() const;  // samples the analysers hold now
 
  private:
-  PlatformAnalyser* Of(std::uint32_t platform_id);
-  WindowOf window_of_;
-  long long only_platform_;
-  std::uint64_t join_window_;
-  std::string config_toml_;
-  bool have_config_ = false;
-  std::map<std::uint32_t, std::unique_ptr<PlatformAnalyser>> analysers_;
+  PerPlatform<PlatformAnalyser> platforms_;
 };
 
 // window_end = +inf: to the end of the run.

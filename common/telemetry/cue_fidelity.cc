@@ -94,39 +94,34 @@ FidelityRun FidelityAnalyser::Finish() {
 }
 
 FidelitySink::FidelitySink(SetupOf setup_of, long long only_platform)
-    : setup_of_(std::move(setup_of)), only_platform_(only_platform) {}
+    : setup_of_(std::move(setup_of)),
+      platforms_(
+          [this](std::uint32_t, const std::string& toml) {
+            if (!setup_) setup_ = std::make_unique<FidelitySetup>(setup_of_(toml));
+            return std::make_unique<FidelityAnalyser>(*setup_);
+          },
+          only_platform) {}
 
 void FidelitySink::Metadata(const std::string& name,
                             const std::map<std::string, std::string>& entries) {
-  if (name != "stewart_run" || have_config_) return;
-  const auto it = entries.find("config_toml");
-  if (it != entries.end()) config_toml_ = it->second;
-  have_config_ = true;
-}
-
-FidelityAnalyser* FidelitySink::Of(std::uint32_t platform_id) {
-  if (only_platform_ >= 0 && platform_id != static_cast<std::uint32_t>(only_platform_)) {
-    return nullptr;
-  }
-  auto& a = analysers_[platform_id];
-  if (!a) {
-    if (!setup_) setup_ = std::make_unique<FidelitySetup>(setup_of_(config_toml_));
-    a = std::make_unique<FidelityAnalyser>(*setup_);
-  }
-  return a.get();
+  platforms_.Metadata(name, entries);
 }
 
 void FidelitySink::State(const msg::PlatformState& s, const SampleTime& when) {
-  if (FidelityAnalyser* a = Of(s.platform_id())) a->AddState(s, when.publish_time_ns);
+  if (FidelityAnalyser* a = platforms_.Of(s.platform_id())) {
+    a->AddState(s, when.publish_time_ns);
+  }
 }
 
 void FidelitySink::VehicleMotion(const msg::VehicleMotion& m, const SampleTime& when) {
-  if (FidelityAnalyser* a = Of(m.platform_id())) a->AddVehicleMotion(m, when.publish_time_ns);
+  if (FidelityAnalyser* a = platforms_.Of(m.platform_id())) {
+    a->AddVehicleMotion(m, when.publish_time_ns);
+  }
 }
 
 std::map<std::uint32_t, FidelityRun> FidelitySink::Finish() {
   std::map<std::uint32_t, FidelityRun> out;
-  for (auto& [id, a] : analysers_) out.emplace(id, a->Finish());
+  for (const auto& [id, a] : platforms_.all()) out.emplace(id, a->Finish());
   return out;
 }
 

@@ -86,6 +86,8 @@ class FidelitySink final : public SampleSink {
  public:
   using SetupOf = std::function<FidelitySetup(const std::string& config_toml)>;
   FidelitySink(SetupOf setup_of, long long only_platform);
+  FidelitySink(const FidelitySink&) = delete;  // its analysers' maker refers to it
+  FidelitySink& operator=(const FidelitySink&) = delete;
   void Metadata(const std::string& name,
                 const std::map<std::string, std::string>& entries) override;
   void State(const msg::PlatformState& s, const SampleTime& when) override;
@@ -96,13 +98,9 @@ class FidelitySink final : public SampleSink {
   std::map<std::uint32_t, FidelityRun> Finish();
 
  private:
-  FidelityAnalyser* Of(std::uint32_t platform_id);
   SetupOf setup_of_;
-  long long only_platform_;
-  std::string config_toml_;
-  bool have_config_ = false;
   std::unique_ptr<FidelitySetup> setup_;  // made once, for the first platform
-  std::map<std::uint32_t, std::unique_ptr<FidelityAnalyser>> analysers_;
+  PerPlatform<FidelityAnalyser> platforms_;
 };
 
 }  // namespace stewart::telemetry

@@ -6,7 +6,9 @@
 // software version, which the recorder embeds).
 
 #include <cstdint>
+#include <functional>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
@@ -142,6 +144,44 @@ class SampleSink {
   virtual void VehicleMotion(const msg::VehicleMotion&, const SampleTime&) {}
 };
 Recording LoadRecording(const std::vector<std::string>& paths, SampleSink* sink);
+
+// What a sink with one analyser per platform shares: the run's config text (the first
+// stewart_run metadata's config_toml, "" without one: it comes before any sample), the platform
+// it keeps (only_platform >= 0) or all, and each platform's analyser, made by `make` from the
+// config text at the platform's first sample.
+template <typename Analyser>
+class PerPlatform {
+ public:
+  using Make =
+      std::function<std::unique_ptr<Analyser>(std::uint32_t platform_id, const std::string& toml)>;
+  PerPlatform(Make make, long long only_platform)
+      : make_(std::move(make)), only_platform_(only_platform) {}
+  // SampleSink::Metadata.
+  void Metadata(const std::string& name, const std::map<std::string, std::string>& entries) {
+    if (name != "stewart_run" || have_config_) return;
+    const auto it = entries.find("config_toml");
+    if (it != entries.end()) config_toml_ = it->second;
+    have_config_ = true;
+  }
+  // Nothing for a platform not kept.
+  Analyser* Of(std::uint32_t platform_id) {
+    if (only_platform_ >= 0 && platform_id != static_cast<std::uint32_t>(only_platform_)) {
+      return nullptr;
+    }
+    auto& a = analysers_[platform_id];
+    if (!a) a = make_(platform_id, config_toml_);
+    return a.get();
+  }
+  // By platform id.
+  const std::map<std::uint32_t, std::unique_ptr<Analyser>>& all() const { return analysers_; }
+
+ private:
+  Make make_;
+  long long only_platform_;
+  std::string config_toml_;
+  bool have_config_ = false;
+  std::map<std::uint32_t, std::unique_ptr<Analyser>> analysers_;
+};
 
 // Every sample to both sinks, a first (e.g. an analysis and a join in the same pass).
 class TeeSink final : public SampleSink {
