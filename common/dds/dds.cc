@@ -120,18 +120,6 @@ const std::vector<intptr_t>& WaitSet::Wait(std::chrono::nanoseconds timeout) {
   return tokens_;
 }
 
-int64_t MonotonicNs() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
-}
-
-int64_t WallClockNs() {
-  timespec ts{};
-  clock_gettime(CLOCK_REALTIME, &ts);
-  return static_cast<int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
-}
-
 namespace {
 
 bool MatchedWriterGuid(dds_entity_t reader, dds_instance_handle_t writer, uint8_t out[16]) {

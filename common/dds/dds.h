@@ -247,7 +247,7 @@ class Writer {
       : entity_(Check(dds_create_writer(participant.publisher(), topic.get(), qos.get(), nullptr),
                       ("create writer for " + topic.name() + participant.context()).c_str())) {}
   // DDS_RETCODE_OK or the error (e.g. DDS_RETCODE_TIMEOUT when reliable history is full).
-  dds_return_t Write(const T& sample) { return dds_write(entity_.get(), &sample); }
+  [[nodiscard]] dds_return_t Write(const T& sample) { return dds_write(entity_.get(), &sample); }
   // Readers currently matched.
   uint32_t MatchedReaders() const {
     dds_publication_matched_status_t st{};
@@ -440,11 +440,5 @@ class WaitSet {
   std::vector<dds_attach_t> triggered_;
   std::vector<intptr_t> tokens_;
 };
-
-// CLOCK_REALTIME in ns since the Unix epoch, the stamp_ns of every topic.
-int64_t WallClockNs();
-
-// CLOCK_MONOTONIC in ns: loop deadlines, ages and timeouts inside one process.
-int64_t MonotonicNs();
 
 }  // namespace stewart::dds

@@ -36,6 +36,7 @@
 
 #include "common/dds/dds.h"
 #include "common/dds/topics.h"
+#include "common/util/durations.h"
 #include "stewart.h"
 
 namespace stewart::dds {
@@ -233,9 +234,7 @@ class TelemetryPublisher {
                      int32_t history_depth);
   // interval_s: seconds (the config's service.telemetry_interval).
   TelemetryPublisher(const Participant& participant, double interval_s, int32_t history_depth)
-      : TelemetryPublisher(participant,
-                           std::chrono::nanoseconds(static_cast<int64_t>(interval_s * 1e9)),
-                           history_depth) {}
+      : TelemetryPublisher(participant, ToNanoseconds(interval_s), history_depth) {}
   // Stops the sending thread and sends what is still queued.
   ~TelemetryPublisher();
   TelemetryPublisher(const TelemetryPublisher&) = delete;
@@ -273,6 +272,38 @@ class TelemetryPublisher {
   std::condition_variable wake_;
   bool stop_ = false;
   std::thread thread_;
+};
+
+// A control topic's writer with its telemetry copy, as the services write their outputs: Write
+// sends the sample to the processes that act on it, counts a send that failed, and pushes the
+// copy to `telemetry`'s queue for `batch_topic` whether or not the send succeeded (the seq is
+// used: a recording should hold the sample, and Published() counts it). Construct it before
+// `telemetry` is started; it must outlive none of `telemetry`'s queues (declare it after).
+template <typename T>
+class TelemetryWriter {
+ public:
+  TelemetryWriter(const Participant& participant, const Topic& topic, const Qos& qos,
+                  TelemetryPublisher* telemetry, const Topic& batch_topic)
+      : writer_(participant, topic, qos), copy_(telemetry->Add<T>(batch_topic)) {}
+
+  // DDS_RETCODE_OK or the send's error (counted in failed()).
+  [[nodiscard]] dds_return_t Write(const T& sample) {
+    const dds_return_t rc = writer_.Write(sample);
+    if (rc != DDS_RETCODE_OK) failed_.fetch_add(1, std::memory_order_relaxed);
+    copy_.Push(sample);
+    return rc;
+  }
+  // Sends that failed so far.
+  uint64_t failed() const { return failed_.load(std::memory_order_relaxed); }
+  // Readers of the control topic, and telemetry subscribers, currently matched.
+  uint32_t MatchedReaders() const { return writer_.MatchedReaders(); }
+  uint32_t MatchedTelemetryReaders() const { return copy_.MatchedReaders(); }
+  dds_entity_t get() const { return writer_.get(); }
+
+ private:
+  Writer<T> writer_;
+  TelemetryQueue<T>& copy_;
+  std::atomic<uint64_t> failed_{0};
 };
 
 }  // namespace stewart::dds

@@ -1,4 +1,5 @@
 #include "common/drive/drive_simulator.h"
+#include "common/util/durations.h"
 
 #include <algorithm>
 #include <cmath>
@@ -63,7 +64,7 @@ DatagramFault DriveSimulator::OnSetpoint(const Setpoint& sp, std::uint64_t sourc
   // from STO or disabled, with the brakes on.
   CheckWatchdog(now);
   DatagramFault f = DatagramFault::kNone;
-  const auto period_ns = static_cast<std::int64_t>(std::llround(p_.dt * 1e9));
+  const auto period_ns = SecondsToNs(p_.dt);
   // A session ends with the bridge's silence: then any sender may open the next one.
   const bool new_session = !have_setpoint_ || WatchdogExpired(now);
   const bool torque = (sp.control & kControlReleaseBrake) != 0;
@@ -253,7 +254,7 @@ void DriveSimulator::StepBrake() {
 Feedback DriveSimulator::MakeFeedback() const {
   Feedback fb;
   fb.platform_id = p_.platform_id;
-  fb.period_ns = static_cast<std::uint32_t>(std::llround(p_.dt * 1e9));
+  fb.period_ns = static_cast<std::uint32_t>(SecondsToNs(p_.dt));
   fb.sequence = feedback_seq_;
   fb.answered_sequence = sequence_.newest();
   fb.state = state_;

@@ -268,19 +268,29 @@ void InstallCrashReport() {
   for (const int sig : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}) sigaction(sig, &sa, nullptr);
 }
 
-int RunService(CLI::App* app, ServiceOptions* options, int argc, char** argv,
-               const std::function<int(const StewartConfig&)>& body) {
+ServiceMain::ServiceMain(const std::string& name, const std::string& description)
+    : app_(name + ": " + description, name) {
+  AddServiceOptions(&app_, &options_);
+}
+
+void ServiceMain::WriteStatistics(const std::string& help,
+                                  std::function<std::string(const StewartConfig&)> statistics) {
+  app_.add_option("--summary", statistics_path_, help);
+  statistics_ = std::move(statistics);
+}
+
+int ServiceMain::Run(int argc, char** argv, const std::function<int(const StewartConfig&)>& body) {
   InstallCrashReport();
   try {
-    app->parse(argc, argv);
+    app_.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     // --help and --version exit 0; every usage error exits 2 (CLI11's own codes vary: 105, 106...).
-    return app->exit(e) == 0 ? 0 : 2;
+    return app_.exit(e) == 0 ? 0 : 2;
   }
-  spdlog::set_level(spdlog::level::from_str(options->log_level));
-  spdlog::set_pattern(std::string("[%H:%M:%S.%e] [") + app->get_name() + "] [%l] %v");
-  g_ready_fd = options->ready_fd;
-  g_health_file = options->health_file;
+  spdlog::set_level(spdlog::level::from_str(options_.log_level));
+  spdlog::set_pattern(std::string("[%H:%M:%S.%e] [") + app_.get_name() + "] [%l] %v");
+  g_ready_fd = options_.ready_fd;
+  g_health_file = options_.health_file;
   if (!g_health_file.empty()) {
     std::error_code ec;
     const std::filesystem::path path = std::filesystem::absolute(g_health_file, ec);
@@ -305,7 +315,13 @@ int RunService(CLI::App* app, ServiceOptions* options, int argc, char** argv,
     }
   } remove_health_file;
   try {
-    return body(LoadServiceConfig(*options));
+    const StewartConfig config = LoadServiceConfig(options_);
+    const int rc = body(config);
+    if (statistics_ && !statistics_path_.empty()) {
+      const std::string text = statistics_(config);
+      if (!text.empty() && !WriteSummaryFile(statistics_path_, text)) return 1;
+    }
+    return rc;
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return 2;

@@ -130,14 +130,51 @@ void NotifyHealthy();
 // A crash report: on SIGSEGV, SIGBUS, SIGFPE, SIGILL or SIGABRT the process writes "fatal
 // signal N" and the stack of the thread that took it (frames as binary(+offset), for
 // `addr2line -f -C -e BINARY OFFSET`) to standard error, then dies of the same signal, so its
-// exit status still says how it ended. RunService installs it; only async-signal-safe calls
+// exit status still says how it ended. ServiceMain::Run installs it; only async-signal-safe calls
 // run in the handler (the unwinder is loaded here, beforehand).
 void InstallCrashReport();
 
-// Runs `body` with the parsed config, turning exceptions into a log line and exit code 2 and
-// CLI errors into CLI11's usual exit. `app` must already hold the service's own options.
-// Installs the crash report first.
-int RunService(CLI::App* app, ServiceOptions* options, int argc, char** argv,
-               const std::function<int(const StewartConfig&)>& body);
+// A service's main, whole: the stop signal (SIGINT/SIGTERM taken from the moment it is
+// constructed, so construct it first, before any thread), the command line with the shared
+// options, logging, the config, --ready-fd and --health-file, the crash report, and the
+// statistics file. A main adds its own options to cli(), then returns Run(argc, argv, body):
+//
+//   stewart::ServiceMain service("stewart-plant", "the motion platform ...");
+//   service.cli().add_option("--duration", duration, "...");
+//   PlantRunStats stats;
+//   service.WriteStatistics("write run statistics (JSON) here at exit",
+//                           [&](const StewartConfig&) { return FormatPlantStatsJson(stats); });
+//   return service.Run(argc, argv, [&](const StewartConfig& c) {
+//     return RunPlant(c, service.stop(), duration, &stats);
+//   });
+class ServiceMain {
+ public:
+  ServiceMain(const std::string& name, const std::string& description);
+  ServiceMain(const ServiceMain&) = delete;
+  ServiceMain& operator=(const ServiceMain&) = delete;
+
+  CLI::App& cli() { return app_; }
+  StopSignal* stop() { return &stop_; }
+  // The shared options as given (valid inside the body).
+  const ServiceOptions& options() const { return options_; }
+
+  // Adds --summary FILE: once the body has returned, on every return path, `statistics`'s
+  // text (JSON) is written there (none when the text is empty: the body ended before it had
+  // anything to count); a failed write makes the exit status 1. Call before Run.
+  void WriteStatistics(const std::string& help,
+                       std::function<std::string(const StewartConfig&)> statistics);
+
+  // Parses the command line (--help and --version exit 0, a usage error 2), sets up logging,
+  // loads the config (an error names file:line and exits 2) and runs `body` with it; an
+  // exception from the body is logged and exits 2.
+  int Run(int argc, char** argv, const std::function<int(const StewartConfig&)>& body);
+
+ private:
+  StopSignal stop_;
+  CLI::App app_;
+  ServiceOptions options_;
+  std::string statistics_path_;
+  std::function<std::string(const StewartConfig&)> statistics_;
+};
 
 }  // namespace stewart

@@ -11,6 +11,7 @@
 #include <tuple>
 
 #include "common/mcap/file_set.h"
+#include "common/util/durations.h"
 #include "common/util/json_reader.h"
 
 namespace stewart::telemetry {
@@ -192,7 +193,7 @@ Recording Load(const std::vector<std::string>& paths, const mcap::ReadOptions& o
           trackers[std::make_tuple(t, platform, id)].Add(seq);
           TopicStream& s = rec.streams[key];
           if (s.last_log_ns != 0) {
-            const double gap = static_cast<double>(m.log_time - s.last_log_ns) * 1e-9;
+            const double gap = NsToSeconds(m.log_time - s.last_log_ns);
             if (m.log_time > s.last_log_ns && gap > s.max_interval_s) s.max_interval_s = gap;
           } else {
             s.first_log_ns = m.log_time;

@@ -12,8 +12,10 @@
 #include "common/dds/topics.h"
 #include "common/dds/translate.h"
 #include "common/security/identity.h"
+#include "common/service/clock.h"
 #include "common/sim/tracking_metrics.h"
 #include "common/trajectory/reference.h"
+#include "common/util/durations.h"
 #include "common/util/writer_binding.h"
 
 namespace stewart {
@@ -23,8 +25,13 @@ using dds::FromIdl6;
 using dds::ToIdl;
 using std::chrono::milliseconds;
 
-constexpr uint32_t kStatusStaleState = 4;
-constexpr uint32_t kStatusStaleReference = 5;
+// The law's statuses are the first of the wire's (ControllerStatusKind).
+static_assert(static_cast<int>(SmcStatus::kOk) == stewart_msg_STATUS_OK);
+static_assert(static_cast<int>(SmcStatus::kNonFiniteInput) == stewart_msg_STATUS_NON_FINITE_INPUT);
+static_assert(static_cast<int>(SmcStatus::kSingularJacobian) ==
+              stewart_msg_STATUS_SINGULAR_JACOBIAN);
+static_assert(static_cast<int>(SmcStatus::kNonFiniteOutput) ==
+              stewart_msg_STATUS_NON_FINITE_OUTPUT);
 
 class ControllerNode {
  public:
@@ -37,14 +44,12 @@ class ControllerNode {
         participant_(config.service.domain,
                      security::ServiceParticipantOptions(config, "controller")),
         topics_(participant_),
-        command_writer_(participant_, topics_.actuator_command, CommandWriterQos(config)),
-        status_writer_(participant_, topics_.controller_status,
-                       dds::TopicQos(dds::kControllerStatusTopic, dds::Role::kWriter)),
         telemetry_(participant_, config.service.telemetry_interval, TelemetryHistoryDepth(config)),
-        command_telemetry_(
-            telemetry_.Add<stewart_msg_ActuatorCommand>(topics_.actuator_command_telemetry)),
-        status_telemetry_(
-            telemetry_.Add<stewart_msg_ControllerStatus>(topics_.controller_status_telemetry)),
+        command_writer_(participant_, topics_.actuator_command, CommandWriterQos(config),
+                        &telemetry_, topics_.actuator_command_telemetry),
+        status_writer_(participant_, topics_.controller_status,
+                       dds::TopicQos(dds::kControllerStatusTopic, dds::Role::kWriter), &telemetry_,
+                       topics_.controller_status_telemetry),
         guard_(participant_),
         waitset_(participant_),
         stop_wake_(stop, [this] { guard_.Trigger(); }),
@@ -73,6 +78,7 @@ class ControllerNode {
     std::lock_guard<std::mutex> lock(mutex_);
     stats_->tracking.summary = metrics_.Summary();
     stats_->telemetry_dropped = static_cast<long long>(telemetry_.dropped());
+    stats_->unwritten = static_cast<long long>(command_writer_.failed() + status_writer_.failed());
     stats_->telemetry_published = telemetry_.Published();
     stats_->foreign_states = static_cast<long long>(plant_.refused());
     stats_->foreign_references = static_cast<long long>(cueing_.refused());
@@ -155,7 +161,7 @@ class ControllerNode {
 
  private:
   static std::chrono::nanoseconds CommandDeadline(const StewartConfig& c) {
-    return std::chrono::nanoseconds(static_cast<int64_t>(c.service.command_deadline * 1e9));
+    return ToNanoseconds(c.service.command_deadline);
   }
 
   // Hot standby (service.standby_controllers > 0): OWNERSHIP EXCLUSIVE with this instance's
@@ -166,8 +172,7 @@ class ControllerNode {
     dds::Qos q = dds::TopicQos(dds::kActuatorCommandTopic, dds::Role::kWriter, CommandDeadline(c));
     if (c.service.standby_controllers > 0) {
       q.ExclusiveOwnership(c.controller.ownership_strength)
-          .ManualByTopicLiveliness(
-              std::chrono::nanoseconds(static_cast<int64_t>(c.controller.liveliness_lease * 1e9)));
+          .ManualByTopicLiveliness(ToNanoseconds(c.controller.liveliness_lease));
     }
     return q;
   }
@@ -182,14 +187,14 @@ class ControllerNode {
     status.platform_time = state.platform_time;
 
     const bool lockstep = config_.service.loop == LoopMode::kLockstep;
-    const double state_age = static_cast<double>(dds::WallClockNs() - state.stamp_ns) * 1e-9;
+    const double state_age = NsToSeconds(WallClockNs() - state.stamp_ns);
     if (!lockstep && state_age > config_.service.state_max_age) {
       ++stats_->stale_states;
-      status.status = kStatusStaleState;
+      status.status = stewart_msg_STATUS_STALE_STATE;
     } else if (reference == nullptr || std::abs(reference->platform_time - state.platform_time) >
                                            config_.service.reference_max_age) {
       ++stats_->stale_references;
-      status.status = kStatusStaleReference;
+      status.status = stewart_msg_STATUS_STALE_REFERENCE;
     } else {
       // The reference for this state, or the newest carried on to the state's time (the
       // cueing is late; at most reference_max_age).
@@ -220,14 +225,14 @@ class ControllerNode {
       ToIdl(out.error, status.error);
       ToIdl(out.sliding, status.sliding);
       status.saturated_mask = out.saturated_mask;
-      status.status = static_cast<uint32_t>(out.status);
+      status.status = static_cast<stewart_msg_ControllerStatusKind>(out.status);
       if (out.status == SmcStatus::kOk) {
         stewart_msg_ActuatorCommand cmd{};
         cmd.platform_id = config_.service.platform_id;
         cmd.seq = command_seq_++;
         cmd.state_seq = state.seq;
         ToIdl(out.leg_forces, cmd.leg_force);
-        cmd.stamp_ns = dds::WallClockNs();
+        cmd.stamp_ns = WallClockNs();
         WriteCommand(cmd);
         last_command_ = cmd;
         last_command_valid_ = true;
@@ -245,16 +250,16 @@ class ControllerNode {
     }
     answered_seq_ = state.seq;
     have_answered_ = true;
-    status.stamp_ns = dds::WallClockNs();
-    status_writer_.Write(status);
-    status_telemetry_.Push(status);
+    status.stamp_ns = WallClockNs();
+    if (status_writer_.Write(status) != DDS_RETCODE_OK && status_writer_.failed() <= 5) {
+      spdlog::warn("status {} not written", status.seq);
+    }
   }
 
   // To the plant at once, and a copy for telemetry.
   void WriteCommand(const stewart_msg_ActuatorCommand& cmd) {
     const dds_return_t rc = command_writer_.Write(cmd);
     if (rc != DDS_RETCODE_OK) spdlog::warn("command not written: {}", dds_strretcode(rc));
-    command_telemetry_.Push(cmd);
   }
 
   const StewartConfig& config_;
@@ -285,11 +290,9 @@ class ControllerNode {
 
   dds::Participant participant_;
   dds::Topics topics_;
-  dds::Writer<stewart_msg_ActuatorCommand> command_writer_;
-  dds::Writer<stewart_msg_ControllerStatus> status_writer_;
   dds::TelemetryPublisher telemetry_;  // before the readers whose listeners push to it
-  dds::TelemetryQueue<stewart_msg_ActuatorCommand>& command_telemetry_;
-  dds::TelemetryQueue<stewart_msg_ControllerStatus>& status_telemetry_;
+  dds::TelemetryWriter<stewart_msg_ActuatorCommand> command_writer_;
+  dds::TelemetryWriter<stewart_msg_ControllerStatus> status_writer_;
   dds::GuardCondition guard_;
   dds::WaitSet waitset_;
   StopWake stop_wake_;  // after guard_: removed before it is destroyed

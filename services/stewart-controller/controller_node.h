@@ -31,6 +31,7 @@ struct ControllerRunStats {
   long long extrapolated_references = 0;  // answered on the newest reference carried on
   long long law_faults = 0;
   long long telemetry_dropped = 0;  // telemetry copies dropped (common/dds/telemetry.h)
+  long long unwritten = 0;          // commands and statuses whose DDS write failed
   std::vector<dds::TelemetryPublished> telemetry_published;  // commands and statuses
   long long foreign_states = 0;      // states of another writer than the bound plant: refused
   long long foreign_references = 0;  // references of another writer than the bound cueing

@@ -1,7 +1,5 @@
 // stewart-controller: the task-space sliding-mode controller on DDS.
 
-#include <fstream>
-
 #include <spdlog/spdlog.h>
 
 #include "common/service/service.h"
@@ -9,24 +7,20 @@
 #include "services/stewart-controller/controller_node.h"
 
 int main(int argc, char** argv) {
-  stewart::StopSignal stop;
-  CLI::App app{"stewart-controller: reference + measured state -> six leg forces"};
-  app.name("stewart-controller");
-  stewart::ServiceOptions options;
-  stewart::AddServiceOptions(&app, &options);
-  std::string summary_path;
-  app.add_option("--summary", summary_path,
-                 "write the tracking summary (stewart-sim's JSON format) here at exit");
-  return stewart::RunService(&app, &options, argc, argv, [&](const stewart::StewartConfig& c) {
-    stewart::ControllerRunStats stats;
-    const int rc = stewart::RunController(c, &stop, &stats);
-    if (!stewart::WriteSummaryFile(
-            summary_path, stewart::FormatSummaryJson(stats.tracking, stewart::MakeScenarioConfig(c),
-                                                     [&](stewart::JsonWriter* w) {
-                                                       stewart::dds::WriteTelemetryPublished(
-                                                           w, stats.telemetry_published);
-                                                     })))
-      return 1;
+  stewart::ServiceMain service("stewart-controller",
+                               "reference + measured state -> six leg forces");
+  stewart::ControllerRunStats stats;
+  service.WriteStatistics(
+      "write the tracking summary (stewart-sim's JSON format) here at exit",
+      [&](const stewart::StewartConfig& c) {
+        return stewart::FormatSummaryJson(
+            stats.tracking, stewart::MakeScenarioConfig(c), [&](stewart::JsonWriter* w) {
+              stewart::dds::WriteTelemetryPublished(w, stats.telemetry_published);
+              w->Key("unwritten").Value(stats.unwritten);
+            });
+      });
+  return service.Run(argc, argv, [&](const stewart::StewartConfig& c) {
+    const int rc = stewart::RunController(c, service.stop(), &stats);
     spdlog::info(
         "{} states, {} commands, {} stale states, {} stale references, {} extrapolated references, "
         "{} law faults, {} telemetry copies dropped, {} foreign states and {} foreign references "

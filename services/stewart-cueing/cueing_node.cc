@@ -17,7 +17,10 @@
 #include "common/dds/translate.h"
 #include "common/plant/mode_machine.h"
 #include "common/security/identity.h"
+#include "common/service/clock.h"
 #include "common/trajectory/paper_trajectory.h"
+#include "common/util/durations.h"
+#include "common/util/json_writer.h"
 #include "common/util/watcher_clock.h"
 #include "common/util/writer_binding.h"
 
@@ -35,10 +38,10 @@ class CueingNode {
         stats_(stats),
         participant_(config.service.domain, security::ServiceParticipantOptions(config, "cueing")),
         topics_(participant_),
-        reference_writer_(participant_, topics_.reference,
-                          dds::TopicQos(dds::kReferenceTopic, dds::Role::kWriter)),
         telemetry_(participant_, config.service.telemetry_interval, TelemetryHistoryDepth(config)),
-        reference_telemetry_(telemetry_.Add<stewart_msg_Reference>(topics_.reference_telemetry)),
+        reference_writer_(participant_, topics_.reference,
+                          dds::TopicQos(dds::kReferenceTopic, dds::Role::kWriter), &telemetry_,
+                          topics_.reference_telemetry),
         guard_(participant_),
         waitset_(participant_),
         stop_wake_(stop, [this] { guard_.Trigger(); }) {
@@ -96,6 +99,7 @@ class CueingNode {
     stats_->follower_braking_steps = follower_.braking_steps;
     stats_->follower_limit_overrides = follower_.limit_overrides;
     stats_->telemetry_dropped = static_cast<long long>(telemetry_.dropped());
+    stats_->unwritten = static_cast<long long>(reference_writer_.failed());
     stats_->telemetry_published = telemetry_.Published();
     return 0;
   }
@@ -103,8 +107,10 @@ class CueingNode {
  private:
   // To the controller at once, and a copy for telemetry.
   void Write(const stewart_msg_Reference& msg) {
-    reference_writer_.Write(msg);
-    reference_telemetry_.Push(msg);
+    const dds_return_t rc = reference_writer_.Write(msg);
+    if (rc != DDS_RETCODE_OK && reference_writer_.failed() <= 5) {
+      spdlog::warn("reference {} not written: {}", msg.seq, dds_strretcode(rc));
+    }
   }
 
   // State k is answered with the reference for step k + 1 (and, when state k - 1 was not
@@ -216,7 +222,7 @@ class CueingNode {
     ToIdl(ref.pose_dot, msg.pose_dot);
     ToIdl(ref.pose_ddot, msg.pose_ddot);
     msg.demand_seq = demand_seq_;
-    msg.stamp_ns = dds::WallClockNs();
+    msg.stamp_ns = WallClockNs();
     Write(msg);
     ++stats_->references;
     last_.push_back(msg);
@@ -248,7 +254,7 @@ class CueingNode {
     stats_->demands += n;
     follower_.target = ClampDemand(follower_params_, FromIdl6(d.pose), follower_.target);
     demand_seq_ = static_cast<int64_t>(d.seq);
-    last_demand_wall_ns_ = dds::WallClockNs();
+    last_demand_wall_ns_ = WallClockNs();
     last_demand_host_time_ = HostTime();
     demand_timed_out_ = false;
   }
@@ -271,7 +277,7 @@ class CueingNode {
     if (n == 0) return;
     stats_->vehicle_motions += n;
     motion_ = sample;
-    last_motion_wall_ns_ = dds::WallClockNs();
+    last_motion_wall_ns_ = WallClockNs();
     last_motion_host_time_ = HostTime();
     motion_timed_out_ = false;
   }
@@ -369,9 +375,8 @@ class CueingNode {
   std::mutex mutex_;
   dds::Participant participant_;
   dds::Topics topics_;
-  dds::Writer<stewart_msg_Reference> reference_writer_;
   dds::TelemetryPublisher telemetry_;  // before the readers whose listeners push to it
-  dds::TelemetryQueue<stewart_msg_Reference>& reference_telemetry_;
+  dds::TelemetryWriter<stewart_msg_Reference> reference_writer_;
   dds::GuardCondition guard_;
   dds::WaitSet waitset_;
   StopWake stop_wake_;  // after guard_: removed before it is destroyed
@@ -384,7 +389,7 @@ class CueingNode {
   // longer than min(timeout / 2, 10 periods) counts one period; the host is judged by the
   // time the cueing ran. Read when a sample is taken and once per state (HostCue).
   double HostTime() {
-    const double t = host_clock_.Read(static_cast<double>(dds::MonotonicNs()) * 1e-9);
+    const double t = host_clock_.Read(NsToSeconds(MonotonicNs()));
     if (host_clock_.stalls() != logged_stalls_) {
       logged_stalls_ = host_clock_.stalls();
       ++stats_->stalls;
@@ -445,6 +450,35 @@ int RunCueing(const StewartConfig& config, StopSignal* stop, CueingRunStats* sta
   }
   CueingNode node(config, stop, stats);
   return node.Run();
+}
+
+std::string FormatCueingStatsJson(const CueingRunStats& s) {
+  const std::pair<const char*, long long> counts[] = {
+      {"states", s.states},
+      {"references", s.references},
+      {"demands", s.demands},
+      {"rejected_demands", s.rejected_demands},
+      {"other_platform_demands", s.other_platform_demands},
+      {"foreign_states", s.foreign_states},
+      {"follower_braking_steps", s.follower_braking_steps},
+      {"follower_limit_overrides", s.follower_limit_overrides},
+      {"demand_timeouts", s.demand_timeouts},
+      {"stalls", s.stalls},
+      {"vehicle_motions", s.vehicle_motions},
+      {"rejected_motions", s.rejected_motions},
+      {"motion_timeouts", s.motion_timeouts},
+      {"source_switches", s.source_switches},
+      {"washout_envelope_clamps", s.washout_envelope_clamps},
+      {"tilt_rate_limited", s.tilt_rate_limited},
+      {"telemetry_dropped", s.telemetry_dropped},
+      {"unwritten", s.unwritten},
+  };
+  JsonWriter w;
+  w.BeginObject();
+  for (const auto& [key, n] : counts) w.Key(key).Value(n);
+  dds::WriteTelemetryPublished(&w, s.telemetry_published);
+  w.EndObject();
+  return w.str();
 }
 
 }  // namespace stewart

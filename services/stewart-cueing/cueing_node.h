@@ -37,9 +37,13 @@ struct CueingRunStats {
   long long washout_envelope_clamps = 0;
   long long tilt_rate_limited = 0;
   long long telemetry_dropped = 0;  // telemetry copies dropped (common/dds/telemetry.h)
+  long long unwritten = 0;          // references whose DDS write failed
   std::vector<dds::TelemetryPublished> telemetry_published;  // the references
 };
 
 int RunCueing(const StewartConfig& config, StopSignal* stop, CueingRunStats* stats);
+
+// The statistics file (stewart-cueing --summary): every count above, by its name.
+std::string FormatCueingStatsJson(const CueingRunStats& stats);
 
 }  // namespace stewart

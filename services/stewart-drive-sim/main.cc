@@ -19,6 +19,7 @@
 #include "common/drive/drive_simulator.h"
 #include "common/service/service.h"
 #include "common/service/udp_socket.h"
+#include "common/util/durations.h"
 #include "common/util/json_writer.h"
 
 namespace {
@@ -46,7 +47,7 @@ stewart::drive::DriveSimParams MakeParams(const stewart::StewartConfig& c) {
 double MonotonicSeconds() {
   timespec ts{};
   clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
+  return static_cast<double>(ts.tv_sec) + stewart::NsToSeconds(ts.tv_nsec);
 }
 
 constexpr int kMaxPerPeriod = 64;
@@ -208,7 +209,7 @@ class DriveSimNode {
   }
 
   void RunRealTime(double wall_duration) {
-    const std::int64_t period_ns = std::llround(config_.dt * 1e9);
+    const std::int64_t period_ns = stewart::SecondsToNs(config_.dt);
     timespec next{};
     clock_gettime(CLOCK_MONOTONIC, &next);
     t0_ = MonotonicSeconds();
@@ -223,8 +224,7 @@ class DriveSimNode {
       while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr) == EINTR) {
       }
       double now = MonotonicSeconds();
-      const double deadline =
-          static_cast<double>(next.tv_sec) + static_cast<double>(next.tv_nsec) * 1e-9;
+      const double deadline = static_cast<double>(next.tv_sec) + stewart::NsToSeconds(next.tv_nsec);
       if (now > deadline + config_.dt) {  // stalled: resynchronise
         ++overruns_;
         clock_gettime(CLOCK_MONOTONIC, &next);
@@ -262,22 +262,22 @@ class DriveSimNode {
 }  // namespace
 
 int main(int argc, char** argv) {
-  stewart::StopSignal stop;
-  CLI::App app{
-      "stewart-drive-sim: six simulated drives with a watchdog and brakes, and the platform's "
-      "physics, behind the cyclic UDP drive protocol"};
-  app.name("stewart-drive-sim");
-  stewart::ServiceOptions options;
-  stewart::AddServiceOptions(&app, &options);
+  stewart::ServiceMain service(
+      "stewart-drive-sim",
+      "six simulated drives with a watchdog and brakes, and the platform's physics, behind the "
+      "cyclic UDP drive protocol");
   double duration = 0.0;
-  std::string summary_path, trace_path;
-  app.add_option("--duration", duration, "real time: stop after this many wall seconds")
+  std::string trace_path;
+  service.cli()
+      .add_option("--duration", duration, "real time: stop after this many wall seconds")
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--summary", summary_path, "write statistics and brake events (JSON) at exit");
-  app.add_option(
+  service.cli().add_option(
       "--trace", trace_path,
       "write one CSV row per period: t, state, brakes, leg lengths, rates, forces, pose");
-  return stewart::RunService(&app, &options, argc, argv, [&](const stewart::StewartConfig& c) {
+  std::string stats_json;  // the node's, once it has run
+  service.WriteStatistics("write statistics and brake events (JSON) at exit",
+                          [&](const stewart::StewartConfig&) { return stats_json; });
+  return service.Run(argc, argv, [&](const stewart::StewartConfig& c) {
     std::optional<std::ofstream> trace;
     if (!trace_path.empty()) {
       trace.emplace(trace_path);
@@ -292,9 +292,9 @@ int main(int argc, char** argv) {
     if (c.service.loop == stewart::LoopMode::kRealTime) {
       spdlog::info("real-time loop: {}", stewart::PrepareRealTimeThread(stewart::LoopPriority(c)));
     }
-    DriveSimNode node(c, &stop);
+    DriveSimNode node(c, service.stop());
     const int rc = node.Run(duration, trace ? &*trace : nullptr);
-    if (!stewart::WriteSummaryFile(summary_path, node.StatsJson())) return 1;
+    stats_json = node.StatsJson();
     return rc;
   });
 }

@@ -28,6 +28,7 @@
 #include "common/dds/topics.h"
 #include "common/dds/translate.h"
 #include "common/security/identity.h"
+#include "common/service/clock.h"
 #include "common/service/service.h"
 #include "common/util/json_writer.h"
 
@@ -40,8 +41,9 @@ struct HostPublished {
   uint64_t pose_demands = 0, vehicle_motions = 0, mode_requests = 0;
 };
 
-bool WriteHostSummary(const std::string& path, const stewart::StewartConfig& c,
-                      const HostPublished& p) {
+// The statistics file: the samples written per topic, as the services' statistics (beside a
+// recording, summary counts what is in no file).
+std::string HostSummaryJson(const stewart::StewartConfig& c, const HostPublished& p) {
   std::vector<stewart::dds::TelemetryPublished> published;
   auto add = [&](const char* topic, uint64_t n) {
     if (n > 0) published.push_back({topic, c.service.platform_id, n});
@@ -55,7 +57,7 @@ bool WriteHostSummary(const std::string& path, const stewart::StewartConfig& c,
   w.Key("mode_requests").Value(static_cast<long long>(p.mode_requests));
   stewart::dds::WriteTelemetryPublished(&w, published);
   w.EndObject();
-  return stewart::WriteSummaryFile(path, w.str());
+  return w.str();
 }
 
 Vector6d StepsProfile(const stewart::StewartConfig& c, double t) {
@@ -129,8 +131,8 @@ int Request(const stewart::StewartConfig& c, const std::string& what, stewart::S
   std::vector<dds_sample_info_t> infos;
   for (int attempt = 0; attempt < 150 && !stop->stop_requested(); ++attempt) {
     r.seq = static_cast<uint64_t>(attempt);
-    r.stamp_ns = stewart::dds::WallClockNs();
-    w.Write(r);
+    r.stamp_ns = stewart::WallClockNs();
+    if (w.Write(r) != DDS_RETCODE_OK) spdlog::warn("{} request {} not written", what, r.seq);
     *written = r.seq + 1;
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     modes.Take(&samples, &infos, 16);
@@ -174,12 +176,12 @@ int PublishManoeuvre(const stewart::StewartConfig& c, const stewart::dds::Partic
     stewart_msg_VehicleMotion v{};
     v.platform_id = c.service.platform_id;
     v.seq = seq++;
-    v.stamp_ns = stewart::dds::WallClockNs();
+    v.stamp_ns = stewart::WallClockNs();
     v.platform_time = t;
     stewart::dds::ToIdl(s.specific_force, v.specific_force);
     stewart::dds::ToIdl(s.angular_velocity, v.angular_velocity);
     stewart::dds::ToIdl(attitude, v.attitude);
-    writer.Write(v);
+    if (writer.Write(v) != DDS_RETCODE_OK) spdlog::warn("vehicle motion {} not written", v.seq);
     *written = seq;
   }
   spdlog::info("published {} vehicle-motion samples of \"{}\" at {} Hz", seq, name, rate);
@@ -189,11 +191,10 @@ int PublishManoeuvre(const stewart::StewartConfig& c, const stewart::dds::Partic
 }  // namespace
 
 int main(int argc, char** argv) {
-  stewart::StopSignal stop;
-  CLI::App app{"stewart-host-demo: publishes PoseDemand profiles and ModeRequests like a host"};
-  app.name("stewart-host-demo");
-  stewart::ServiceOptions options;
-  stewart::AddServiceOptions(&app, &options);
+  stewart::ServiceMain service("stewart-host-demo",
+                               "publishes PoseDemand profiles and ModeRequests like a host");
+  CLI::App& app = service.cli();
+  stewart::StopSignal& stop = *service.stop();
   std::string profile = "steps", request, manoeuvre;
   double rate = 50.0, jitter = 0.005, duration = 11.0;
   unsigned seed = 1;
@@ -211,17 +212,12 @@ int main(int argc, char** argv) {
   app.add_flag("--engage", engage, "request ENGAGE before the first demand");
   app.add_option("--request", request, "send one mode request and exit")
       ->check(CLI::IsMember({"engage", "park", "estop", "reset"}));
-  std::string summary_path;
-  app.add_option("--summary", summary_path,
-                 "write the samples published per topic (JSON) here at exit");
-  HostPublished published;
-  return stewart::RunService(&app, &options, argc, argv, [&](const stewart::StewartConfig& c) {
-    // What was published is written however the run ends.
-    auto summarised = [&](int rc) {
-      if (!summary_path.empty() && !WriteHostSummary(summary_path, c, published)) return 1;
-      return rc;
-    };
-    if (!request.empty()) return summarised(Request(c, request, &stop, &published.mode_requests));
+  HostPublished published;  // written however the run ends
+  service.WriteStatistics(
+      "write the samples published per topic (JSON) here at exit",
+      [&](const stewart::StewartConfig& c) { return HostSummaryJson(c, published); });
+  return service.Run(argc, argv, [&](const stewart::StewartConfig& c) {
+    if (!request.empty()) return Request(c, request, &stop, &published.mode_requests);
     if (engage && c.security.enabled) {
       // A host identity may not request modes (docs/security.md), and Cyclone gives every
       // participant of a process on one domain the permissions of the first: the operator
@@ -242,11 +238,11 @@ int main(int argc, char** argv) {
     for (int i = 0; i < 500 && writer.MatchedReaders() == 0 && !stop.stop_requested(); ++i) {
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
-    if (engage && Request(c, "engage", &stop, &published.mode_requests) != 0) return summarised(1);
+    if (engage && Request(c, "engage", &stop, &published.mode_requests) != 0) return 1;
     std::mt19937 rng(seed);
     if (!manoeuvre.empty()) {
-      return summarised(PublishManoeuvre(c, participant, topics, manoeuvre, rate, jitter, duration,
-                                         &rng, &stop, &published.vehicle_motions));
+      return PublishManoeuvre(c, participant, topics, manoeuvre, rate, jitter, duration, &rng,
+                              &stop, &published.vehicle_motions);
     }
     std::uniform_real_distribution<double> j(-jitter, jitter);
     const auto start = std::chrono::steady_clock::now();
@@ -258,12 +254,12 @@ int main(int argc, char** argv) {
       stewart_msg_PoseDemand d{};
       d.platform_id = c.service.platform_id;
       d.seq = seq++;
-      d.stamp_ns = stewart::dds::WallClockNs();
+      d.stamp_ns = stewart::WallClockNs();
       stewart::dds::ToIdl(profile == "sine" ? SineProfile(c, t) : StepsProfile(c, t), d.pose);
-      writer.Write(d);
+      if (writer.Write(d) != DDS_RETCODE_OK) spdlog::warn("pose demand {} not written", d.seq);
       published.pose_demands = seq;
     }
     spdlog::info("published {} pose demands at {} Hz (jitter ±{} ms)", seq, rate, jitter * 1e3);
-    return summarised(0);
+    return 0;
   });
 }

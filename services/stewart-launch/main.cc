@@ -155,11 +155,11 @@ std::string ExitText(const Child& c) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  stewart::StopSignal stop;
-  CLI::App app{"stewart-launch: runs the four-process loopback deployment and prints its summary"};
-  app.name("stewart-launch");
-  stewart::ServiceOptions options;
-  stewart::AddServiceOptions(&app, &options);
+  stewart::ServiceMain launch("stewart-launch",
+                              "runs the four-process loopback deployment and prints its summary");
+  CLI::App& app = launch.cli();
+  const stewart::ServiceOptions& options = launch.options();
+  const stewart::StopSignal& stop = *launch.stop();
   std::string out_dir = "stewart-run", bin_dir = STEWART_SERVICES_DIR, dds_config;
   double duration = 0.0;
   bool keep_going = false;
@@ -177,7 +177,7 @@ int main(int argc, char** argv) {
   app.add_option("--netns", netns_options,
                  "SERVICE=NETNS: run plant, controller, controller-standby-N, cueing or recorder "
                  "in network namespace NETNS (ip netns; several hosts on one machine)");
-  return stewart::RunService(&app, &options, argc, argv, [&](const stewart::StewartConfig& c) {
+  return launch.Run(argc, argv, [&](const stewart::StewartConfig& c) {
     if (!dds_config.empty()) {
       setenv("CYCLONEDDS_URI", ("file://" + dds_config).c_str(), 1);
     } else if (getenv("CYCLONEDDS_URI") == nullptr) {

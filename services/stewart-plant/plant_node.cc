@@ -15,6 +15,8 @@
 #include "common/dds/translate.h"
 #include "common/plant/safety_supervisor.h"
 #include "common/security/identity.h"
+#include "common/service/clock.h"
+#include "common/util/durations.h"
 #include "common/util/json_writer.h"
 #include "services/stewart-plant/actuator_backend.h"
 #include "services/stewart-plant/controller_ids.h"
@@ -22,8 +24,6 @@
 
 namespace stewart {
 namespace {
-
-using dds::MonotonicNs;
 
 using dds::FromIdl6;
 using dds::ToIdl;
@@ -51,11 +51,10 @@ class PlantNode {
         supervisor_(MakeSupervisorParams(config)),
         participant_(config.service.domain, security::ServiceParticipantOptions(config, "plant")),
         topics_(participant_),
-        state_writer_(participant_, topics_.platform_state,
-                      dds::TopicQos(dds::kPlatformStateTopic, dds::Role::kWriter)),
         telemetry_(participant_, config.service.telemetry_interval, TelemetryHistoryDepth(config)),
-        state_telemetry_(
-            telemetry_.Add<stewart_msg_PlatformState>(topics_.platform_state_telemetry)),
+        state_writer_(participant_, topics_.platform_state,
+                      dds::TopicQos(dds::kPlatformStateTopic, dds::Role::kWriter), &telemetry_,
+                      topics_.platform_state_telemetry),
         mode_writer_(participant_, topics_.platform_mode,
                      dds::TopicQos(dds::kPlatformModeTopic, dds::Role::kWriter)),
         event_writer_(participant_, topics_.safety_event,
@@ -121,12 +120,13 @@ class PlantNode {
       RunRealTime(wall_duration);
     }
     std::lock_guard<std::mutex> lock(mutex_);
-    stats_->loop_wall_time = static_cast<double>(MonotonicNs() - loop_start) * 1e-9;
+    stats_->loop_wall_time = NsToSeconds(MonotonicNs() - loop_start);
     if (!lockstep) stats_->steps = k_;
     stats_->platform_time = static_cast<double>(stats_->steps) * config_.dt;
     stats_->faults = supervisor_.mode().faults;
     stats_->dds_missed_deadlines = command_reader_.MissedDeadlines();
     stats_->telemetry_dropped = telemetry_.dropped();
+    stats_->states_unwritten = state_writer_.failed();
     stats_->telemetry_published = telemetry_.Published();
     stats_->supervisor = supervisor_.counters();
     stats_->final_mode = ToString(supervisor_.mode().mode);
@@ -156,7 +156,7 @@ class PlantNode {
                    stop_->stop_requested() ? "signal" : "end of the run");
     }
     if (stop_state_ != StopState::kParking) return stop_state_;
-    const double waited = static_cast<double>(MonotonicNs() - stop_started_) * 1e-9;
+    const double waited = NsToSeconds(MonotonicNs() - stop_started_);
     const double allowed =
         std::max(config_.modes.park_duration, config_.modes.fallback_duration) + kStopMargin;
     if (supervisor_.Stopped()) {
@@ -173,10 +173,9 @@ class PlantNode {
   }
 
   void RunRealTime(double wall_duration) {
-    const int64_t period_ns = static_cast<int64_t>(std::llround(config_.dt * 1e9));
-    const int64_t spin_ns = static_cast<int64_t>(std::llround(config_.service.spin_margin * 1e9));
-    const int64_t wall_end =
-        wall_duration > 0.0 ? MonotonicNs() + static_cast<int64_t>(wall_duration * 1e9) : 0;
+    const int64_t period_ns = SecondsToNs(config_.dt);
+    const int64_t spin_ns = SecondsToNs(config_.service.spin_margin);
+    const int64_t wall_end = wall_duration > 0.0 ? MonotonicNs() + SecondsToNs(wall_duration) : 0;
     int64_t next_tick = MonotonicNs() + period_ns;
     for (;;) {
       {
@@ -238,7 +237,7 @@ class PlantNode {
         continue;
       }
       if (k_ >= steps || !supervisor_.RemoteInCharge() || stop_->stop_requested()) continue;
-      if (now - last_progress > static_cast<int64_t>(config_.service.lockstep_timeout * 1e9)) {
+      if (now - last_progress > SecondsToNs(config_.service.lockstep_timeout)) {
         spdlog::warn("lockstep: no command for state {} within {} s", k_,
                      config_.service.lockstep_timeout);
         command_timed_out_ = true;  // the supervisor faults: the plant parks itself
@@ -280,7 +279,7 @@ class PlantNode {
   // Offers every command taken to the supervisor; true when the bound controller's answer to
   // state k_ is among them.
   bool TakeCommands() {
-    const double now = static_cast<double>(MonotonicNs()) * 1e-9;
+    const double now = NsToSeconds(MonotonicNs());
     command_reader_.TakeEach([&](const stewart_msg_ActuatorCommand& cmd,
                                  const dds_sample_info_t& info) {
       if (cmd.platform_id != config_.service.platform_id) return;
@@ -302,7 +301,7 @@ class PlantNode {
           if (st.platform_id != config_.service.platform_id) return;
           supervisor_.OfferControllerStatus(
               controller_ids_.Of(status_reader_->get(), info.publication_handle, false),
-              st.state_seq, st.status == 0, k_);
+              st.state_seq, st.status == stewart_msg_STATUS_OK, k_);
         });
   }
 
@@ -341,7 +340,7 @@ class PlantNode {
     SupervisorTick tick;
     tick.t = static_cast<double>(k) * dt;
     tick.k = k;
-    tick.now = static_cast<double>(MonotonicNs()) * 1e-9;
+    tick.now = NsToSeconds(MonotonicNs());
     tick.request = TakeRequest();
     tick.sensing_ok = sensed_.valid;
     tick.pose = sensed_.pose;
@@ -393,9 +392,7 @@ class PlantNode {
     PublishModeIfChanged(false);
   }
 
-  nanoseconds CommandDeadline() const {
-    return nanoseconds(static_cast<int64_t>(config_.service.command_deadline * 1e9));
-  }
+  nanoseconds CommandDeadline() const { return ToNanoseconds(config_.service.command_deadline); }
 
   // With hot standbys the commands are OWNERSHIP EXCLUSIVE: this reader takes the strongest
   // live controller's (docs/service.md, "Hot standby").
@@ -406,14 +403,13 @@ class PlantNode {
   }
 
   bool WaitForPeers() {
-    const int64_t deadline =
-        MonotonicNs() + static_cast<int64_t>(config_.service.startup_timeout * 1e9);
+    const int64_t deadline = MonotonicNs() + SecondsToNs(config_.service.startup_timeout);
     const auto wanted = static_cast<uint32_t>(config_.service.wait_for_readers);
     const bool need_controller =
         config_.service.loop == LoopMode::kLockstep || config_.modes.start_engaged;
     // Readers of the state (cueing, controller) and of its telemetry batches (recorder).
     auto state_readers = [this] {
-      return state_writer_.MatchedReaders() + state_telemetry_.MatchedReaders();
+      return state_writer_.MatchedReaders() + state_writer_.MatchedTelemetryReaders();
     };
     while (!stop_->stop_requested()) {
       const bool readers = state_readers() >= wanted;
@@ -427,7 +423,7 @@ class PlantNode {
       const bool unique = !config_.modes.start_engaged || writers == controllers;
       if (readers && controller && unique) {
         spdlog::info("peers discovered: {} state readers ({} telemetry), {} command writers",
-                     state_readers(), state_telemetry_.MatchedReaders(), writers);
+                     state_readers(), state_writer_.MatchedTelemetryReaders(), writers);
         if (config_.modes.start_engaged) {
           std::lock_guard<std::mutex> lock(mutex_);
           for (const auto h : handles) {  // the same handles the count was taken from
@@ -476,7 +472,7 @@ class PlantNode {
     stewart_msg_PlatformState msg{};
     msg.platform_id = config_.service.platform_id;
     msg.seq = static_cast<uint64_t>(k);
-    msg.stamp_ns = dds::WallClockNs();
+    msg.stamp_ns = WallClockNs();
     msg.platform_time = static_cast<double>(k) * config_.dt;
     ToIdl(sensed_.pose, msg.pose);
     ToIdl(sensed_.pose_dot, msg.pose_dot);
@@ -495,7 +491,6 @@ class PlantNode {
     const dds_return_t rc = state_writer_.Write(msg);
     published_ns_ = MonotonicNs();
     if (rc != DDS_RETCODE_OK) spdlog::warn("state {} not written: {}", k, dds_strretcode(rc));
-    state_telemetry_.Push(msg);
   }
 
   void PublishModeIfChanged(bool force) {
@@ -504,10 +499,11 @@ class PlantNode {
     stewart_msg_PlatformMode msg{};
     msg.platform_id = config_.service.platform_id;
     msg.seq = mode_seq_++;
-    msg.stamp_ns = dds::WallClockNs();
+    msg.stamp_ns = WallClockNs();
     msg.mode = static_cast<stewart_msg_PlatformModeKind>(m.mode);
     msg.fault_bits = m.faults;
-    mode_writer_.Write(msg);
+    // Not written: tried again next period (hosts act on the mode).
+    if (mode_writer_.Write(msg) != DDS_RETCODE_OK) return;
     published_mode_ = m.mode;
     published_faults_ = m.faults;
   }
@@ -570,7 +566,7 @@ class PlantNode {
       stewart_msg_SafetyEvent msg{};
       msg.platform_id = config_.service.platform_id;
       msg.seq = event_seq_++;
-      msg.stamp_ns = dds::WallClockNs();
+      msg.stamp_ns = WallClockNs();
       msg.platform_time = static_cast<double>(k_) * config_.dt;
       msg.kind = static_cast<stewart_msg_SafetyEventKind>(e.kind);
       msg.reason = e.reason;
@@ -627,9 +623,8 @@ class PlantNode {
   std::int64_t k_ = 0;  // the state last published
   dds::Participant participant_;
   dds::Topics topics_;
-  dds::Writer<stewart_msg_PlatformState> state_writer_;
   dds::TelemetryPublisher telemetry_;  // before the readers whose listeners push to it
-  dds::TelemetryQueue<stewart_msg_PlatformState>& state_telemetry_;
+  dds::TelemetryWriter<stewart_msg_PlatformState> state_writer_;
   dds::Writer<stewart_msg_PlatformMode> mode_writer_;
   dds::Writer<stewart_msg_SafetyEvent> event_writer_;
   dds::Reader<stewart_msg_ActuatorCommand> command_reader_;
@@ -740,6 +735,7 @@ std::string FormatPlantStatsJson(const PlantRunStats& s) {
   for (const auto& g : s.foreign_writers) w.Value(g);
   w.EndArray();
   w.Key("events_unwritten").Value(static_cast<long long>(s.events_unwritten));
+  w.Key("states_unwritten").Value(static_cast<long long>(s.states_unwritten));
   w.Key("fk_failures").Value(static_cast<long long>(s.fk_failures));
   w.Key("fk_max_iterations").Value(s.fk_max_iterations);
   w.Key("fk_max_residual").Value(s.fk_max_residual);

@@ -50,6 +50,7 @@ struct PlantRunStats {
   SupervisorCounters supervisor;             // refusals by reason, ride-through, ...
   std::vector<std::string> foreign_writers;  // GUIDs of writers refused as foreign
   std::uint64_t events_unwritten = 0;        // SafetyEvents the writer refused
+  std::uint64_t states_unwritten = 0;        // PlatformStates whose DDS write failed
   std::int64_t fk_failures = 0;              // ticks whose forward kinematics failed
   std::string final_mode;
   Vector6d final_pose = Vector6d::Zero();

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include <spdlog/spdlog.h>
+#include "common/util/durations.h"
 
 namespace stewart {
 namespace {
@@ -32,7 +33,7 @@ UdpDriveBackend::UdpDriveBackend(const StewartConfig& config, bool lockstep)
       drives_(ParseHostPort(config.drives.address)),
       lockstep_(lockstep),
       platform_id_(config.service.platform_id),
-      period_ns_(static_cast<std::uint32_t>(std::llround(config.dt * 1e9))),
+      period_ns_(static_cast<std::uint32_t>(SecondsToNs(config.dt))),
       dt_(config.dt),
       force_limit_(config.gains.leg_force_limit),
       feedback_timeout_(config.drives.feedback_timeout),
@@ -74,7 +75,7 @@ UdpDriveBackend::~UdpDriveBackend() = default;
 double UdpDriveBackend::Now() const {
   timespec ts{};
   clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
+  return static_cast<double>(ts.tv_sec) + NsToSeconds(ts.tv_nsec);
 }
 
 void UdpDriveBackend::OnFeedback(const drive::Feedback& fb) {

@@ -95,7 +95,7 @@ inline void ToProto(const stewart_msg_ControllerStatus& s, msg::ControllerStatus
   CopyArray(s.error, p->mutable_error());
   CopyArray(s.sliding, p->mutable_sliding());
   p->set_saturated_mask(s.saturated_mask);
-  p->set_status(s.status);
+  p->set_status(static_cast<msg::ControllerStatusKind>(s.status));
 }
 
 inline void ToProto(const stewart_msg_ModeRequest& s, msg::ModeRequest* p) {

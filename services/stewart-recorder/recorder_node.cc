@@ -17,14 +17,15 @@
 #include "common/mcap/mcap_reader.h"
 #include "common/mcap/rotating_writer.h"
 #include "common/security/identity.h"
+#include "common/service/clock.h"
+#include "common/util/durations.h"
+#include "common/util/json_writer.h"
 #include "common/util/seq_window.h"
 #include "common/util/sequence_tracker.h"
 #include "services/stewart-recorder/proto_translate.h"
 
 namespace stewart {
 namespace {
-
-using dds::MonotonicNs;
 
 // One recorded topic: its channel and the per-platform sequence tracking of its samples.
 // The readers have no listener: the main thread takes from all of them every
@@ -227,7 +228,7 @@ class RecordedTopic final : public RecordedTopicBase {
     for (;;) {
       const int n = reader->Take(&samples_, &infos_, kTake);
       if (n < 0) break;
-      const auto now = static_cast<uint64_t>(dds::WallClockNs());
+      const auto now = static_cast<uint64_t>(WallClockNs());
       for (size_t i = 0; i < static_cast<size_t>(n); ++i) {
         TopicChannels::Entry& channel = channels_.For(reader->get(), infos_[i].publication_handle);
         if (other_reader_keeps_history && channel.seen != nullptr) {
@@ -275,7 +276,7 @@ class RecordedBatchTopic final : public RecordedTopicBase {
   long long Drain(mcap::RotatingWriter* writer) override {
     long long total = 0;
     for (;;) {
-      const auto now = static_cast<uint64_t>(dds::WallClockNs());
+      const auto now = static_cast<uint64_t>(WallClockNs());
       const int n = reader_.TakeLoaned(kTake, [&](const Batch& b, const dds_sample_info_t& info) {
         TopicChannels::Entry& channel = channels_.For(reader_.get(), info.publication_handle);
         for (uint32_t i = 0; i < b.samples._length; ++i) {
@@ -311,11 +312,11 @@ int RunRecorder(const StewartConfig& config, const std::string& path, StopSignal
 
   // A restarted recorder continues the set: what its predecessor recorded is not recorded again.
   const RecordedUpTo previous =
-      ScanPreviousFiles(path, static_cast<uint64_t>(config.recorder.catch_up * 1e9));
+      ScanPreviousFiles(path, static_cast<uint64_t>(SecondsToNs(config.recorder.catch_up)));
   mcap::RotationLimits limits;
   limits.max_bytes = static_cast<uint64_t>(config.recorder.max_file_bytes);
-  limits.max_duration_ns = static_cast<uint64_t>(config.recorder.max_file_seconds * 1e9);
-  const auto wall_ns = [] { return static_cast<uint64_t>(dds::WallClockNs()); };
+  limits.max_duration_ns = static_cast<uint64_t>(SecondsToNs(config.recorder.max_file_seconds));
+  const auto wall_ns = [] { return static_cast<uint64_t>(WallClockNs()); };
   mcap::RotatingWriter writer(path, "", std::string("stewart-recorder ") + STEWART_VERSION, limits,
                               wall_ns());
   writer.WriteMetadata(
@@ -389,7 +390,7 @@ int RunRecorder(const StewartConfig& config, const std::string& path, StopSignal
                             {"topic", id.topic},
                             {"type_name", id.type_name},
                             {"participant", id.participant_user_data},
-                            {"first_seen_ns", std::to_string(dds::WallClockNs())}},
+                            {"first_seen_ns", std::to_string(WallClockNs())}},
                            /*every_file=*/true);
       ++stats->writers_seen;
     });
@@ -402,8 +403,7 @@ int RunRecorder(const StewartConfig& config, const std::string& path, StopSignal
              command_batches->MatchedWriters() >= static_cast<uint32_t>(wait_for_controllers) &&
              status_batches->MatchedWriters() >= static_cast<uint32_t>(wait_for_controllers);
     };
-    const int64_t until =
-        MonotonicNs() + static_cast<int64_t>(config.service.startup_timeout * 1e9);
+    const int64_t until = MonotonicNs() + SecondsToNs(config.service.startup_timeout);
     while (!matched() && MonotonicNs() < until && !stop->stop_requested()) {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
@@ -418,9 +418,8 @@ int RunRecorder(const StewartConfig& config, const std::string& path, StopSignal
   spdlog::info("recording domain {} to {}", config.service.domain, writer.path());
   NotifyReady();
 
-  const auto poll =
-      std::chrono::nanoseconds(static_cast<int64_t>(config.service.telemetry_interval * 1e9));
-  const auto flush_ns = static_cast<int64_t>(config.recorder.flush_interval * 1e9);
+  const auto poll = ToNanoseconds(config.service.telemetry_interval);
+  const auto flush_ns = SecondsToNs(config.recorder.flush_interval);
   int64_t next_flush = MonotonicNs() + flush_ns;
   // Between drains: a file that reached its limit is ended and the next one opened.
   const auto rotate = [&] {
@@ -458,6 +457,23 @@ int RunRecorder(const StewartConfig& config, const std::string& path, StopSignal
     return 4;
   }
   return 0;
+}
+
+std::string FormatRecorderStatsJson(const RecorderRunStats& stats) {
+  JsonWriter w;
+  w.BeginObject().Key("messages").Value(stats.messages);
+  w.Key("bytes").Value(static_cast<long long>(stats.bytes));
+  w.Key("files").Value(stats.files).Key("last_file").Value(stats.last_file);
+  w.Key("unwritten").Value(stats.unwritten).Key("error").Value(stats.error);
+  w.Key("writers_seen").Value(stats.writers_seen).Key("topics").BeginObject();
+  for (const auto& [name, t] : stats.topics) {
+    w.Key(name).BeginObject().Key("samples").Value(t.samples).Key("lost").Value(t.lost);
+    w.Key("duplicates").Value(t.duplicates).Key("restarts").Value(t.restarts);
+    w.Key("already_recorded").Value(t.already_recorded);
+    w.Key("second_copies").Value(t.second_copies).EndObject();
+  }
+  w.EndObject().EndObject();
+  return w.str();
 }
 
 }  // namespace stewart

@@ -52,4 +52,7 @@ struct RecorderRunStats {
 int RunRecorder(const StewartConfig& config, const std::string& path, StopSignal* stop,
                 RecorderRunStats* stats, int wait_for_controllers = 0);
 
+// The statistics file (stewart-recorder --summary): the totals and, per topic, the counts.
+std::string FormatRecorderStatsJson(const RecorderRunStats& stats);
+
 }  // namespace stewart

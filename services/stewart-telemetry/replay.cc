@@ -14,11 +14,11 @@
 #include "common/config/stewart_config.h"
 #include "common/dds/topics.h"
 #include "common/security/identity.h"
+#include "common/service/clock.h"
+#include "common/util/durations.h"
 
 namespace stewart::telemetry {
 namespace {
-
-using dds::MonotonicNs;
 
 template <typename Repeated, std::size_t N>
 void FromProto(const Repeated& r, double (&a)[N]) {
@@ -131,9 +131,7 @@ int RunReplay(const Recording& rec, const ReplayOptions& o) {
         items.push_back({PlatformTimeAt(p, p.mode_requests[i].publish_time_ns), 2, i, id});
       }
     } else {
-      auto rel = [&](std::uint64_t t) {
-        return static_cast<double>(t - first_ns) * 1e-9 / o.speed;
-      };
+      auto rel = [&](std::uint64_t t) { return NsToSeconds(t - first_ns) / o.speed; };
       for (std::size_t i = 0; i < p.demands.size(); ++i) {
         items.push_back({rel(p.demands[i].publish_time_ns), 0, i, id});
       }
@@ -199,7 +197,7 @@ int RunReplay(const Recording& rec, const ReplayOptions& o) {
   dds::WaitSet waitset(participant);
   waitset.Attach(state_reader.condition(), 1);
 
-  const int64_t wait_end = MonotonicNs() + static_cast<int64_t>(o.wait_timeout * 1e9);
+  const int64_t wait_end = MonotonicNs() + SecondsToNs(o.wait_timeout);
   while (demand_writer.MatchedReaders() < static_cast<uint32_t>(o.wait_readers)) {
     if (MonotonicNs() > wait_end) {
       spdlog::error("replay: {} of {} pose-demand readers after {} s",
@@ -214,16 +212,22 @@ int RunReplay(const Recording& rec, const ReplayOptions& o) {
   };
   std::map<std::uint32_t, const msg::PoseDemand*> last_demand;
   std::uint64_t seq = 0;
+  std::uint64_t unwritten = 0;  // a write that failed: the replay is not the recording's
+  auto written = [&](dds_return_t rc) {
+    if (rc != DDS_RETCODE_OK && unwritten++ == 0) {
+      spdlog::error("replay: an input not written: {}", dds_strretcode(rc));
+    }
+  };
   auto send = [&](const Item& it) {
     const PlatformData& p = rec.platforms.at(it.platform);
-    const int64_t now = dds::WallClockNs();
+    const int64_t now = WallClockNs();
     switch (it.kind) {
       case 0: {
         stewart_msg_PoseDemand d = ToIdl(p.demands[it.index].msg);
         d.platform_id = platform_of(it.platform);
         d.stamp_ns = now;
         if (o.lockstep) d.platform_time = it.when;
-        demand_writer.Write(d);
+        written(demand_writer.Write(d));
         last_demand[it.platform] = &p.demands[it.index].msg;
         break;
       }
@@ -232,7 +236,7 @@ int RunReplay(const Recording& rec, const ReplayOptions& o) {
         v.platform_id = platform_of(it.platform);
         v.stamp_ns = now;
         if (o.lockstep) v.platform_time = it.when;
-        motion_writer.Write(v);
+        written(motion_writer.Write(v));
         break;
       }
       default: {
@@ -240,7 +244,7 @@ int RunReplay(const Recording& rec, const ReplayOptions& o) {
         m.platform_id = platform_of(it.platform);
         m.stamp_ns = now;
         m.seq = seq;
-        request_writer.Write(m);
+        written(request_writer.Write(m));
         break;
       }
     }
@@ -251,7 +255,7 @@ int RunReplay(const Recording& rec, const ReplayOptions& o) {
   if (!o.lockstep) {
     const int64_t start = MonotonicNs();
     for (; next < items.size(); ++next) {
-      const int64_t at = start + static_cast<int64_t>(items[next].when * 1e9);
+      const int64_t at = start + SecondsToNs(items[next].when);
       while (MonotonicNs() < at) {
         const int64_t left = at - MonotonicNs();
         if (left > 0)
@@ -267,7 +271,7 @@ int RunReplay(const Recording& rec, const ReplayOptions& o) {
   // Lockstep: stay up to one second of platform time ahead of the platform (the writers'
   // history is 1000 samples deep), then end each platform's demand stream with +inf.
   constexpr double kLead = 1.0;
-  const int64_t give_up = MonotonicNs() + static_cast<int64_t>(o.run_timeout * 1e9);
+  const int64_t give_up = MonotonicNs() + SecondsToNs(o.run_timeout);
   double platform_time = 0.0;
   while (next < items.size()) {
     while (next < items.size() && items[next].when <= platform_time + kLead) send(items[next++]);
@@ -285,12 +289,16 @@ int RunReplay(const Recording& rec, const ReplayOptions& o) {
     stewart_msg_PoseDemand end = ToIdl(*d);
     end.platform_id = platform_of(id);
     end.seq = d->seq() + 1;
-    end.stamp_ns = dds::WallClockNs();
+    end.stamp_ns = WallClockNs();
     end.platform_time = std::numeric_limits<double>::infinity();
-    demand_writer.Write(end);
+    written(demand_writer.Write(end));
   }
   // Let reliable delivery finish before the participant goes away.
   dds_wait_for_acks(demand_writer.get(), DDS_SECS(5));
+  if (unwritten > 0) {
+    spdlog::error("replay: {} of {} inputs not written", unwritten, items.size());
+    return 1;
+  }
   spdlog::info("replay: {} inputs sent, demand streams ended", items.size());
   return 0;
 }

@@ -18,6 +18,7 @@
 
 #include "common/config/stewart_config.h"
 #include "common/sim/summary_json.h"
+#include "common/util/durations.h"
 #include "common/util/json_writer.h"
 
 namespace stewart::telemetry {
@@ -32,7 +33,7 @@ std::string Format(const char* format, const Args&... args) {
   return fmt::sprintf(format, args...);
 }
 
-double Seconds(std::uint64_t ns) { return static_cast<double>(ns) * 1e-9; }
+double Seconds(std::uint64_t ns) { return NsToSeconds(ns); }
 
 }  // namespace
 
@@ -276,8 +277,8 @@ std::string SummaryJson(const Recording& rec, const std::vector<PlatformAnalysis
   for (const RecordingFile& f : rec.files) {
     w.BeginObject().Key("path").Value(f.path).Key("complete").Value(f.complete);
     w.Key("truncated").Value(f.truncated).Key("messages").Value(static_cast<long long>(f.messages));
-    w.Key("first_log_s").Value(static_cast<double>(f.first_log_ns) * 1e-9);
-    w.Key("last_log_s").Value(static_cast<double>(f.last_log_ns) * 1e-9);
+    w.Key("first_log_s").Value(NsToSeconds(f.first_log_ns));
+    w.Key("last_log_s").Value(NsToSeconds(f.last_log_ns));
     const bool gap = previous_end != 0 && f.first_log_ns > previous_end;
     w.Key("gap_before_s").Value(gap ? Seconds(f.first_log_ns - previous_end) : 0.0);
     w.EndObject();
@@ -473,7 +474,7 @@ std::vector<std::string> ExportTopics(const std::vector<std::string>& paths, con
             first = m.log_time;
             have_first = true;
           }
-          const double t = static_cast<double>(m.log_time - first) * 1e-9;
+          const double t = NsToSeconds(m.log_time - first);
           if (t < start_s || t > end_s) return;
           if (!topics.empty() && std::find(topics.begin(), topics.end(), ch.topic) == topics.end())
             return;

@@ -22,6 +22,7 @@
 #include "common/dds/topics.h"
 #include "common/dds/translate.h"
 #include "common/security/identity.h"
+#include "common/service/clock.h"
 #include "common/service/service.h"
 #include "common/service/udp_socket.h"
 #include "common/util/json_writer.h"
@@ -80,7 +81,7 @@ int RunBridge(const stewart::StewartConfig& c, const std::string& address, int p
     stewart_msg_VehicleMotion v{};
     v.platform_id = c.service.platform_id;
     v.seq = seq++;
-    v.stamp_ns = stewart::dds::WallClockNs();
+    v.stamp_ns = stewart::WallClockNs();
     stewart::dds::ToIdl(m.motion.specific_force, v.specific_force);
     stewart::dds::ToIdl(m.motion.angular_velocity, v.angular_velocity);
     stewart::dds::ToIdl(m.attitude, v.attitude);
@@ -90,47 +91,47 @@ int RunBridge(const stewart::StewartConfig& c, const std::string& address, int p
   return 0;
 }
 
+// The statistics file: the datagrams and, as the services' statistics, the VehicleMotion
+// seqs numbered (beside a recording, summary counts what is in no file).
+std::string StatsJson(const stewart::StewartConfig& c, const BridgeStats& stats) {
+  stewart::JsonWriter w;
+  w.BeginObject().Key("datagrams").Value(stats.datagrams);
+  w.Key("published").Value(stats.published).Key("malformed").Value(stats.malformed);
+  w.Key("reasons").BeginObject();
+  for (const auto& [why, n] : stats.reasons) w.Key(why).Value(n);
+  w.EndObject();
+  std::vector<stewart::dds::TelemetryPublished> numbered;
+  if (stats.numbered > 0) {
+    numbered.push_back({stewart::dds::kVehicleMotionTopic, c.service.platform_id, stats.numbered});
+  }
+  stewart::dds::WriteTelemetryPublished(&w, numbered);
+  w.EndObject();
+  return w.str();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  stewart::StopSignal stop;
-  CLI::App app{"stewart-xplane-bridge: X-Plane UDP DATA output -> VehicleMotion on DDS"};
-  app.name("stewart-xplane-bridge");
-  stewart::ServiceOptions options;
-  stewart::AddServiceOptions(&app, &options);
-  std::string address = "127.0.0.1", summary_path;
+  stewart::ServiceMain service("stewart-xplane-bridge",
+                               "X-Plane UDP DATA output -> VehicleMotion on DDS");
+  std::string address = "127.0.0.1";
   int port = 49005;
-  app.add_option("--address", address, "IPv4 address to receive on (X-Plane's data target)");
-  app.add_option("--port", port, "UDP port to receive on")->check(CLI::Range(1, 65535));
-  app.add_option("--summary", summary_path, "write datagram statistics (JSON) here at exit");
-  return stewart::RunService(&app, &options, argc, argv, [&](const stewart::StewartConfig& c) {
-    BridgeStats stats;
+  service.cli().add_option("--address", address,
+                           "IPv4 address to receive on (X-Plane's data target)");
+  service.cli().add_option("--port", port, "UDP port to receive on")->check(CLI::Range(1, 65535));
+  BridgeStats stats;
+  service.WriteStatistics("write datagram statistics (JSON) here at exit",
+                          [&](const stewart::StewartConfig& c) { return StatsJson(c, stats); });
+  return service.Run(argc, argv, [&](const stewart::StewartConfig& c) {
     int rc = 0;
     try {
-      rc = RunBridge(c, address, port, &stop, &stats);
+      rc = RunBridge(c, address, port, service.stop(), &stats);
     } catch (const std::runtime_error& e) {
       spdlog::error("{}", e.what());
-      return 1;
+      rc = 1;
     }
     spdlog::info("{} datagrams: {} published, {} malformed", stats.datagrams, stats.published,
                  stats.malformed);
-    if (!summary_path.empty()) {
-      stewart::JsonWriter w;
-      w.BeginObject().Key("datagrams").Value(stats.datagrams);
-      w.Key("published").Value(stats.published).Key("malformed").Value(stats.malformed);
-      w.Key("reasons").BeginObject();
-      for (const auto& [why, n] : stats.reasons) w.Key(why).Value(n);
-      w.EndObject();
-      // As the services' statistics: beside a recording, summary counts what is in no file.
-      std::vector<stewart::dds::TelemetryPublished> numbered;
-      if (stats.numbered > 0) {
-        numbered.push_back(
-            {stewart::dds::kVehicleMotionTopic, c.service.platform_id, stats.numbered});
-      }
-      stewart::dds::WriteTelemetryPublished(&w, numbered);
-      w.EndObject();
-      if (!stewart::WriteSummaryFile(summary_path, w.str())) return 1;
-    }
     return rc;
   });
 }

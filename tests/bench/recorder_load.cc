@@ -18,6 +18,7 @@
 #include "common/dds/telemetry.h"
 #include "common/dds/topics.h"
 #include "common/security/identity.h"
+#include "common/service/clock.h"
 
 namespace {
 
@@ -75,16 +76,16 @@ int main(int argc, char** argv) {
   }
   // Wait for the recorder.
   auto matched = [&] { return telemetry[0]->states.MatchedReaders(); };
-  for (int i = 0; i < 500 && matched() < 1; ++i) SleepUntil(dds::MonotonicNs() + 10000000);
+  for (int i = 0; i < 500 && matched() < 1; ++i) SleepUntil(MonotonicNs() + 10000000);
   if (matched() < 1) {
     std::fprintf(stderr, "recorder_load: no recorder on domain %u\n", domain);
     return 1;
   }
-  SleepUntil(dds::MonotonicNs() + 500000000);  // every topic matched
+  SleepUntil(MonotonicNs() + 500000000);  // every topic matched
   const auto period = static_cast<int64_t>(1e9 / rate);
   const auto steps = static_cast<long long>(std::llround(duration * rate));
   long long written = 0, failed = 0;
-  int64_t next = dds::MonotonicNs() + period;
+  int64_t next = MonotonicNs() + period;
   for (long long k = 0; k < steps; ++k) {
     SleepUntil(next);
     next += period;
@@ -92,7 +93,7 @@ int main(int argc, char** argv) {
     for (int id = 0; id < platforms; ++id) {
       const auto pid = static_cast<uint32_t>(id);
       const auto seq = static_cast<uint64_t>(k);
-      const int64_t now = dds::WallClockNs();
+      const int64_t now = WallClockNs();
       stewart_msg_PlatformState s{};
       s.platform_id = pid;
       s.seq = seq;

@@ -29,7 +29,7 @@ class Operator {
         stewart_msg_ModeRequest r{};
         r.seq = seq_++;
         r.request = static_cast<stewart_msg_ModeRequestKind>(request);
-        requests_.Write(r);
+        EXPECT_EQ(requests_.Write(r), DDS_RETCODE_OK);
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
       if (Mode() == until) return true;

@@ -279,7 +279,7 @@ void ExpectAttackerNeverMatches(const std::string& d, const std::string& pki, in
     c.platform_id = 0;
     c.seq = static_cast<uint64_t>(i);
     for (double& f : c.leg_force) f = 4000.0;
-    commands.Write(c);
+    static_cast<void>(commands.Write(c));  // sent or refused, it may reach no plant
     std::this_thread::sleep_for(10ms);
   }
   EXPECT_EQ(commands.MatchedReaders(), 0u);
