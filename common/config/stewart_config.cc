@@ -645,6 +645,26 @@ DemandFollowerParams MakeDemandFollowerParams(const StewartConfig& config) {
   return p;
 }
 
+CueGeneratorParams MakeCueGeneratorParams(const StewartConfig& config) {
+  CueGeneratorParams p;
+  p.source = config.cueing.source;
+  p.dt = config.dt;
+  p.trajectory = config.trajectory;
+  p.follower = MakeDemandFollowerParams(config);
+  p.washout = config.washout;
+  p.washout.neutral_pose = config.geometry.neutral_pose;
+  p.washout.envelope = config.geometry.envelope;
+  p.washout.envelope_margin = config.cueing.envelope_margin;
+  p.initial_pose = InitialPose(config);
+  p.park_pose = config.modes.park_pose;
+  p.demand_timeout = config.cueing.demand_timeout;
+  p.switch_duration = config.cueing.switch_duration;
+  p.engage_duration = config.modes.engage_duration;
+  p.park_duration = config.modes.park_duration;
+  p.host_lockstep = config.cueing.host_lockstep;
+  return p;
+}
+
 SupervisorParams MakeSupervisorParams(const StewartConfig& config) {
   SupervisorParams p;
   p.modes = config.modes;

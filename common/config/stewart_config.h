@@ -50,6 +50,7 @@
 #include <string>
 #include <string_view>
 
+#include "common/cueing/cue_generator.h"
 #include "common/cueing/cueing.h"
 #include "common/cueing/washout.h"
 #include "common/plant/mode_machine.h"
@@ -109,9 +110,9 @@ inline constexpr double kMaxCommandDeadline = 0.1;
 // The mode machine's parameters (common/plant/mode_machine.h).
 using ModeConfig = ModeParams;
 
-// paper: the built-in trajectory; demand: host PoseDemands; washout: host VehicleMotion through
-// the classical washout; host: both, the most recently received kind in charge (bumpless).
-enum class CueSource { kPaper, kDemand, kWashout, kHost };
+// [cueing] source (CueSource, common/cueing/cue_generator.h): paper: the built-in trajectory;
+// demand: host PoseDemands; washout: host VehicleMotion through the classical washout; host:
+// both, the most recently received kind in charge (bumpless).
 
 struct CueingConfig {
   CueSource source = CueSource::kPaper;
@@ -239,5 +240,7 @@ SupervisorParams MakeSupervisorParams(const StewartConfig& config);
 
 // The demand follower as the config sets it up (cueing.*, the envelope, the control period).
 DemandFollowerParams MakeDemandFollowerParams(const StewartConfig& config);
+// The cueing service's (the follower's, the washout's, the mode blends', the host timeouts').
+CueGeneratorParams MakeCueGeneratorParams(const StewartConfig& config);
 
 }  // namespace stewart

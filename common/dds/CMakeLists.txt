@@ -1,7 +1,7 @@
 # The only place that includes dds/dds.h directly: RAII wrappers over Cyclone's C API, the
 # topic table with each topic's QoS, and IDL <-> Eigen translation.
 add_library(stewart_dds dds.cc telemetry.cc topics.cc)
-target_link_libraries(stewart_dds PUBLIC stewart_idl stewart_math)
+target_link_libraries(stewart_dds PUBLIC stewart_idl stewart_math stewart_util)
 stewart_set_warnings(stewart_dds)
 # Cyclone's DDS Security plugins (Debian installs them beside libddsc, in libddsc0debian/).
 find_file(STEWART_DDS_SECURITY_AUTH libdds_security_auth.so

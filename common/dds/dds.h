@@ -248,6 +248,11 @@ class Writer {
                       ("create writer for " + topic.name() + participant.context()).c_str())) {}
   // DDS_RETCODE_OK or the error (e.g. DDS_RETCODE_TIMEOUT when reliable history is full).
   [[nodiscard]] dds_return_t Write(const T& sample) { return dds_write(entity_.get(), &sample); }
+  // Waits up to `timeout` until every matched reliable reader has acknowledged what was
+  // written: DDS_RETCODE_OK, or DDS_RETCODE_TIMEOUT.
+  dds_return_t WaitForAcks(std::chrono::nanoseconds timeout) const {
+    return dds_wait_for_acks(entity_.get(), static_cast<dds_duration_t>(timeout.count()));
+  }
   // Readers currently matched.
   uint32_t MatchedReaders() const {
     dds_publication_matched_status_t st{};

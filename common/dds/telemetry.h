@@ -37,6 +37,7 @@
 #include "common/dds/dds.h"
 #include "common/dds/topics.h"
 #include "common/util/durations.h"
+#include "common/util/telemetry_published.h"
 #include "stewart.h"
 
 namespace stewart::dds {
@@ -96,29 +97,9 @@ class PiMutex {
   pthread_mutex_t m_;
 };
 
-// The samples a service published on one topic for one platform: seq 0 .. samples − 1 (every
-// number written on the control topic, whether or not its telemetry copy was sent).
-struct TelemetryPublished {
-  std::string topic;  // the control topic ("stewart_platform_state"), as recordings name it
-  uint32_t platform_id = 0;
-  uint64_t samples = 0;
-};
-
-// `published` as the JSON array of {"topic", "platform_id", "samples"} under the key
-// "telemetry_published" of the object `w` is writing: the services' statistics files, which
-// stewart-telemetry summary reads beside a recording (common/util/json_writer.h's JsonWriter;
-// a template so that common/dds does not depend on it).
-template <typename JsonWriterT>
-void WriteTelemetryPublished(JsonWriterT* w, const std::vector<TelemetryPublished>& published) {
-  w->Key("telemetry_published").BeginArray();
-  for (const auto& p : published) {
-    w->BeginObject().Key("topic").Value(p.topic);
-    w->Key("platform_id").Value(static_cast<long long>(p.platform_id));
-    w->Key("samples").Value(static_cast<long long>(p.samples));
-    w->EndObject();
-  }
-  w->EndArray();
-}
+// What each queue's topic carried (common/util/telemetry_published.h).
+using ::stewart::TelemetryPublished;
+using ::stewart::WriteTelemetryPublished;
 
 class TelemetryQueueBase {
  public:

@@ -66,6 +66,7 @@ void Enter(ModeMachineState* s, PlatformMode mode, const ModeInputs& in, ModeOut
   s->mode = mode;
   s->mode_since = in.t;
   s->local_from = in.pose;
+  s->braked = false;
   out->changed = true;
 }
 
@@ -92,6 +93,12 @@ ModeOutputs StepModeMachine(const ModeParams& p, const ModeInputs& in, ModeMachi
     return out;
   }
   if (in.command_received) s->command_seen = true;
+  // ESTOP/FAULT: once the local law has parked the platform, the brakes hold it until a reset
+  // (a pose read outside the settle band afterwards does not release them).
+  if ((s->mode == PlatformMode::kFault || s->mode == PlatformMode::kEStop) &&
+      in.t - s->mode_since >= p.fallback_duration && Settled(p, in)) {
+    s->braked = true;
+  }
 
   if (in.request == ModeRequest::kEStop && s->mode != PlatformMode::kEStop) {
     s->faults |= kFaultEStop;
@@ -110,6 +117,7 @@ ModeOutputs StepModeMachine(const ModeParams& p, const ModeInputs& in, ModeMachi
     case PlatformMode::kIdle:
       if (in.request == ModeRequest::kEngage && !in.stop) {
         s->command_seen = false;
+        s->engaged_at = in.t;
         Enter(s, PlatformMode::kEngaging, in, &out);
       }
       break;
@@ -137,7 +145,7 @@ ModeOutputs StepModeMachine(const ModeParams& p, const ModeInputs& in, ModeMachi
           s->faults = 0;
           s->local_parking = true;
           Enter(s, PlatformMode::kParking, in, &out);
-        } else if (in.t - s->mode_since >= p.fallback_duration && Settled(p, in)) {
+        } else if (s->braked) {
           s->faults = 0;  // parked on the brakes
           Enter(s, PlatformMode::kIdle, in, &out);
         }
@@ -150,7 +158,8 @@ ModeOutputs StepModeMachine(const ModeParams& p, const ModeInputs& in, ModeMachi
     if (in.command_bad) {
       Fault(s, kFaultBadCommand, in, &out);
     } else if (!s->command_seen) {
-      if (in.t - s->mode_since > p.startup_timeout) Fault(s, kFaultNeverStarted, in, &out);
+      // Timed from the engage: neither ENGAGING -> ENGAGED nor a PARK restarts it.
+      if (in.t - s->engaged_at > p.startup_timeout) Fault(s, kFaultNeverStarted, in, &out);
     } else if (!in.command_fresh) {
       Fault(s, kFaultCommandTimeout, in, &out);
     }
@@ -159,7 +168,6 @@ ModeOutputs StepModeMachine(const ModeParams& p, const ModeInputs& in, ModeMachi
   const PoseReference to_park = BlendReferences(
       StillReference(s->local_from), StillReference(p.park_pose), in.t, s->mode_since,
       s->mode == PlatformMode::kParking ? p.park_duration : p.fallback_duration);
-  const bool parked = in.t - s->mode_since >= p.fallback_duration && Settled(p, in);
   switch (s->mode) {
     case PlatformMode::kPowerUp:
     case PlatformMode::kIdle:
@@ -179,7 +187,7 @@ ModeOutputs StepModeMachine(const ModeParams& p, const ModeInputs& in, ModeMachi
       break;
     case PlatformMode::kFault:
     case PlatformMode::kEStop:
-      if ((s->faults & kBrakeFaults) != 0 || parked) {
+      if ((s->faults & kBrakeFaults) != 0 || s->braked) {
         out.source = ForceSource::kBrakes;  // parked (or no trusted pose): hold on the brakes
       } else {
         out.source = ForceSource::kLocal;

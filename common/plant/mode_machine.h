@@ -63,8 +63,9 @@ ModeRequest MoreUrgent(ModeRequest a, ModeRequest b);
 
 enum class ForceSource { kBrakes, kRemote, kLocal };
 
-// The modes in which the remote controller's commands drive the platform (ENGAGING, ENGAGED,
-// PARKING unless the local law parks it).
+// The modes in which the remote controller's commands may drive the platform: ENGAGING,
+// ENGAGED and PARKING (whether the local law parks it instead is ModeMachineState's
+// local_parking; SafetySupervisor::RemoteInCharge says both).
 bool IsRemoteMode(PlatformMode mode);
 
 struct ModeParams {
@@ -81,9 +82,11 @@ struct ModeParams {
 struct ModeMachineState {
   PlatformMode mode = PlatformMode::kPowerUp;
   std::uint32_t faults = 0;
-  double mode_since = 0.0;                 // s, platform time of the last mode change
-  bool local_parking = false;              // PARKING driven by the local law (reset, stop)
-  bool command_seen = false;               // a command arrived since the last engage
+  double mode_since = 0.0;     // s, platform time of the last mode change
+  bool local_parking = false;  // PARKING driven by the local law (reset, stop)
+  bool command_seen = false;   // a command arrived since the last engage
+  double engaged_at = 0.0;     // s, platform time of the last engage
+  bool braked = false;         // ESTOP/FAULT: parked by the local law, on the brakes until a reset
   Vector6d local_from = Vector6d::Zero();  // where the local law's ramp or hold started
 };
 
@@ -103,7 +106,9 @@ struct ModeInputs {
 struct ModeOutputs {
   ForceSource source = ForceSource::kBrakes;
   PoseReference local_reference;  // for kLocal
-  bool changed = false;           // the mode or the fault bits changed this step
+  // The mode or the fault bits changed this step, or a mode was entered again (a stop taking
+  // a controller's PARKING over onto the local law).
+  bool changed = false;
 };
 
 ModeMachineState InitialModeState(const ModeParams& params);

@@ -262,4 +262,30 @@ void ValidatePlantModel(const PlantModel& model) {
   throw std::invalid_argument("plant: " + os.str());
 }
 
+PlatformSensing::PlatformSensing(const PlatformGeometry& geometry, double dt,
+                                 const Vector6d& initial_pose, const Vector6d& reseed_pose)
+    : geometry_(geometry), dt_(dt), reseed_pose_(reseed_pose) {
+  sensed_.pose = initial_pose;
+  sensed_.valid = true;
+}
+
+PlatformSensing::Change PlatformSensing::Sense(const LegMeasurement& legs) {
+  const Vector6d guess = sensed_.valid ? PredictPose(sensed_, pose_dot_before_, dt_) : reseed_pose_;
+  pose_dot_before_ = sensed_.pose_dot;
+  SensedState s = SensePlatform(geometry_, legs, guess, FkOptions{}, &at_sensed_);
+  Change change = Change::kNone;
+  if (!s.valid) {
+    ++failures_;
+    if (sensed_.valid) change = Change::kLost;
+    s.pose = sensed_.pose;
+    s.pose_dot.setZero();
+  } else if (!sensed_.valid) {
+    change = Change::kRecovered;
+  }
+  sensed_ = s;
+  max_iterations_ = std::max(max_iterations_, s.fk.iterations);
+  max_residual_ = std::max(max_residual_, s.fk.residual);
+  return change;
+}
+
 }  // namespace stewart

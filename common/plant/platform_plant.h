@@ -188,4 +188,33 @@ inline Vector6d PredictPose(const SensedState& previous, const Vector6d& pose_do
   return previous.pose + (0.5 * dt) * (3.0 * previous.pose_dot - pose_dot_before);
 }
 
+// The plant's sensing, one sample per period as a real platform's: FK warm-started from
+// PredictPose of the last two samples, re-seeded from `reseed_pose` after a failure. A failed
+// sample is invalid and keeps the last good pose, with zero rate, for the record.
+class PlatformSensing {
+ public:
+  enum class Change { kNone, kLost, kRecovered };  // FK's success, against the sample before
+
+  // initial_pose: the pose sensed before the first sample (valid).
+  PlatformSensing(const PlatformGeometry& geometry, double dt, const Vector6d& initial_pose,
+                  const Vector6d& reseed_pose);
+  Change Sense(const LegMeasurement& legs);
+
+  const SensedState& state() const { return sensed_; }
+  long long failures() const { return failures_; }
+  int max_iterations() const { return max_iterations_; }
+  double max_residual() const { return max_residual_; }
+
+ private:
+  const PlatformGeometry& geometry_;
+  double dt_;
+  Vector6d reseed_pose_;
+  SensedState sensed_;
+  PoseKinematics at_sensed_;  // IK and J's factors at sensed_, the next FK's chord step
+  Vector6d pose_dot_before_ = Vector6d::Zero();  // sensed_.pose_dot a period before
+  long long failures_ = 0;
+  int max_iterations_ = 0;
+  double max_residual_ = 0.0;
+};
+
 }  // namespace stewart

@@ -7,19 +7,22 @@
 #include <condition_variable>
 #include <mutex>
 #include <optional>
+#include <type_traits>
 
 #include <spdlog/spdlog.h>
 
+#include "common/dds/participant_ids.h"
 #include "common/dds/telemetry.h"
 #include "common/dds/topics.h"
 #include "common/dds/translate.h"
 #include "common/plant/safety_supervisor.h"
+#include "common/plant/stop_sequence.h"
 #include "common/security/identity.h"
 #include "common/service/clock.h"
 #include "common/util/durations.h"
 #include "common/util/json_writer.h"
 #include "services/stewart-plant/actuator_backend.h"
-#include "services/stewart-plant/controller_ids.h"
+#include "services/stewart-plant/safety_events.h"
 #include "services/stewart-plant/udp_drive_backend.h"
 
 namespace stewart {
@@ -28,15 +31,8 @@ namespace {
 using dds::FromIdl6;
 using dds::ToIdl;
 using std::chrono::milliseconds;
+static_assert(std::is_same_v<WriterId, dds::ParticipantId>);
 using std::chrono::nanoseconds;
-
-void SleepUntilMonotonic(int64_t t_ns) {
-  timespec ts{};
-  ts.tv_sec = t_ns / 1000000000;
-  ts.tv_nsec = t_ns % 1000000000;
-  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
-  }
-}
 
 // How long after a stop request the plant waits for the park before it sets the brakes
 // anyway (s beyond modes.park_duration or fallback_duration, whichever is longer).
@@ -57,8 +53,7 @@ class PlantNode {
                       topics_.platform_state_telemetry),
         mode_writer_(participant_, topics_.platform_mode,
                      dds::TopicQos(dds::kPlatformModeTopic, dds::Role::kWriter)),
-        event_writer_(participant_, topics_.safety_event,
-                      dds::TopicQos(dds::kSafetyEventTopic, dds::Role::kWriter)),
+        events_(config, participant_, topics_, &controller_ids_, &cueing_ids_, stats),
         command_reader_(participant_, topics_.actuator_command, CommandReaderQos(),
                         [this] { OnCommand(); }),
         reference_reader_(participant_, topics_.reference,
@@ -94,8 +89,6 @@ class PlantNode {
       backend_ = std::make_unique<SimulatedPlatform>(
           scenario.plant, InitialPose(config), scenario.disturbance, scenario.effects, config.dt);
     }
-    sensed_.pose = InitialPose(config);
-    sensed_.valid = true;
   }
 
   int Run(double wall_duration) {
@@ -130,8 +123,11 @@ class PlantNode {
     stats_->telemetry_published = telemetry_.Published();
     stats_->supervisor = supervisor_.counters();
     stats_->final_mode = ToString(supervisor_.mode().mode);
-    stats_->final_pose = sensed_.pose;
-    stats_->final_pose_dot = sensed_.pose_dot;
+    stats_->final_pose = sensing_.state().pose;
+    stats_->final_pose_dot = sensing_.state().pose_dot;
+    stats_->fk_failures = sensing_.failures();
+    stats_->fk_max_iterations = sensing_.max_iterations();
+    stats_->fk_max_residual = sensing_.max_residual();
     stats_->braked_at_exit = supervisor_.Stopped() || stats_->stop_immediate;
     backend_->Shutdown();
     JsonWriter backend_stats;
@@ -143,58 +139,41 @@ class PlantNode {
   }
 
  private:
-  // The first stop request (signal, end of the run) parks on the local law; a second one, or
-  // the park not done within its time, sets the brakes at once.
-  enum class StopState { kRunning, kParking, kDone };
-
-  StopState UpdateStop(bool end_of_run) {
-    if (stop_state_ == StopState::kRunning && (stop_->stop_requested() || end_of_run)) {
-      stop_state_ = StopState::kParking;
-      stop_started_ = MonotonicNs();
+  // The controlled stop (common/plant/stop_sequence.h): the first request parks on the local
+  // law, a second one or a park past its time sets the brakes at once.
+  StopSequence::State UpdateStop(bool end_of_run) {
+    const double now = NsToSeconds(MonotonicNs());
+    const int requests = stop_->stop_count();
+    if (stop_sequence_.Begin(now, requests, end_of_run)) {
       supervisor_.RequestStop();
       spdlog::info("stopping: parking on the local law, then the brakes ({})",
-                   stop_->stop_requested() ? "signal" : "end of the run");
+                   requests > 0 ? "signal" : "end of the run");
     }
-    if (stop_state_ != StopState::kParking) return stop_state_;
-    const double waited = NsToSeconds(MonotonicNs() - stop_started_);
-    const double allowed =
-        std::max(config_.modes.park_duration, config_.modes.fallback_duration) + kStopMargin;
-    if (supervisor_.Stopped()) {
-      stats_->stop_park_time = waited;
-      stop_state_ = StopState::kDone;
-    } else if (stop_->stop_count() > 1 || waited > allowed) {
+    if (stop_sequence_.BrakeNow(now, requests, supervisor_.Stopped())) {
       spdlog::warn("{}: brakes now",
-                   stop_->stop_count() > 1 ? "second stop request" : "the park took too long");
+                   requests > 1 ? "second stop request" : "the park took too long");
       stats_->stop_immediate = true;
       backend_->Apply(Vector6d::Zero(), true, config_.dt);
-      stop_state_ = StopState::kDone;
     }
-    return stop_state_;
+    if (stop_sequence_.park_time() >= 0.0) stats_->stop_park_time = stop_sequence_.park_time();
+    return stop_sequence_.state();
   }
 
   void RunRealTime(double wall_duration) {
-    const int64_t period_ns = SecondsToNs(config_.dt);
-    const int64_t spin_ns = SecondsToNs(config_.service.spin_margin);
     const int64_t wall_end = wall_duration > 0.0 ? MonotonicNs() + SecondsToNs(wall_duration) : 0;
-    int64_t next_tick = MonotonicNs() + period_ns;
+    PeriodicTicker ticker(SecondsToNs(config_.dt), SecondsToNs(config_.service.spin_margin));
     for (;;) {
       {
         std::lock_guard<std::mutex> lock(mutex_);
-        if (UpdateStop(wall_end != 0 && MonotonicNs() >= wall_end) == StopState::kDone) break;
+        if (UpdateStop(wall_end != 0 && MonotonicNs() >= wall_end) == StopSequence::State::kDone) {
+          break;
+        }
       }
-      const int64_t now = MonotonicNs();
-      if (now > next_tick) {
-        ++stats_->overruns;
-        if (now > next_tick + period_ns) next_tick = now;  // resynchronise after a stall
-      }
-      // Sleep to spin_margin before the tick, then poll the clock: the kernel's wake-up
-      // latency is taken off the tick, at the cost of spin_margin of CPU per period.
-      SleepUntilMonotonic(next_tick - spin_ns);
-      while (spin_ns > 0 && MonotonicNs() < next_tick) {
-      }
+      ticker.Wait();  // spinning the last spin_margin
       std::lock_guard<std::mutex> lock(mutex_);
-      stats_->jitter_us.Add(static_cast<double>(MonotonicNs() - next_tick) * 1e-3);
-      next_tick += period_ns;
+      stats_->jitter_us.Add(static_cast<double>(MonotonicNs() - ticker.tick_ns()) * 1e-3);
+      stats_->overruns = ticker.overruns();
+      ticker.Next();
       TakeCommands();
       Advance();
     }
@@ -215,7 +194,7 @@ class PlantNode {
     std::int64_t last_k = k_;
     int64_t last_progress = MonotonicNs();
     while (k_ < steps) {
-      if (UpdateStop(false) == StopState::kDone) break;
+      if (UpdateStop(false) == StopSequence::State::kDone) break;
       if (!supervisor_.RemoteInCharge()) {
         TakeCommands();
         Advance();
@@ -342,9 +321,10 @@ class PlantNode {
     tick.k = k;
     tick.now = NsToSeconds(MonotonicNs());
     tick.request = TakeRequest();
-    tick.sensing_ok = sensed_.valid;
-    tick.pose = sensed_.pose;
-    tick.pose_dot = sensed_.pose_dot;
+    const SensedState& sensed = sensing_.state();
+    tick.sensing_ok = sensed.valid;
+    tick.pose = sensed.pose;
+    tick.pose_dot = sensed.pose_dot;
     tick.command_timed_out = command_timed_out_;
     tick.drives_ok = backend_->Healthy(nullptr);
     if (tick.drives_ok != drives_ok_) {  // logged on change, and only then the reason formatted
@@ -446,26 +426,13 @@ class PlantNode {
   }
 
   void Sense(std::int64_t k) {
-    const LegMeasurement legs = backend_->ReadLegs();
-    // Warm start from the prediction; after a failure, re-seeded from the parked pose.
-    const Vector6d guess = sensed_.valid ? PredictPose(sensed_, pose_dot_before_, config_.dt)
-                                         : config_.modes.park_pose;
-    pose_dot_before_ = sensed_.pose_dot;
-    SensedState s = SensePlatform(config_.geometry, legs, guess, FkOptions{}, &at_sensed_);
-    if (!s.valid) {
-      ++stats_->fk_failures;
-      if (sensed_.valid) {  // logged once per loss, not every tick
-        spdlog::error("forward kinematics failed at step {}: {}; brakes until a reset", k,
-                      ToString(s.fk.status));
-      }
-      s.pose = sensed_.pose;  // keep the last good pose for the record
-      s.pose_dot.setZero();
-    } else if (!sensed_.valid) {
+    const PlatformSensing::Change change = sensing_.Sense(backend_->ReadLegs());
+    if (change == PlatformSensing::Change::kLost) {  // logged once per loss, not every tick
+      spdlog::error("forward kinematics failed at step {}: {}; brakes until a reset", k,
+                    ToString(sensing_.state().fk.status));
+    } else if (change == PlatformSensing::Change::kRecovered) {
       spdlog::info("forward kinematics recovered at step {} (re-seeded from the parked pose)", k);
     }
-    sensed_ = s;
-    stats_->fk_max_iterations = std::max(stats_->fk_max_iterations, s.fk.iterations);
-    stats_->fk_max_residual = std::max(stats_->fk_max_residual, s.fk.residual);
   }
 
   void Publish(std::int64_t k) {
@@ -474,17 +441,18 @@ class PlantNode {
     msg.seq = static_cast<uint64_t>(k);
     msg.stamp_ns = WallClockNs();
     msg.platform_time = static_cast<double>(k) * config_.dt;
-    ToIdl(sensed_.pose, msg.pose);
-    ToIdl(sensed_.pose_dot, msg.pose_dot);
-    ToIdl(sensed_.legs.length, msg.leg_length);
-    ToIdl(sensed_.legs.rate, msg.leg_rate);
+    const SensedState& sensed = sensing_.state();
+    ToIdl(sensed.pose, msg.pose);
+    ToIdl(sensed.pose_dot, msg.pose_dot);
+    ToIdl(sensed.legs.length, msg.leg_length);
+    ToIdl(sensed.legs.rate, msg.leg_rate);
     ToIdl(applied_, msg.leg_force);
-    msg.fk_iterations = static_cast<uint32_t>(std::max(0, sensed_.fk.iterations));
-    msg.fk_residual = sensed_.fk.residual;
+    msg.fk_iterations = static_cast<uint32_t>(std::max(0, sensed.fk.iterations));
+    msg.fk_residual = sensed.fk.residual;
     msg.mode = static_cast<stewart_msg_PlatformModeKind>(supervisor_.mode().mode);
     msg.fault_bits = supervisor_.mode().faults;
     msg.force_source = static_cast<stewart_msg_ForceSourceKind>(source_);
-    if (const ControllerIds::Entry* c = controller_ids_.Find(applied_controller_)) {
+    if (const dds::ParticipantIds::Entry* c = controller_ids_.Find(applied_controller_)) {
       msg.controller_guid[0] = c->participant_halves[0];
       msg.controller_guid[1] = c->participant_halves[1];
     }
@@ -508,91 +476,7 @@ class PlantNode {
     published_faults_ = m.faults;
   }
 
-  // The GUID (hex, and as halves) that names writer `w` of event `e`: controllers by their
-  // command writer (controller_ids_), the cueing by its reference writer (cueing_ids_).
-  std::string EventGuid(const SupervisorEvent& e, std::uint64_t halves[2]) const {
-    const bool reference = e.kind == SupervisorEvent::Kind::kReferenceRefused ||
-                           (e.kind == SupervisorEvent::Kind::kBound && e.state_seq == 1);
-    const ControllerIds::Entry* c =
-        reference ? cueing_ids_.Find(e.writer) : controller_ids_.Find(e.writer);
-    halves[0] = c != nullptr ? c->writer_halves[0] : 0;
-    halves[1] = c != nullptr ? c->writer_halves[1] : 0;
-    return c != nullptr ? c->writer_hex : "?";
-  }
-
-  // Publishes the supervisor's events (refusals at most every 10 ms per kind, reason and
-  // writer, with the running count) and logs the first of each.
-  void DrainEvents() {
-    if (supervisor_.events() == 0) return;  // the common case: no clock read, nothing to do
-    const int64_t now = MonotonicNs();
-    for (int i = 0; i < supervisor_.events(); ++i) {
-      const SupervisorEvent& e = supervisor_.event(i);
-      const bool refusal = e.kind == SupervisorEvent::Kind::kCommandRefused ||
-                           e.kind == SupervisorEvent::Kind::kReferenceRefused;
-      EventKey* key = nullptr;
-      if (refusal) {
-        key = FindEventKey(e);
-        if (key->last_ns != 0 && now - key->last_ns < 10'000'000) continue;
-        if (key->last_ns == 0) {
-          std::uint64_t halves[2];
-          key->guid = EventGuid(e, halves);
-          spdlog::warn("{} from writer {} refused: {} (state_seq {})",
-                       e.kind == SupervisorEvent::Kind::kCommandRefused ? "command" : "reference",
-                       key->guid, ToString(static_cast<Refusal>(e.reason)), e.state_seq);
-          if (static_cast<Refusal>(e.reason) == Refusal::kForeignWriter) {
-            stats_->foreign_writers.push_back(key->guid);
-          }
-        }
-        key->last_ns = now;
-      } else if (e.kind == SupervisorEvent::Kind::kEngageRefused ||
-                 e.kind == SupervisorEvent::Kind::kResetRefused) {
-        spdlog::warn("{} refused: {}",
-                     e.kind == SupervisorEvent::Kind::kEngageRefused ? "engage" : "reset",
-                     ToString(static_cast<RequestRefusal>(e.reason)));
-      } else if (e.kind == SupervisorEvent::Kind::kBound) {
-        std::uint64_t halves[2];
-        spdlog::info("bound {} {}", e.state_seq == 0 ? "controller" : "cueing",
-                     EventGuid(e, halves));
-        const std::uint64_t wanted = 1 + config_.service.standby_controllers;
-        if (e.state_seq == 1 && e.count < wanted) {
-          spdlog::warn(
-              "engaged with {} of {} controllers: no hot standby qualified, a stalled "
-              "controller now faults the platform",
-              e.count, wanted);
-        }
-      } else {
-        spdlog::info("controller and cueing unbound (idle)");
-      }
-      stewart_msg_SafetyEvent msg{};
-      msg.platform_id = config_.service.platform_id;
-      msg.seq = event_seq_++;
-      msg.stamp_ns = WallClockNs();
-      msg.platform_time = static_cast<double>(k_) * config_.dt;
-      msg.kind = static_cast<stewart_msg_SafetyEventKind>(e.kind);
-      msg.reason = e.reason;
-      EventGuid(e, msg.writer_guid);
-      msg.state_seq = e.state_seq;
-      msg.count = e.count;
-      if (event_writer_.Write(msg) != DDS_RETCODE_OK) ++stats_->events_unwritten;
-    }
-    supervisor_.ClearEvents();
-  }
-
-  struct EventKey {
-    SupervisorEvent::Kind kind;
-    std::uint8_t reason;
-    WriterId writer;
-    int64_t last_ns;
-    std::string guid;
-  };
-  EventKey* FindEventKey(const SupervisorEvent& e) {
-    for (EventKey& k : event_keys_) {
-      if (k.kind == e.kind && k.reason == e.reason && k.writer == e.writer) return &k;
-    }
-    if (event_keys_.size() >= 64) event_keys_.erase(event_keys_.begin());
-    event_keys_.push_back(EventKey{e.kind, e.reason, e.writer, 0, {}});
-    return &event_keys_.back();
-  }
+  void DrainEvents() { events_.Drain(&supervisor_, static_cast<double>(k_) * config_.dt); }
 
   void OnModeChange(PlatformMode before, double t, std::int64_t step, double command_age) {
     const ModeMachineState& m = supervisor_.mode();
@@ -626,24 +510,23 @@ class PlantNode {
   dds::TelemetryPublisher telemetry_;  // before the readers whose listeners push to it
   dds::TelemetryWriter<stewart_msg_PlatformState> state_writer_;
   dds::Writer<stewart_msg_PlatformMode> mode_writer_;
-  dds::Writer<stewart_msg_SafetyEvent> event_writer_;
+  SafetyEventPublisher events_;  // names writers from the tables below (pointers only)
   dds::Reader<stewart_msg_ActuatorCommand> command_reader_;
   dds::Reader<stewart_msg_Reference> reference_reader_;
   dds::Reader<stewart_msg_ModeRequest> request_reader_;
   std::optional<dds::Reader<stewart_msg_ControllerStatus>> status_reader_;  // hot standby only
-  ControllerIds controller_ids_;
+  dds::ParticipantIds controller_ids_;
   // The cueings, by participant like the controllers: a cueing re-discovered after its lease
   // expired (a network outage, a paused machine) comes back under a new DDS handle, and stays
   // the bound cueing.
-  ControllerIds cueing_ids_;
+  dds::ParticipantIds cueing_ids_;
   dds::GuardCondition guard_;
   dds::WaitSet waitset_;
   StopWake stop_wake_;  // after guard_: removed before it is destroyed
 
   std::unique_ptr<ActuatorBackend> backend_;
-  SensedState sensed_;
-  PoseKinematics at_sensed_;  // IK and J's factors at sensed_, the next FK's chord step
-  Vector6d pose_dot_before_ = Vector6d::Zero();  // sensed_.pose_dot a period before
+  PlatformSensing sensing_{config_.geometry, config_.dt, InitialPose(config_),
+                           config_.modes.park_pose};
   Vector6d applied_ = Vector6d::Zero();
   AppliedSource source_ = AppliedSource::kBrakes;
   WriterId applied_controller_ = 0;  // whose command source_ == kController applied
@@ -651,14 +534,13 @@ class PlantNode {
   bool command_timed_out_ = false;
   bool drives_ok_ = true;
   int64_t published_ns_ = 0;  // when the newest state was written
-  StopState stop_state_ = StopState::kRunning;
-  int64_t stop_started_ = 0;
+  // Parked within the longer of the two ramps, with a margin, or the brakes anyway.
+  StopSequence stop_sequence_{
+      std::max(config_.modes.park_duration, config_.modes.fallback_duration) + kStopMargin};
   std::int64_t command_rx_step_ = 0;
   double previous_tick_command_age_ = -1.0;  // s, the newest accepted command's age last tick
   std::uint64_t logged_stalls_ = 0;          // the supervisor's plant_stalls last logged
   uint64_t mode_seq_ = 0;
-  uint64_t event_seq_ = 0;
-  std::vector<EventKey> event_keys_;
   PlatformMode published_mode_ = PlatformMode::kPowerUp;
   uint32_t published_faults_ = 0;
 };
@@ -678,85 +560,6 @@ int RunPlant(const StewartConfig& config, StopSignal* stop, double wall_duration
   }
   PlantNode node(config, stop, stats);
   return node.Run(wall_duration);
-}
-
-std::string FormatPlantStatsJson(const PlantRunStats& s) {
-  JsonWriter w;
-  w.BeginObject();
-  w.Key("steps").Value(static_cast<long long>(s.steps));
-  w.Key("platform_time").Value(s.platform_time);
-  w.Key("loop_wall_time").Value(s.loop_wall_time);
-  w.Key("steps_per_second")
-      .Value(s.loop_wall_time > 0 ? static_cast<double>(s.steps) / s.loop_wall_time : 0.0);
-  w.Key("overruns").Value(static_cast<long long>(s.overruns));
-  w.Key("jitter_us").BeginObject();
-  w.Key("p50").Value(s.jitter_us.Quantile(0.50));
-  w.Key("p99").Value(s.jitter_us.Quantile(0.99));
-  w.Key("max").Value(s.jitter_us.max());
-  w.Key("ticks").Value(static_cast<long long>(s.jitter_us.count()));
-  w.EndObject();
-  w.Key("state_to_apply_us").BeginObject();
-  w.Key("p50").Value(s.state_to_apply_us.Quantile(0.50));
-  w.Key("p99").Value(s.state_to_apply_us.Quantile(0.99));
-  w.Key("max").Value(s.state_to_apply_us.max());
-  w.Key("count").Value(static_cast<long long>(s.state_to_apply_us.count()));
-  w.EndObject();
-  w.Key("dds_missed_deadlines").Value(static_cast<long long>(s.dds_missed_deadlines));
-  w.Key("telemetry_dropped").Value(static_cast<long long>(s.telemetry_dropped));
-  dds::WriteTelemetryPublished(&w, s.telemetry_published);
-  w.Key("lockstep_retries").Value(static_cast<long long>(s.lockstep_retries));
-  w.Key("commands").Value(static_cast<long long>(s.commands));
-  w.Key("fault_bits").Value(static_cast<long long>(s.faults));
-  w.Key("fault_detect_latency").Value(s.fault_detect_latency);
-  w.Key("fault_detect_ticks").Value(s.fault_detect_ticks);
-  w.Key("fault_previous_tick_age").Value(s.fault_previous_tick_age);
-  w.Key("peak_applied_force").Value(s.peak_applied_force);
-  w.Key("nonfinite_forces").Value(static_cast<long long>(s.supervisor.nonfinite_forces));
-  w.Key("ride_through_ticks").Value(static_cast<long long>(s.supervisor.ride_through_ticks));
-  w.Key("controller_handovers").Value(static_cast<long long>(s.supervisor.controller_handovers));
-  w.Key("duplicate_answers").Value(static_cast<long long>(s.supervisor.duplicate_answers));
-  w.Key("plant_stalls").Value(static_cast<long long>(s.supervisor.plant_stalls));
-  w.Key("longest_plant_stall").Value(s.supervisor.longest_plant_stall);
-  auto by_reason = [&](const char* key, const auto& counts) {
-    w.Key(key).BeginObject();
-    for (int i = 0; i < static_cast<int>(Refusal::kCount); ++i) {
-      w.Key(ToString(static_cast<Refusal>(i)))
-          .Value(static_cast<long long>(counts[static_cast<size_t>(i)]));
-    }
-    w.EndObject();
-  };
-  by_reason("refused_commands", s.supervisor.commands_refused);
-  by_reason("refused_references", s.supervisor.references_refused);
-  w.Key("engage_refused").Value(static_cast<long long>(s.supervisor.engage_refused));
-  w.Key("reset_refused").Value(static_cast<long long>(s.supervisor.reset_refused));
-  w.Key("engaged_without_standby")
-      .Value(static_cast<long long>(s.supervisor.engaged_without_standby));
-  w.Key("foreign_writers").BeginArray();
-  for (const auto& g : s.foreign_writers) w.Value(g);
-  w.EndArray();
-  w.Key("events_unwritten").Value(static_cast<long long>(s.events_unwritten));
-  w.Key("states_unwritten").Value(static_cast<long long>(s.states_unwritten));
-  w.Key("fk_failures").Value(static_cast<long long>(s.fk_failures));
-  w.Key("fk_max_iterations").Value(s.fk_max_iterations);
-  w.Key("fk_max_residual").Value(s.fk_max_residual);
-  w.Key("final_mode").Value(s.final_mode);
-  w.Key("final_pose").BeginArray();
-  for (int i = 0; i < 6; ++i) w.Value(s.final_pose[i]);
-  w.EndArray();
-  w.Key("final_pose_dot").BeginArray();
-  for (int i = 0; i < 6; ++i) w.Value(s.final_pose_dot[i]);
-  w.EndArray();
-  w.Key("braked_at_exit").Value(s.braked_at_exit);
-  w.Key("stop_park_time").Value(s.stop_park_time);
-  w.Key("stop_immediate").Value(s.stop_immediate);
-  w.Key("mode_changes").BeginArray();
-  for (const auto& [t, m] : s.mode_changes) {
-    w.BeginObject().Key("t").Value(t).Key("mode").Value(m).EndObject();
-  }
-  w.EndArray();
-  w.Key("actuators").Raw(s.backend_json.empty() ? "{}" : s.backend_json);
-  w.EndObject();
-  return w.str();
 }
 
 }  // namespace stewart

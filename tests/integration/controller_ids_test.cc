@@ -1,9 +1,9 @@
-// The plant's controller ids (services/stewart-plant/controller_ids.h) over DDS on loopback
+// The plant's controller ids (common/dds/participant_ids.h) over DDS on loopback
 // (domain 114): controllers that come and go get fresh ids for as long as the plant runs, and a
 // table full of controllers still on the domain refuses the newcomer (id 0) rather than reuse
 // an id a binding may still hold.
 
-#include "services/stewart-plant/controller_ids.h"
+#include "common/dds/participant_ids.h"
 
 #include <chrono>
 #include <memory>
@@ -56,14 +56,14 @@ class ControllerIdsTest : public ::testing::Test {
   dds::Reader<stewart_msg_ActuatorCommand> reader_{
       plant_, topics_.actuator_command,
       dds::TopicQos(dds::kActuatorCommandTopic, dds::Role::kControl)};
-  ControllerIds ids_;
+  dds::ParticipantIds ids_;
   std::set<dds_instance_handle_t> seen_;
   dds_instance_handle_t last_ = 0;
 
   void SetUp() override { ids_.Watch(reader_.get()); }
 
   // Starts a controller and returns the id the plant gives its command writer.
-  WriterId Arrive(std::vector<std::unique_ptr<FakeController>>* live) {
+  dds::ParticipantId Arrive(std::vector<std::unique_ptr<FakeController>>* live) {
     live->push_back(std::make_unique<FakeController>());
     const dds_instance_handle_t h = NewWriter(reader_, seen_);
     EXPECT_NE(h, 0u);
@@ -75,19 +75,19 @@ class ControllerIdsTest : public ::testing::Test {
 
 // Forty controllers, one after another (restarts): every one identified, never an id twice.
 TEST_F(ControllerIdsTest, RestartedControllersGetFreshIdsPastTheTableSize) {
-  std::set<WriterId> given;
+  std::set<dds::ParticipantId> given;
   for (int i = 0; i < 40; ++i) {
     std::vector<std::unique_ptr<FakeController>> live;
-    const WriterId id = Arrive(&live);
+    const dds::ParticipantId id = Arrive(&live);
     ASSERT_NE(id, 0u) << "controller " << i;
     EXPECT_TRUE(given.insert(id).second) << "id " << id << " given twice";
-    const ControllerIds::Entry* e = ids_.Find(id);
+    const dds::ParticipantIds::Entry* e = ids_.Find(id);
     ASSERT_NE(e, nullptr);
     EXPECT_TRUE(e->command_writer);
     EXPECT_EQ(e->writer_hex, reader_.WriterGuid(last_));
     live.clear();
     WaitForMatched(reader_, 0);
-    EXPECT_LE(ids_.size(), ControllerIds::kMaxParticipants);
+    EXPECT_LE(ids_.size(), dds::ParticipantIds::kMaxParticipants);
   }
 }
 
@@ -95,22 +95,22 @@ TEST_F(ControllerIdsTest, RestartedControllersGetFreshIdsPastTheTableSize) {
 // and once one of the sixteen leaves, a newcomer is identified again.
 TEST_F(ControllerIdsTest, AFullTableOfLiveControllersRefusesTheNewcomer) {
   std::vector<std::unique_ptr<FakeController>> live;
-  std::set<WriterId> given;
-  for (std::size_t i = 0; i < ControllerIds::kMaxParticipants; ++i) {
-    const WriterId id = Arrive(&live);
+  std::set<dds::ParticipantId> given;
+  for (std::size_t i = 0; i < dds::ParticipantIds::kMaxParticipants; ++i) {
+    const dds::ParticipantId id = Arrive(&live);
     ASSERT_NE(id, 0u);
     given.insert(id);
   }
-  EXPECT_EQ(given.size(), ControllerIds::kMaxParticipants);
+  EXPECT_EQ(given.size(), dds::ParticipantIds::kMaxParticipants);
   EXPECT_EQ(Arrive(&live), 0u);
   // The ids already given stay as they were.
-  for (const WriterId id : given) EXPECT_NE(ids_.Find(id), nullptr);
+  for (const dds::ParticipantId id : given) EXPECT_NE(ids_.Find(id), nullptr);
   live.erase(live.begin());  // the first controller leaves
   WaitForMatched(reader_, static_cast<uint32_t>(live.size()));
-  const WriterId id = Arrive(&live);
+  const dds::ParticipantId id = Arrive(&live);
   EXPECT_NE(id, 0u);
   EXPECT_FALSE(given.contains(id));
-  EXPECT_EQ(ids_.size(), ControllerIds::kMaxParticipants);
+  EXPECT_EQ(ids_.size(), dds::ParticipantIds::kMaxParticipants);
 }
 
 }  // namespace

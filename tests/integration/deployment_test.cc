@@ -296,7 +296,17 @@ TEST(DeploymentTest, HostSwitchesFromDemandsToWashoutWithoutAJumpAndFadesWhenLos
   EXPECT_GT(f["samples"].number(), 3000);
   EXPECT_GT(f["axes"]["f_z"]["aircraft_rms"].number(), 0.3);
   EXPECT_GT(f["axes"]["f_z"]["felt_rms"].number(), 0.01);
-  EXPECT_GT(f["axes"]["f_x"]["correlation"].number(), -1.0);
+  // Every axis's comparison is one: correlations in [-1, 1] (not NaN, which a constant felt
+  // series would give without the tool's guard), the best of the delays searched (0 .. 0.5 s,
+  // FidelityParams' default) no worse than the undelayed one.
+  for (const char* axis : {"f_x", "f_y", "f_z", "p", "q", "r"}) {
+    const double c = f["axes"][axis]["correlation"].number();
+    const double best = f["axes"][axis]["best_correlation"].number();
+    const double delay = f["axes"][axis]["delay"].number();
+    EXPECT_TRUE(c >= -1.0 && c <= 1.0) << axis << " " << c;
+    EXPECT_TRUE(best >= c - 1e-12 && best <= 1.0) << axis << " " << best << " vs " << c;
+    EXPECT_TRUE(delay >= 0.0 && delay <= 0.5) << axis << " " << delay;
+  }
 }
 
 }  // namespace

@@ -29,6 +29,7 @@ target_compile_definitions(idl_proto_test PRIVATE STEWART_SOURCE_DIR="${PROJECT_
 stewart_unit_test(mode_machine_test LIBS stewart_plant)
 stewart_unit_test(safety_supervisor_test LIBS stewart_plant)
 stewart_unit_test(cueing_test LIBS stewart_cueing)
+stewart_unit_test(cue_generator_test LIBS stewart_cueing stewart_config)
 stewart_unit_test(latency_histogram_test LIBS stewart_util)
 stewart_unit_test(writer_binding_test LIBS stewart_util)
 stewart_unit_test(watcher_clock_test LIBS stewart_util)

@@ -1,5 +1,6 @@
 #include "common/dynamics/task_space_dynamics.h"
 
+#include <cmath>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -23,6 +24,27 @@ TaskSpaceDynamics At(const RigidBodyInertia& b, const Vector6d& P, const Vector6
   TaskSpaceDynamics d;
   CalcTaskSpaceDynamics(b, P, Pd, &d);
   return d;
+}
+
+// A random platform and payload that ValidateInertia accepts: 500..3000 kg, the principal
+// moments of a solid box with half-sides 0.2..1.5 m (so Ixx ≠ Iyy ≠ Izz, and the triangle
+// inequality holds by construction), in one case in eight a thin plate whose thin axis is
+// random, on the triangle inequality's edge (I_k = I_i + I_j exactly, which is still valid),
+// and gravity 0..15 m/s². RigidBodyInertia holds principal moments only: there is no
+// off-diagonal term to draw.
+RigidBodyInertia RandomInertia(std::mt19937& rng) {
+  std::uniform_real_distribution<double> mass(500.0, 3000.0), half(0.2, 1.5), g(0.0, 15.0);
+  RigidBodyInertia b;
+  b.mass = mass(rng);
+  const double a2 = std::pow(half(rng), 2), b2 = std::pow(half(rng), 2),
+               c2 = std::pow(half(rng), 2);
+  b.inertia_P = b.mass / 3.0 * Eigen::Vector3d(b2 + c2, a2 + c2, a2 + b2);
+  if (std::uniform_int_distribution<int>(0, 7)(rng) == 0) {
+    const int k = std::uniform_int_distribution<int>(0, 2)(rng);
+    b.inertia_P[k] = b.inertia_P[(k + 1) % 3] + b.inertia_P[(k + 2) % 3];
+  }
+  b.gravity = g(rng);
+  return b;
 }
 
 TEST(DynamicsTest, MassMatrixIsSymmetricPositiveDefinite) {
@@ -77,6 +99,41 @@ TEST(DynamicsTest, CoriolisMatchesLagrangeEquations) {
 TEST(DynamicsTest, GravityActsOnHeaveOnly) {
   const Vector6d G = At(Asymmetric(), Vector6d::Constant(0.3), Vector6d::Zero()).G;
   EXPECT_EQ(G, (Vector6d() << 0, 0, 200.0 * 9.81, 0, 0, 0).finished());
+}
+
+// The controller's hot path CalcInverseDynamics (no 6×6 matrices: I ⊙ ω̇_b and ω_b × I·ω_b in
+// body axes) must equal M(P)·a + C(P,Ṗ)·Ṗ + G(P) as CalcTaskSpaceDynamics forms them (Eᵀ·I_b·E,
+// Eᵀ·I_b·Ė − Eᵀ·[(I_b·ω_b)×]·E), for random bodies, poses, rates and accelerations. The two are
+// written separately, so a sign slip (ω × Iω against [(Iω)×]), a transpose, a dropped term, gravity
+// on the wrong axis or the inertia's components mixed up (invisible with Ixx = Iyy) in either one
+// fails here; hence asymmetric bodies, large rates (C·Ṗ comparable to M·a) and, in some cases, a
+// zero rate or acceleration so that each term is also checked on its own. Not caught: an error in
+// E or Ė, which both use (MdotMinusTwoCIsSkewSymmetric and CoriolisMatchesLagrangeEquations are
+// the checks of those).
+TEST(DynamicsTest, InverseDynamicsEqualsTheTaskSpaceModel) {
+  std::mt19937 rng(35);
+  const double rate_scales[] = {0.1, 1.0, 2.0, 6.0};
+  const double acc_scales[] = {0.5, 5.0, 20.0};
+  for (int n = 0; n < 20000; ++n) {
+    const RigidBodyInertia b = RandomInertia(rng);
+    ASSERT_NO_THROW(ValidateInertia(b)) << "case " << n << ": I = " << b.inertia_P.transpose();
+    const Vector6d P = testing::RandomPose(rng, 0.55, 0.3, 0.2, 1.0);
+    Vector6d Pd = testing::RandomVector(rng, rate_scales[n % 4]);
+    Vector6d a = testing::RandomVector(rng, acc_scales[n % 3]);
+    if (n % 7 == 0) Pd.setZero();  // M·a + G only
+    if (n % 11 == 0) a.setZero();  // C·Ṗ + G only
+    const TaskSpaceDynamics d = At(b, P, Pd);
+    const Vector6d Ma = d.M * a;
+    const Vector6d CPd = d.C * Pd;
+    const Vector6d expected = Ma + CPd + d.G;
+    const Vector6d q = CalcInverseDynamics(b, EulerTrig::Of(AnglesOf(P)), Pd, a);
+    const double tolerance = 1e-9 * (Ma.norm() + CPd.norm() + d.G.norm() + 1.0);
+    ASSERT_LT((q - expected).norm(), tolerance)
+        << "case " << n << "\n  m = " << b.mass << " kg, I = [" << b.inertia_P.transpose()
+        << "] kg·m², g = " << b.gravity << "\n  P = [" << P.transpose() << "]\n  Pd = ["
+        << Pd.transpose() << "]\n  a = [" << a.transpose() << "]\n  inverse dynamics = ["
+        << q.transpose() << "]\n  M·a + C·Pd + G = [" << expected.transpose() << "]";
+  }
 }
 
 // The paper's M44 = Ix·Cβ²Cγ² + Ix·Cβ²Sγ² + Iy·Sβ² repeats I_x and depends on pitch. For

@@ -117,6 +117,50 @@ TEST(PlantTest, SensingRecoversPoseAndRate) {
   }
 }
 
+// The plant's sensing loop on a smooth trajectory with leg readings that sometimes cannot be
+// a pose: a bad sample is invalid, keeps the last good pose with zero rate, is counted and
+// reported once per loss; the next good sample recovers (re-seeded from the parked pose).
+TEST(PlantTest, TheSensingLoopReportsEachLossOnceAndRecovers) {
+  const PlantModel m = Model();
+  const double dt = 0.001;
+  const Vector6d park = m.geometry.neutral_pose;
+  PlatformSensing sensing(m.geometry, dt, park, park);
+  std::mt19937 rng(44);
+  std::uniform_int_distribution<int> pick(0, 9);
+  int losses = 0, recoveries = 0, bad = 0;
+  Vector6d last_good = park;
+  for (int k = 0; k < 3000; ++k) {
+    PlantState x;
+    x.pose = park;
+    x.pose[0] = 0.05 * std::sin(k * dt * 3.0);
+    x.pose[3] = 0.04 * std::sin(k * dt * 2.0);
+    x.pose_dot[0] = 0.15 * std::cos(k * dt * 3.0);
+    x.pose_dot[3] = 0.08 * std::cos(k * dt * 2.0);
+    LegMeasurement legs = MeasureLegs(m.geometry, x);
+    const bool corrupt = k > 100 && pick(rng) == 0;
+    if (corrupt) legs.length[k % 6] = 1e3;  // no pose has such a leg
+    const PlatformSensing::Change c = sensing.Sense(legs);
+    const SensedState& s = sensing.state();
+    if (corrupt) {
+      ++bad;
+      ASSERT_FALSE(s.valid) << k;
+      EXPECT_EQ(s.pose, last_good) << k;
+      EXPECT_EQ(s.pose_dot, Vector6d::Zero()) << k;
+    } else {
+      ASSERT_TRUE(s.valid) << k;
+      EXPECT_LT((s.pose - x.pose).cwiseAbs().maxCoeff(), 1e-9) << k;
+      last_good = s.pose;
+    }
+    losses += c == PlatformSensing::Change::kLost;
+    recoveries += c == PlatformSensing::Change::kRecovered;
+  }
+  EXPECT_EQ(sensing.failures(), bad);
+  EXPECT_GT(losses, 50);
+  EXPECT_LT(losses, bad);  // runs of bad samples are one loss each
+  EXPECT_EQ(recoveries, losses);
+  EXPECT_GT(sensing.max_iterations(), 0);
+}
+
 // Adams-Bashforth 2 integrates a linear pose rate exactly: quadratic motion is predicted to
 // rounding.
 TEST(PlantTest, ThePredictionIsExactForConstantAcceleration) {

@@ -1,4 +1,6 @@
 #include "common/plant/safety_supervisor.h"
+#include "common/plant/event_throttle.h"
+#include "common/plant/stop_sequence.h"
 
 #include <cmath>
 #include <limits>
@@ -884,6 +886,64 @@ TEST(SafetySupervisorTest, ADriveResetIsRefusedWhenTheLegsDoNotComeToRestWithinR
   out = h.Step(ModeRequest::kReset);
   EXPECT_EQ(h.sup().mode().mode, PlatformMode::kParking);
   EXPECT_EQ(h.sup().counters().reset_refused, 1u);
+}
+
+// The plant's controlled stop: one begin, done once parked (its time measured from the first
+// request); a second request or a park past its time sets the brakes at once, once.
+TEST(StopSequenceTest, ParksThenBrakesOnASecondRequestOrATimeout) {
+  StopSequence parked(5.0);
+  EXPECT_FALSE(parked.Begin(1.0, 0, false));  // no request: running
+  EXPECT_EQ(parked.state(), StopSequence::State::kRunning);
+  EXPECT_FALSE(parked.BrakeNow(1.0, 0, true));  // not stopping: nothing to brake
+  EXPECT_TRUE(parked.Begin(2.0, 1, false));
+  EXPECT_FALSE(parked.Begin(2.1, 1, false));  // once
+  EXPECT_FALSE(parked.BrakeNow(3.0, 1, false));
+  EXPECT_FALSE(parked.BrakeNow(4.5, 1, true));
+  EXPECT_EQ(parked.state(), StopSequence::State::kDone);
+  EXPECT_DOUBLE_EQ(parked.park_time(), 2.5);
+  EXPECT_FALSE(parked.immediate());
+
+  StopSequence second(5.0);
+  EXPECT_TRUE(second.Begin(0.0, 0, true));  // the end of a run
+  EXPECT_TRUE(second.BrakeNow(0.5, 2, false));
+  EXPECT_TRUE(second.immediate());
+  EXPECT_EQ(second.park_time(), -1.0);
+  EXPECT_FALSE(second.BrakeNow(0.6, 3, false));  // done: the brakes are set once
+
+  StopSequence slow(5.0);
+  ASSERT_TRUE(slow.Begin(10.0, 1, false));
+  EXPECT_FALSE(slow.BrakeNow(15.0, 1, false));  // exactly the time allowed
+  EXPECT_TRUE(slow.BrakeNow(15.001, 1, false));
+  EXPECT_EQ(slow.state(), StopSequence::State::kDone);
+}
+
+// Refusals from a flood: per (kind, reason, writer) at most one published per interval, the
+// first flagged for the log; a flood of 1000 writers keeps 64 keys, each new one published.
+TEST(EventThrottleTest, PublishesEachKeyAtMostOncePerInterval) {
+  EventThrottle throttle(10'000'000);
+  SupervisorEvent e;
+  e.kind = SupervisorEvent::Kind::kCommandRefused;
+  e.reason = 3;
+  e.writer = 7;
+  int published = 0, first = 0;
+  for (std::int64_t t = 0; t < 100'000'000; t += 1'000'000) {  // 100 ms, one per ms
+    const EventThrottle::Verdict v = throttle.Admit(e, 1'000'000'000 + t);
+    published += v.publish;
+    first += v.first;
+  }
+  EXPECT_EQ(published, 10);
+  EXPECT_EQ(first, 1);
+  SupervisorEvent other = e;
+  other.reason = 4;  // another key: its own first
+  EXPECT_TRUE(throttle.Admit(other, 1'050'000'000).first);
+  for (WriterId w = 100; w < 1100; ++w) {
+    SupervisorEvent f = e;
+    f.writer = w;
+    const EventThrottle::Verdict v = throttle.Admit(f, 2'000'000'000);
+    EXPECT_TRUE(v.publish && v.first) << w;
+  }
+  // e's key was pushed out long ago: it is new again.
+  EXPECT_TRUE(throttle.Admit(e, 2'000'000'001).first);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 #pragma once
 
-// The controllers the plant hears, known by their DDS participant: a controller's command
+// The writers the plant hears, known by their DDS participant (ParticipantIds; the plant's
+// controllers and its cueings): a controller's command
 // writer and its status writer share one id, so that a hot standby that qualifies by its
 // ControllerStatus answers (its commands reach the plant only once it owns the topic) is bound
 // as the controller whose commands later arrive. Ids count up from 1 in the order the
@@ -22,16 +23,18 @@
 #include <vector>
 
 #include "common/dds/dds.h"
-#include "common/plant/safety_supervisor.h"
 
-namespace stewart {
+namespace stewart::dds {
 
-class ControllerIds {
+// A participant's id: the safety supervisor's ParticipantId (common/plant/safety_supervisor.h).
+using ParticipantId = std::uint64_t;
+
+class ParticipantIds {
  public:
   static constexpr std::size_t kMaxParticipants = 16;
 
   struct Entry {
-    WriterId id = 0;
+    ParticipantId id = 0;
     dds_guid_t participant{};
     std::uint64_t participant_halves[2] = {0, 0};  // PlatformState.controller_guid
     std::string writer_hex;                        // its command writer (or first writer) GUID
@@ -44,12 +47,12 @@ class ControllerIds {
   void Watch(dds_entity_t reader) { watched_.push_back(reader); }
 
   // The id of writer `handle` matched by `reader`; `command` when reader reads commands.
-  WriterId Of(dds_entity_t reader, dds_instance_handle_t handle, bool command) {
+  ParticipantId Of(dds_entity_t reader, dds_instance_handle_t handle, bool command) {
     for (const auto& [h, id] : handles_) {
       if (h == handle) return id;
     }
     dds_guid_t writer{}, participant{};
-    if (!dds::MatchedWriterGuids(reader, handle, &writer, &participant)) return 0;
+    if (!MatchedWriterGuids(reader, handle, &writer, &participant)) return 0;
     Entry* e = FindParticipant(participant);
     if (e == nullptr) {
       if (entries_.size() >= kMaxParticipants) DropDeparted();
@@ -57,13 +60,13 @@ class ControllerIds {
       Entry fresh;
       fresh.id = next_id_++;
       fresh.participant = participant;
-      dds::GuidHalves(participant, fresh.participant_halves);
+      GuidHalves(participant, fresh.participant_halves);
       entries_.push_back(fresh);
       e = &entries_.back();
     }
     if (!e->command_writer) {  // the command writer's GUID names it in events and reports
-      e->writer_hex = dds::GuidHex(writer);
-      dds::GuidHalves(writer, e->writer_halves);
+      e->writer_hex = GuidHex(writer);
+      GuidHalves(writer, e->writer_halves);
       e->command_writer = command;
     }
     if (handles_.size() >= 64) handles_.clear();  // re-looked up as they come
@@ -72,7 +75,7 @@ class ControllerIds {
   }
 
   // The entry of `id`, nullptr for 0 or an id not (or no longer) held.
-  const Entry* Find(WriterId id) const {
+  const Entry* Find(ParticipantId id) const {
     for (const Entry& e : entries_) {
       if (e.id == id && id != 0) return &e;
     }
@@ -99,8 +102,8 @@ class ControllerIds {
       const dds_return_t n = dds_get_matched_publications(reader, handles.data(), handles.size());
       for (dds_return_t i = 0; i < std::min<dds_return_t>(n, count); ++i) {
         dds_guid_t writer{}, participant{};
-        if (dds::MatchedWriterGuids(reader, handles[static_cast<std::size_t>(i)], &writer,
-                                    &participant)) {
+        if (MatchedWriterGuids(reader, handles[static_cast<std::size_t>(i)], &writer,
+                               &participant)) {
           present.push_back(participant);
         }
       }
@@ -118,9 +121,9 @@ class ControllerIds {
   }
 
   std::vector<Entry> entries_;
-  std::vector<std::pair<dds_instance_handle_t, WriterId>> handles_;
+  std::vector<std::pair<dds_instance_handle_t, ParticipantId>> handles_;
   std::vector<dds_entity_t> watched_;
-  WriterId next_id_ = 1;
+  ParticipantId next_id_ = 1;
 };
 
-}  // namespace stewart
+}  // namespace stewart::dds
