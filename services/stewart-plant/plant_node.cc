@@ -1,6 +1,5 @@
 #include "services/stewart-plant/plant_node.h"
 
-#include <time.h>
 
 #include <algorithm>
 #include <cmath>
@@ -11,28 +10,19 @@
 
 #include <spdlog/spdlog.h>
 
-#include "common/dds/participant_ids.h"
-#include "common/dds/telemetry.h"
-#include "common/dds/topics.h"
-#include "common/dds/translate.h"
 #include "common/plant/safety_supervisor.h"
 #include "common/plant/stop_sequence.h"
-#include "common/security/identity.h"
 #include "common/service/clock.h"
 #include "common/util/durations.h"
 #include "common/util/json_writer.h"
 #include "services/stewart-plant/actuator_backend.h"
-#include "services/stewart-plant/safety_events.h"
+#include "services/stewart-plant/plant_topics.h"
 #include "services/stewart-plant/udp_drive_backend.h"
 
 namespace stewart {
 namespace {
 
-using dds::FromIdl6;
-using dds::ToIdl;
 using std::chrono::milliseconds;
-static_assert(std::is_same_v<WriterId, dds::ParticipantId>);
-using std::chrono::nanoseconds;
 
 // How long after a stop request the plant waits for the park before it sets the brakes
 // anyway (s beyond modes.park_duration or fallback_duration, whichever is longer).
@@ -45,42 +35,11 @@ class PlantNode {
         stop_(stop),
         stats_(stats),
         supervisor_(MakeSupervisorParams(config)),
-        participant_(config.service.domain, security::ServiceParticipantOptions(config, "plant")),
-        topics_(participant_),
-        telemetry_(participant_, config.service.telemetry_interval, TelemetryHistoryDepth(config)),
-        state_writer_(participant_, topics_.platform_state,
-                      dds::TopicQos(dds::kPlatformStateTopic, dds::Role::kWriter), &telemetry_,
-                      topics_.platform_state_telemetry),
-        mode_writer_(participant_, topics_.platform_mode,
-                     dds::TopicQos(dds::kPlatformModeTopic, dds::Role::kWriter)),
-        events_(config, participant_, topics_, &controller_ids_, &cueing_ids_, stats),
-        command_reader_(participant_, topics_.actuator_command, CommandReaderQos(),
-                        [this] { OnCommand(); }),
-        reference_reader_(participant_, topics_.reference,
-                          dds::TopicQos(dds::kReferenceTopic, dds::Role::kControl)),
-        request_reader_(participant_, topics_.mode_request,
-                        dds::TopicQos(dds::kModeRequestTopic, dds::Role::kControl)),
-        guard_(participant_),
-        waitset_(participant_),
+        topics_(config, stats, [this] { OnCommand(); }),
         stop_wake_(stop, [this] {
-          guard_.Trigger();
+          topics_.Wake();
           wake_.notify_all();
         }) {
-    if (config_.service.standby_controllers > 0) {
-      // Hot standby: every controller's status, to qualify the standbys for ENGAGE (their
-      // commands reach this reader only once they own the topic). Keep 16: several writers
-      // share the platform's instance.
-      dds::Qos q;
-      q.Reliable().KeepLast(16).Volatile();
-      status_reader_.emplace(participant_, topics_.controller_status, q);
-      controller_ids_.Watch(status_reader_->get());
-    }
-    controller_ids_.Watch(command_reader_.get());
-    cueing_ids_.Watch(reference_reader_.get());
-    waitset_.Attach(command_reader_.condition(), 1);
-    waitset_.Attach(guard_.get(), 2);
-    telemetry_.Start(LoopPriority(config));
-
     const ScenarioConfig scenario = MakeScenarioConfig(config);
     if (config.plant_backend == PlantBackend::kUdp) {
       backend_ =
@@ -93,7 +52,13 @@ class PlantNode {
 
   int Run(double wall_duration) {
     NotifyReady(Health::kLater);  // healthy once it publishes states
-    if (!WaitForPeers()) return 3;
+    const std::optional<std::vector<WriterId>> bind = topics_.WaitForPeers(*stop_);
+    if (!bind) return 3;
+    if (!bind->empty()) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      for (const WriterId id : *bind) supervisor_.BindController(id);
+      DrainEvents();
+    }
     const bool lockstep = config_.service.loop == LoopMode::kLockstep;
     spdlog::info("plant {} running {} at {} Hz (platform {}, domain {})",
                  lockstep ? "lockstep" : "real time",
@@ -117,10 +82,10 @@ class PlantNode {
     if (!lockstep) stats_->steps = k_;
     stats_->platform_time = static_cast<double>(stats_->steps) * config_.dt;
     stats_->faults = supervisor_.mode().faults;
-    stats_->dds_missed_deadlines = command_reader_.MissedDeadlines();
-    stats_->telemetry_dropped = telemetry_.dropped();
-    stats_->states_unwritten = state_writer_.failed();
-    stats_->telemetry_published = telemetry_.Published();
+    stats_->dds_missed_deadlines = topics_.MissedDeadlines();
+    stats_->telemetry_dropped = topics_.telemetry().dropped();
+    stats_->states_unwritten = topics_.states_unwritten();
+    stats_->telemetry_published = topics_.telemetry().Published();
     stats_->supervisor = supervisor_.counters();
     stats_->final_mode = ToString(supervisor_.mode().mode);
     stats_->final_pose = sensing_.state().pose;
@@ -258,54 +223,13 @@ class PlantNode {
   // Offers every command taken to the supervisor; true when the bound controller's answer to
   // state k_ is among them.
   bool TakeCommands() {
-    const double now = NsToSeconds(MonotonicNs());
-    command_reader_.TakeEach([&](const stewart_msg_ActuatorCommand& cmd,
-                                 const dds_sample_info_t& info) {
-      if (cmd.platform_id != config_.service.platform_id) return;
-      const WriterId id = controller_ids_.Of(command_reader_.get(), info.publication_handle, true);
-      if (supervisor_.OfferCommand(id, cmd.state_seq, FromIdl6(cmd.leg_force), k_, now)) {
-        ++stats_->commands;
-        command_rx_step_ = k_;
-      }
-    });
+    const int accepted = topics_.TakeCommands(&supervisor_, k_, NsToSeconds(MonotonicNs()));
+    if (accepted > 0) {
+      stats_->commands += accepted;
+      command_rx_step_ = k_;
+    }
     DrainEvents();
     return supervisor_.HasCommandFor(k_);
-  }
-
-  // Hot standby: the controllers' statuses qualify them for ENGAGE.
-  void TakeStatuses() {
-    if (!status_reader_) return;
-    status_reader_->TakeEach(
-        [&](const stewart_msg_ControllerStatus& st, const dds_sample_info_t& info) {
-          if (st.platform_id != config_.service.platform_id) return;
-          supervisor_.OfferControllerStatus(
-              controller_ids_.Of(status_reader_->get(), info.publication_handle, false),
-              st.state_seq, st.status == stewart_msg_STATUS_OK, k_);
-        });
-  }
-
-  void TakeReferences() {
-    reference_reader_.TakeEach([&](const stewart_msg_Reference& r, const dds_sample_info_t& info) {
-      if (r.platform_id != config_.service.platform_id) return;
-      PoseReference ref;
-      ref.pose = FromIdl6(r.pose);
-      ref.pose_dot = FromIdl6(r.pose_dot);
-      ref.pose_ddot = FromIdl6(r.pose_ddot);
-      supervisor_.OfferReference(
-          cueing_ids_.Of(reference_reader_.get(), info.publication_handle, true), r.state_seq,
-          r.platform_time, ref, k_);
-    });
-    DrainEvents();
-  }
-
-  // This period's request for this platform: the most urgent of those taken.
-  ModeRequest TakeRequest() {
-    ModeRequest request = ModeRequest::kNone;
-    request_reader_.TakeEach([&](const stewart_msg_ModeRequest& r, const dds_sample_info_t&) {
-      if (r.platform_id != config_.service.platform_id) return;
-      request = MoreUrgent(request, ModeRequestFromWire(r.request));
-    });
-    return request;
   }
 
   // One period from state k_: the supervisor decides the force, the backend holds it for dt,
@@ -314,13 +238,14 @@ class PlantNode {
   void Advance() {
     const double dt = config_.dt;
     const std::int64_t k = k_;
-    TakeReferences();
-    TakeStatuses();
+    topics_.TakeReferences(&supervisor_, k);
+    DrainEvents();
+    topics_.TakeStatuses(&supervisor_, k);
     SupervisorTick tick;
     tick.t = static_cast<double>(k) * dt;
     tick.k = k;
     tick.now = NsToSeconds(MonotonicNs());
-    tick.request = TakeRequest();
+    tick.request = topics_.TakeRequest();
     const SensedState& sensed = sensing_.state();
     tick.sensing_ok = sensed.valid;
     tick.pose = sensed.pose;
@@ -372,59 +297,6 @@ class PlantNode {
     PublishModeIfChanged(false);
   }
 
-  nanoseconds CommandDeadline() const { return ToNanoseconds(config_.service.command_deadline); }
-
-  // With hot standbys the commands are OWNERSHIP EXCLUSIVE: this reader takes the strongest
-  // live controller's (docs/service.md, "Hot standby").
-  dds::Qos CommandReaderQos() const {
-    dds::Qos q = dds::TopicQos(dds::kActuatorCommandTopic, dds::Role::kControl, CommandDeadline());
-    if (config_.service.standby_controllers > 0) q.ExclusiveOwnership(0);
-    return q;
-  }
-
-  bool WaitForPeers() {
-    const int64_t deadline = MonotonicNs() + SecondsToNs(config_.service.startup_timeout);
-    const auto wanted = static_cast<uint32_t>(config_.service.wait_for_readers);
-    const bool need_controller =
-        config_.service.loop == LoopMode::kLockstep || config_.modes.start_engaged;
-    // Readers of the state (cueing, controller) and of its telemetry batches (recorder).
-    auto state_readers = [this] {
-      return state_writer_.MatchedReaders() + state_writer_.MatchedTelemetryReaders();
-    };
-    while (!stop_->stop_requested()) {
-      const bool readers = state_readers() >= wanted;
-      const auto handles = command_reader_.MatchedWriterHandles();
-      const auto writers = static_cast<uint32_t>(handles.size());
-      const bool controller = !need_controller || writers >= 1;
-      // Started engaged, the plant binds the controllers on the domain now: the one, or the
-      // primary and its standby_controllers hot standbys; with another number it waits (and
-      // gives up at the timeout) rather than guess.
-      const uint32_t controllers = 1 + static_cast<uint32_t>(config_.service.standby_controllers);
-      const bool unique = !config_.modes.start_engaged || writers == controllers;
-      if (readers && controller && unique) {
-        spdlog::info("peers discovered: {} state readers ({} telemetry), {} command writers",
-                     state_readers(), state_writer_.MatchedTelemetryReaders(), writers);
-        if (config_.modes.start_engaged) {
-          std::lock_guard<std::mutex> lock(mutex_);
-          for (const auto h : handles) {  // the same handles the count was taken from
-            supervisor_.BindController(controller_ids_.Of(command_reader_.get(), h, true));
-          }
-          DrainEvents();
-        }
-        return true;
-      }
-      if (MonotonicNs() > deadline) {
-        spdlog::error(
-            "startup timeout: {} of {} state readers, {} command writers after {} s{}",
-            state_readers(), wanted, writers, config_.service.startup_timeout,
-            unique ? "" : " (started engaged: exactly 1 + standby_controllers are needed)");
-        return config_.service.loop == LoopMode::kRealTime && !need_controller;
-      }
-      waitset_.Wait(milliseconds(20));
-    }
-    return false;
-  }
-
   void Sense(std::int64_t k) {
     const PlatformSensing::Change change = sensing_.Sense(backend_->ReadLegs());
     if (change == PlatformSensing::Change::kLost) {  // logged once per loss, not every tick
@@ -436,47 +308,14 @@ class PlantNode {
   }
 
   void Publish(std::int64_t k) {
-    stewart_msg_PlatformState msg{};
-    msg.platform_id = config_.service.platform_id;
-    msg.seq = static_cast<uint64_t>(k);
-    msg.stamp_ns = WallClockNs();
-    msg.platform_time = static_cast<double>(k) * config_.dt;
-    const SensedState& sensed = sensing_.state();
-    ToIdl(sensed.pose, msg.pose);
-    ToIdl(sensed.pose_dot, msg.pose_dot);
-    ToIdl(sensed.legs.length, msg.leg_length);
-    ToIdl(sensed.legs.rate, msg.leg_rate);
-    ToIdl(applied_, msg.leg_force);
-    msg.fk_iterations = static_cast<uint32_t>(std::max(0, sensed.fk.iterations));
-    msg.fk_residual = sensed.fk.residual;
-    msg.mode = static_cast<stewart_msg_PlatformModeKind>(supervisor_.mode().mode);
-    msg.fault_bits = supervisor_.mode().faults;
-    msg.force_source = static_cast<stewart_msg_ForceSourceKind>(source_);
-    if (const dds::ParticipantIds::Entry* c = controller_ids_.Find(applied_controller_)) {
-      msg.controller_guid[0] = c->participant_halves[0];
-      msg.controller_guid[1] = c->participant_halves[1];
-    }
-    const dds_return_t rc = state_writer_.Write(msg);
+    topics_.PublishState(k, sensing_.state(), applied_, source_, supervisor_.mode(),
+                         applied_controller_);
     published_ns_ = MonotonicNs();
-    if (rc != DDS_RETCODE_OK) spdlog::warn("state {} not written: {}", k, dds_strretcode(rc));
   }
 
-  void PublishModeIfChanged(bool force) {
-    const ModeMachineState& m = supervisor_.mode();
-    if (!force && published_mode_ == m.mode && published_faults_ == m.faults) return;
-    stewart_msg_PlatformMode msg{};
-    msg.platform_id = config_.service.platform_id;
-    msg.seq = mode_seq_++;
-    msg.stamp_ns = WallClockNs();
-    msg.mode = static_cast<stewart_msg_PlatformModeKind>(m.mode);
-    msg.fault_bits = m.faults;
-    // Not written: tried again next period (hosts act on the mode).
-    if (mode_writer_.Write(msg) != DDS_RETCODE_OK) return;
-    published_mode_ = m.mode;
-    published_faults_ = m.faults;
-  }
+  void PublishModeIfChanged(bool force) { topics_.PublishMode(supervisor_.mode(), force); }
 
-  void DrainEvents() { events_.Drain(&supervisor_, static_cast<double>(k_) * config_.dt); }
+  void DrainEvents() { topics_.DrainEvents(&supervisor_, static_cast<double>(k_) * config_.dt); }
 
   void OnModeChange(PlatformMode before, double t, std::int64_t step, double command_age) {
     const ModeMachineState& m = supervisor_.mode();
@@ -505,24 +344,8 @@ class PlantNode {
   bool listener_stepping_ = false;
   std::int64_t lockstep_steps_ = 0;
   std::int64_t k_ = 0;  // the state last published
-  dds::Participant participant_;
-  dds::Topics topics_;
-  dds::TelemetryPublisher telemetry_;  // before the readers whose listeners push to it
-  dds::TelemetryWriter<stewart_msg_PlatformState> state_writer_;
-  dds::Writer<stewart_msg_PlatformMode> mode_writer_;
-  SafetyEventPublisher events_;  // names writers from the tables below (pointers only)
-  dds::Reader<stewart_msg_ActuatorCommand> command_reader_;
-  dds::Reader<stewart_msg_Reference> reference_reader_;
-  dds::Reader<stewart_msg_ModeRequest> request_reader_;
-  std::optional<dds::Reader<stewart_msg_ControllerStatus>> status_reader_;  // hot standby only
-  dds::ParticipantIds controller_ids_;
-  // The cueings, by participant like the controllers: a cueing re-discovered after its lease
-  // expired (a network outage, a paused machine) comes back under a new DDS handle, and stays
-  // the bound cueing.
-  dds::ParticipantIds cueing_ids_;
-  dds::GuardCondition guard_;
-  dds::WaitSet waitset_;
-  StopWake stop_wake_;  // after guard_: removed before it is destroyed
+  PlantTopics topics_;  // after the mutex and the flags its command listener reads
+  StopWake stop_wake_;  // after topics_: removed before it is destroyed
 
   std::unique_ptr<ActuatorBackend> backend_;
   PlatformSensing sensing_{config_.geometry, config_.dt, InitialPose(config_),
@@ -540,9 +363,6 @@ class PlantNode {
   std::int64_t command_rx_step_ = 0;
   double previous_tick_command_age_ = -1.0;  // s, the newest accepted command's age last tick
   std::uint64_t logged_stalls_ = 0;          // the supervisor's plant_stalls last logged
-  uint64_t mode_seq_ = 0;
-  PlatformMode published_mode_ = PlatformMode::kPowerUp;
-  uint32_t published_faults_ = 0;
 };
 
 }  // namespace
