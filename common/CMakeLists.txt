@@ -1,5 +1,10 @@
-# One library target per component. Everything here except config/ is pure:
-# no I/O, no clocks, no DDS.
+# One library target per component. The math, the models and every decision (math, geometry,
+# kinematics, dynamics, control, plant, trajectory, sim, cueing, drive's protocol and simulator,
+# xplane's decoding, telemetry's analyses, util) are pure: no I/O, no clocks, no DDS. The rest
+# is the services' edges, each in one place: config/ reads TOML files, dds/ is the only user of
+# Cyclone DDS, service/ the only reader of clocks (and signals, processes, sockets), mcap/
+# reads and writes recordings (telemetry/ finds a recording's files and statistics beside it),
+# security/ reads the PKI's files.
 add_subdirectory(math)
 add_subdirectory(geometry)
 add_subdirectory(kinematics)

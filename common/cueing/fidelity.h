@@ -75,7 +75,7 @@ struct FidelityParams {
   double rate_threshold = 0.02;  // rad/s (≈ 1.1 °/s)
   double max_delay = 0.5;        // s searched for the delay
   // Specific force is compared as the deviation from 1 g, so z measures the heave cue.
-  double gravity = 9.80665;
+  double gravity = kStandardGravity;  // m/s²
 };
 
 // demanded[i] and felt[i] are simultaneous, dt apart. Needs at least two samples.

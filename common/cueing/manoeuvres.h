@@ -23,6 +23,6 @@ std::vector<std::string> ManoeuvreNames();
 double ManoeuvreDuration(Manoeuvre m);
 
 // The aircraft's motion t seconds into the manoeuvre (level flight outside [0, duration]).
-VehicleMotionSample ManoeuvreAt(Manoeuvre m, double t, double gravity = 9.80665);
+VehicleMotionSample ManoeuvreAt(Manoeuvre m, double t, double gravity = kStandardGravity);
 
 }  // namespace stewart

@@ -33,7 +33,7 @@
 namespace stewart {
 
 struct WashoutParams {
-  double gravity = 9.80665;  // m/s²
+  double gravity = kStandardGravity;  // m/s²
   // Translational channel (x y z of the platform frame).
   Eigen::Vector3d translational_gain{0.5, 0.5, 0.5};
   Eigen::Vector3d specific_force_limit{6.0, 6.0, 6.0};  // m/s², after the gain
@@ -86,8 +86,8 @@ WashoutState MakeWashoutState(const WashoutParams& params, double dt);
 
 // The aircraft's motion in its body axes (x forward, y right, z down).
 struct VehicleMotionSample {
-  Eigen::Vector3d specific_force{0.0, 0.0, -9.80665};          // m/s², f = a − g
-  Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();  // rad/s, p q r
+  Eigen::Vector3d specific_force{0.0, 0.0, -kStandardGravity};  // m/s², f = a − g
+  Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();   // rad/s, p q r
 };
 
 // One step of dt (the one MakeWashoutState was given) with the input held over it; returns

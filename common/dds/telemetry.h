@@ -287,4 +287,25 @@ class TelemetryWriter {
   std::atomic<uint64_t> failed_{0};
 };
 
+// What every service node stands on: its participant on the domain, the topic table, the
+// telemetry publisher of its outputs' copies (started by the node once its TelemetryWriters
+// exist), and a guard condition attached to a waitset, which the stop signal triggers to wake
+// the node's waits. Declare it before the node's writers and readers.
+struct NodeEndpoint {
+  // telemetry_interval: s (service.telemetry_interval); history_depth: TelemetryQos's.
+  NodeEndpoint(uint32_t domain, const ParticipantOptions& options, double telemetry_interval,
+               int32_t history_depth)
+      : participant(domain, options),
+        topics(participant),
+        telemetry(participant, telemetry_interval, history_depth),
+        guard(participant),
+        waitset(participant) {}
+
+  Participant participant;
+  Topics topics;
+  TelemetryPublisher telemetry;
+  GuardCondition guard;
+  WaitSet waitset;
+};
+
 }  // namespace stewart::dds

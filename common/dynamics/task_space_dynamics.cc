@@ -14,16 +14,16 @@ void CalcTaskSpaceDynamics(const RigidBodyInertia& inertia, const Vector6d& pose
   const Eigen::Vector3d rpy_dot = AnglesOf(pose_dot);
   const Eigen::Matrix3d E = CalcEulerRateToBodyOmega(rpy);
   const Eigen::Matrix3d E_dot = CalcEulerRateToBodyOmegaDot(rpy, rpy_dot);
-  const Eigen::Matrix3d I_b = inertia.inertia_P.asDiagonal();
+  const Eigen::Matrix3d I_P = inertia.inertia_P.asDiagonal();
   const Eigen::Vector3d w_BP_P = E * rpy_dot;
-  const Eigen::Matrix3d EtI = E.transpose() * I_b;
+  const Eigen::Matrix3d EtI = E.transpose() * I_P;
 
   d->M.setZero();
   d->M.topLeftCorner<3, 3>().diagonal().setConstant(inertia.mass);
   d->M.bottomRightCorner<3, 3>().noalias() = EtI * E;
 
   d->C.setZero();
-  d->C.bottomRightCorner<3, 3>().noalias() = EtI * E_dot - E.transpose() * Skew(I_b * w_BP_P) * E;
+  d->C.bottomRightCorner<3, 3>().noalias() = EtI * E_dot - E.transpose() * Skew(I_P * w_BP_P) * E;
 
   d->G.setZero();
   d->G[kZ] = inertia.mass * inertia.gravity;
@@ -31,17 +31,17 @@ void CalcTaskSpaceDynamics(const RigidBodyInertia& inertia, const Vector6d& pose
 
 Vector6d CalcInverseDynamics(const RigidBodyInertia& inertia, const EulerTrig& trig,
                              const Vector6d& pose_dot, const Vector6d& acceleration) {
-  // Rotational part: Eᵀ·(I_b·(E·Θ̈ + Ė·Θ̇) + ω_b × I_b·ω_b), which equals the M and C rows.
+  // Rotational part: Eᵀ·(I_P·(E·Θ̈ + Ė·Θ̇) + ω_b × I_P·ω_b), which equals the M and C rows.
   const Eigen::Vector3d rpy_dot = AnglesOf(pose_dot);
   const Eigen::Matrix3d E = CalcEulerRateToBodyOmega(trig);
-  const Eigen::Vector3d w_b = E * rpy_dot;
-  const Eigen::Vector3d w_b_dot =
+  const Eigen::Vector3d w_BP_P = E * rpy_dot;
+  const Eigen::Vector3d alpha_BP_P =
       E * AnglesOf(acceleration) + CalcEulerRateToBodyOmegaDot(trig, rpy_dot) * rpy_dot;
   const Eigen::Vector3d& I = inertia.inertia_P;
   Vector6d q;
   q.head<3>() = inertia.mass * PositionOf(acceleration);
   q[kZ] += inertia.mass * inertia.gravity;
-  q.tail<3>() = E.transpose() * (I.cwiseProduct(w_b_dot) + w_b.cross(I.cwiseProduct(w_b)));
+  q.tail<3>() = E.transpose() * (I.cwiseProduct(alpha_BP_P) + w_BP_P.cross(I.cwiseProduct(w_BP_P)));
   return q;
 }
 

@@ -18,6 +18,12 @@ inline constexpr int kPitch = 4;
 inline constexpr int kYaw = 5;
 inline constexpr int kNumLegs = 6;
 
+// Gravity (m/s²). The platform's model takes the paper's 9.81 (its experiment and the
+// lockstep-equals-stewart-sim figures are computed with it); the cueing, which compares the
+// specific force a pilot feels with an aircraft's, takes standard gravity (ISO 80000-3).
+inline constexpr double kPaperGravity = 9.81;
+inline constexpr double kStandardGravity = 9.80665;
+
 // True when every coefficient is finite. x − x is +0 for a finite x and NaN for ±inf or NaN,
 // and one NaN makes the sum NaN: a vectorised pass with no branch per coefficient. (Eigen's
 // allFinite compares x − x with itself coefficient by coefficient, and g++ does not inline it:

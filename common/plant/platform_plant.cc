@@ -60,18 +60,18 @@ Vector6d CalcPoseAccelerationWithPayload(const PlantModel& model, const LegKinem
 
   const Eigen::Matrix3d R_PB = legs.R_BP.transpose();
   const Eigen::Vector3d g_P = R_PB * Eigen::Vector3d(0.0, 0.0, -model.inertia.gravity);
-  const Eigen::Vector3d w_b = CalcEulerRateToBodyOmega(legs.trig) * rpy_dot;
+  const Eigen::Vector3d w_BP_P = CalcEulerRateToBodyOmega(legs.trig) * rpy_dot;
   const Eigen::Vector3d F =
-      R_PB * (w.head<3>() + wrench.force_B) + M * g_P - w_b.cross(w_b.cross(h));
+      R_PB * (w.head<3>() + wrench.force_B) + M * g_P - w_BP_P.cross(w_BP_P.cross(h));
   const Eigen::Vector3d T =
-      R_PB * (w.tail<3>() + wrench.torque_B) + h.cross(g_P) - w_b.cross(I_o * w_b);
-  const Eigen::Vector3d w_b_dot = I_Cm.llt().solve(T - h.cross(F) / M);
-  const Eigen::Vector3d a_P = (F + h.cross(w_b_dot)) / M;
+      R_PB * (w.tail<3>() + wrench.torque_B) + h.cross(g_P) - w_BP_P.cross(I_o * w_BP_P);
+  const Eigen::Vector3d alpha_BP_P = I_Cm.llt().solve(T - h.cross(F) / M);
+  const Eigen::Vector3d a_P = (F + h.cross(alpha_BP_P)) / M;
 
   Vector6d acc;
   acc.head<3>() = legs.R_BP * a_P;
   acc.tail<3>() = SolveBodyOmegaToEulerRate(
-      legs.trig, w_b_dot - CalcEulerRateToBodyOmegaDot(legs.trig, rpy_dot) * rpy_dot);
+      legs.trig, alpha_BP_P - CalcEulerRateToBodyOmegaDot(legs.trig, rpy_dot) * rpy_dot);
   return acc;
 }
 
@@ -87,7 +87,7 @@ Vector6d CalcPoseAcceleration(const PlantModel& model, const PlantState& state,
                               const ExternalWrench& wrench) {
   // Newton-Euler in the platform frame, independent of the Lagrangian M, C, G of
   // common/dynamics (the tests check that both agree):
-  //   m·p̈ = f_B − m·g·ẑ,   I_b·ω̇_b + ω_b × I_b·ω_b = R_BPᵀ·τ_B,   Θ̈ = E⁻¹·(ω̇_b − Ė·Θ̇)
+  //   m·p̈ = f_B − m·g·ẑ,   I_P·ω̇_b + ω_b × I_P·ω_b = R_BPᵀ·τ_B,   Θ̈ = E⁻¹·(ω̇_b − Ė·Θ̇)
   // or, with a payload, the combined body's equations of the header.
 
   // End stops: spring-damper acting only beyond the stroke; friction: opposing every leg's
@@ -123,12 +123,12 @@ Vector6d CalcPoseAcceleration(const PlantModel& model, const PlantState& state,
   acc[kZ] -= model.inertia.gravity;
 
   const Eigen::Vector3d& I = model.inertia.inertia_P;
-  const Eigen::Vector3d w_b = CalcEulerRateToBodyOmega(legs.trig) * rpy_dot;
-  const Eigen::Vector3d tau_b = legs.R_BP.transpose() * (w.tail<3>() + wrench.torque_B);
-  const Eigen::Vector3d w_b_dot =
-      (tau_b - w_b.cross(I.cwiseProduct(w_b))).cwiseProduct(I.cwiseInverse());
+  const Eigen::Vector3d w_BP_P = CalcEulerRateToBodyOmega(legs.trig) * rpy_dot;
+  const Eigen::Vector3d tau_P = legs.R_BP.transpose() * (w.tail<3>() + wrench.torque_B);
+  const Eigen::Vector3d alpha_BP_P =
+      (tau_P - w_BP_P.cross(I.cwiseProduct(w_BP_P))).cwiseProduct(I.cwiseInverse());
   acc.tail<3>() = SolveBodyOmegaToEulerRate(
-      legs.trig, w_b_dot - CalcEulerRateToBodyOmegaDot(legs.trig, rpy_dot) * rpy_dot);
+      legs.trig, alpha_BP_P - CalcEulerRateToBodyOmegaDot(legs.trig, rpy_dot) * rpy_dot);
   return acc;
 }
 

@@ -105,8 +105,8 @@ Vector6d ClampLegForces(const Vector6d& commanded, double limit, unsigned* satur
 // kinematics at state.pose.
 //
 // Without payload (payload.mass == 0), Newton-Euler of the platform, its CoM at Po:
-//   m·p̈ = f_B − m·g·ẑ,   I_b·ω̇_b + ω_b × I_b·ω_b = R_BPᵀ·τ_B,   Θ̈ = E⁻¹·(ω̇_b − Ė·Θ̇)
-// with [f_B; τ_B] the wrench of the legs (J_ωᵀ·Γ) plus the external one, I_b = diag(inertia_P).
+//   m·p̈ = f_B − m·g·ẑ,   I_P·ω̇_b + ω_b × I_P·ω_b = R_BPᵀ·τ_B,   Θ̈ = E⁻¹·(ω̇_b − Ė·Θ̇)
+// with [f_B; τ_B] the wrench of the legs (J_ωᵀ·Γ) plus the external one, I_P = diag(inertia_P).
 //
 // With a payload, the combined body (platform and payload as one rigid body) has its CoM Cm
 // away from Po. Expressed in P, with ω = ω_b = E·Θ̇, a = R_BPᵀ·p̈ (Po's acceleration) and

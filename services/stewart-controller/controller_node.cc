@@ -41,28 +41,24 @@ class ControllerNode {
         stats_(stats),
         model_(MakeScenarioConfig(config).controller),
         metrics_(config.metrics_start),
-        participant_(config.service.domain,
-                     security::ServiceParticipantOptions(config, "controller")),
-        topics_(participant_),
-        telemetry_(participant_, config.service.telemetry_interval, TelemetryHistoryDepth(config)),
-        command_writer_(participant_, topics_.actuator_command, CommandWriterQos(config),
-                        &telemetry_, topics_.actuator_command_telemetry),
-        status_writer_(participant_, topics_.controller_status,
-                       dds::TopicQos(dds::kControllerStatusTopic, dds::Role::kWriter), &telemetry_,
-                       topics_.controller_status_telemetry),
-        guard_(participant_),
-        waitset_(participant_),
-        stop_wake_(stop, [this] { guard_.Trigger(); }),
+        node_(config.service.domain, security::ServiceParticipantOptions(config, "controller"),
+              config.service.telemetry_interval, TelemetryHistoryDepth(config)),
+        command_writer_(node_.participant, node_.topics.actuator_command, CommandWriterQos(config),
+                        &node_.telemetry, node_.topics.actuator_command_telemetry),
+        status_writer_(node_.participant, node_.topics.controller_status,
+                       dds::TopicQos(dds::kControllerStatusTopic, dds::Role::kWriter),
+                       &node_.telemetry, node_.topics.controller_status_telemetry),
+        stop_wake_(stop, [this] { node_.guard.Trigger(); }),
         // Readers last: their listeners may fire as soon as they exist, and everything they
         // touch is constructed before them (and destroyed after them).
-        state_reader_(std::in_place, participant_, topics_.platform_state,
+        state_reader_(std::in_place, node_.participant, node_.topics.platform_state,
                       dds::TopicQos(dds::kPlatformStateTopic, dds::Role::kControl),
                       [this] { OnState(); }),
-        reference_reader_(std::in_place, participant_, topics_.reference,
+        reference_reader_(std::in_place, node_.participant, node_.topics.reference,
                           dds::TopicQos(dds::kReferenceTopic, dds::Role::kControl),
                           [this] { OnReference(); }) {
-    waitset_.Attach(guard_.get(), 1);
-    telemetry_.Start(LoopPriority(config));
+    node_.waitset.Attach(node_.guard.get(), 1);
+    node_.telemetry.Start(LoopPriority(config));
   }
 
   int Run() {
@@ -71,15 +67,15 @@ class ControllerNode {
                  config_.service.platform_id, config_.service.domain,
                  ToString(model_.gains.switching));
     // The work happens in the readers' listeners, on DDS's receive thread.
-    while (!stop_->stop_requested()) waitset_.Wait(std::chrono::milliseconds(200));
+    while (!stop_->stop_requested()) node_.waitset.Wait(std::chrono::milliseconds(200));
     // No answer after this: the readers' deletion waits for a listener still running.
     reference_reader_.reset();
     state_reader_.reset();
     std::lock_guard<std::mutex> lock(mutex_);
     stats_->tracking.summary = metrics_.Summary();
-    stats_->telemetry_dropped = static_cast<long long>(telemetry_.dropped());
+    stats_->telemetry_dropped = static_cast<long long>(node_.telemetry.dropped());
     stats_->unwritten = static_cast<long long>(command_writer_.failed() + status_writer_.failed());
-    stats_->telemetry_published = telemetry_.Published();
+    stats_->telemetry_published = node_.telemetry.Published();
     stats_->foreign_states = static_cast<long long>(plant_.refused());
     stats_->foreign_references = static_cast<long long>(cueing_.refused());
     return 0;
@@ -160,16 +156,13 @@ class ControllerNode {
   }
 
  private:
-  static std::chrono::nanoseconds CommandDeadline(const StewartConfig& c) {
-    return ToNanoseconds(c.service.command_deadline);
-  }
-
   // Hot standby (service.standby_controllers > 0): OWNERSHIP EXCLUSIVE with this instance's
   // strength, and MANUAL_BY_TOPIC liveliness with a short lease (every command asserts it), so
   // that the plant's reader moves to the next strongest controller within the lease of this
   // one's last command.
   static dds::Qos CommandWriterQos(const StewartConfig& c) {
-    dds::Qos q = dds::TopicQos(dds::kActuatorCommandTopic, dds::Role::kWriter, CommandDeadline(c));
+    dds::Qos q = dds::TopicQos(dds::kActuatorCommandTopic, dds::Role::kWriter,
+                               ToNanoseconds(c.service.command_deadline));
     if (c.service.standby_controllers > 0) {
       q.ExclusiveOwnership(c.controller.ownership_strength)
           .ManualByTopicLiveliness(ToNanoseconds(c.controller.liveliness_lease));
@@ -288,14 +281,10 @@ class ControllerNode {
   uint64_t command_seq_ = 0;
   uint64_t status_seq_ = 0;
 
-  dds::Participant participant_;
-  dds::Topics topics_;
-  dds::TelemetryPublisher telemetry_;  // before the readers whose listeners push to it
+  dds::NodeEndpoint node_;  // participant, topics, telemetry, guard, waitset
   dds::TelemetryWriter<stewart_msg_ActuatorCommand> command_writer_;
   dds::TelemetryWriter<stewart_msg_ControllerStatus> status_writer_;
-  dds::GuardCondition guard_;
-  dds::WaitSet waitset_;
-  StopWake stop_wake_;  // after guard_: removed before it is destroyed
+  StopWake stop_wake_;  // after node_: removed before its guard is destroyed
   // Optional only to be deleted at the end of Run(), which waits for their listeners: what
   // the statistics then say was published is all that was.
   std::optional<dds::Reader<stewart_msg_PlatformState>> state_reader_;

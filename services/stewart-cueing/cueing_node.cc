@@ -35,18 +35,15 @@ class CueingNode {
       : config_(config),
         stop_(stop),
         stats_(stats),
-        participant_(config.service.domain, security::ServiceParticipantOptions(config, "cueing")),
-        topics_(participant_),
-        telemetry_(participant_, config.service.telemetry_interval, TelemetryHistoryDepth(config)),
-        reference_writer_(participant_, topics_.reference,
-                          dds::TopicQos(dds::kReferenceTopic, dds::Role::kWriter), &telemetry_,
-                          topics_.reference_telemetry),
-        guard_(participant_),
-        waitset_(participant_),
-        stop_wake_(stop, [this] { guard_.Trigger(); }),
+        node_(config.service.domain, security::ServiceParticipantOptions(config, "cueing"),
+              config.service.telemetry_interval, TelemetryHistoryDepth(config)),
+        reference_writer_(node_.participant, node_.topics.reference,
+                          dds::TopicQos(dds::kReferenceTopic, dds::Role::kWriter), &node_.telemetry,
+                          node_.topics.reference_telemetry),
+        stop_wake_(stop, [this] { node_.guard.Trigger(); }),
         cue_(MakeCueGeneratorParams(config)) {
-    waitset_.Attach(guard_.get(), 2);
-    telemetry_.Start(LoopPriority(config));
+    node_.waitset.Attach(node_.guard.get(), 2);
+    node_.telemetry.Start(LoopPriority(config));
     last_.reserve(2);
     // Readers last: their listeners may fire at once, and use everything above. A lockstep
     // host's demands are all kept (each applies at its own platform time), and all reach this
@@ -59,15 +56,15 @@ class CueingNode {
     if (config.cueing.host_lockstep) {
       dds::Qos lockstep_host_qos = dds::TopicQos(dds::kPoseDemandTopic, dds::Role::kRecorder);
       lockstep_host_qos.TransientLocal();
-      demand_reader_.emplace(participant_, topics_.pose_demand, lockstep_host_qos,
+      demand_reader_.emplace(node_.participant, node_.topics.pose_demand, lockstep_host_qos,
                              [this] { OnHostDemand(); });
     } else {
-      demand_reader_.emplace(participant_, topics_.pose_demand,
+      demand_reader_.emplace(node_.participant, node_.topics.pose_demand,
                              dds::TopicQos(dds::kPoseDemandTopic, dds::Role::kControl));
     }
-    motion_reader_.emplace(participant_, topics_.vehicle_motion,
+    motion_reader_.emplace(node_.participant, node_.topics.vehicle_motion,
                            dds::TopicQos(dds::kVehicleMotionTopic, dds::Role::kControl));
-    state_reader_.emplace(participant_, topics_.platform_state,
+    state_reader_.emplace(node_.participant, node_.topics.platform_state,
                           dds::TopicQos(dds::kPlatformStateTopic, dds::Role::kControl),
                           [this] { OnState(); });
   }
@@ -78,7 +75,7 @@ class CueingNode {
                  ToString(config_.cueing.source), config_.service.platform_id,
                  config_.service.domain);
     // The work happens in the state reader's listener, on DDS's receive thread.
-    while (!stop_->stop_requested()) waitset_.Wait(std::chrono::milliseconds(200));
+    while (!stop_->stop_requested()) node_.waitset.Wait(std::chrono::milliseconds(200));
     state_reader_.reset();
     demand_reader_.reset();
     motion_reader_.reset();
@@ -94,9 +91,9 @@ class CueingNode {
     stats_->tilt_rate_limited = cue_.washout().tilt_rate_limited;
     stats_->follower_braking_steps = cue_.follower().braking_steps;
     stats_->follower_limit_overrides = cue_.follower().limit_overrides;
-    stats_->telemetry_dropped = static_cast<long long>(telemetry_.dropped());
+    stats_->telemetry_dropped = static_cast<long long>(node_.telemetry.dropped());
     stats_->unwritten = static_cast<long long>(reference_writer_.failed());
-    stats_->telemetry_published = telemetry_.Published();
+    stats_->telemetry_published = node_.telemetry.Published();
     return 0;
   }
 
@@ -253,13 +250,9 @@ class CueingNode {
   StopSignal* stop_;
   CueingRunStats* stats_;
   std::mutex mutex_;
-  dds::Participant participant_;
-  dds::Topics topics_;
-  dds::TelemetryPublisher telemetry_;  // before the readers whose listeners push to it
+  dds::NodeEndpoint node_;  // participant, topics, telemetry, guard, waitset
   dds::TelemetryWriter<stewart_msg_Reference> reference_writer_;
-  dds::GuardCondition guard_;
-  dds::WaitSet waitset_;
-  StopWake stop_wake_;  // after guard_: removed before it is destroyed
+  StopWake stop_wake_;  // after node_: removed before its guard is destroyed
   CueGenerator cue_;    // the decisions (common/cueing/cue_generator.h)
 
   WriterBinding plant_;  // the state writer answered

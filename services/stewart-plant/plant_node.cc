@@ -1,6 +1,5 @@
 #include "services/stewart-plant/plant_node.h"
 
-
 #include <algorithm>
 #include <cmath>
 #include <condition_variable>

@@ -18,37 +18,34 @@ static_assert(std::is_same_v<WriterId, dds::ParticipantId>);
 PlantTopics::PlantTopics(const StewartConfig& config, PlantRunStats* stats,
                          std::function<void()> on_command)
     : config_(config),
-      participant_(config.service.domain, security::ServiceParticipantOptions(config, "plant")),
-      topics_(participant_),
-      telemetry_(participant_, config.service.telemetry_interval, TelemetryHistoryDepth(config)),
-      state_writer_(participant_, topics_.platform_state,
-                    dds::TopicQos(dds::kPlatformStateTopic, dds::Role::kWriter), &telemetry_,
-                    topics_.platform_state_telemetry),
-      mode_writer_(participant_, topics_.platform_mode,
+      node_(config.service.domain, security::ServiceParticipantOptions(config, "plant"),
+            config.service.telemetry_interval, TelemetryHistoryDepth(config)),
+      state_writer_(node_.participant, node_.topics.platform_state,
+                    dds::TopicQos(dds::kPlatformStateTopic, dds::Role::kWriter), &node_.telemetry,
+                    node_.topics.platform_state_telemetry),
+      mode_writer_(node_.participant, node_.topics.platform_mode,
                    dds::TopicQos(dds::kPlatformModeTopic, dds::Role::kWriter)),
-      events_(config, participant_, topics_, &controller_ids_, &cueing_ids_, stats),
-      command_reader_(participant_, topics_.actuator_command, CommandReaderQos(),
+      events_(config, node_.participant, node_.topics, &controller_ids_, &cueing_ids_, stats),
+      command_reader_(node_.participant, node_.topics.actuator_command, CommandReaderQos(),
                       std::move(on_command)),
-      reference_reader_(participant_, topics_.reference,
+      reference_reader_(node_.participant, node_.topics.reference,
                         dds::TopicQos(dds::kReferenceTopic, dds::Role::kControl)),
-      request_reader_(participant_, topics_.mode_request,
-                      dds::TopicQos(dds::kModeRequestTopic, dds::Role::kControl)),
-      guard_(participant_),
-      waitset_(participant_) {
+      request_reader_(node_.participant, node_.topics.mode_request,
+                      dds::TopicQos(dds::kModeRequestTopic, dds::Role::kControl)) {
   if (config_.service.standby_controllers > 0) {
     // Hot standby: every controller's status, to qualify the standbys for ENGAGE (their
     // commands reach this reader only once they own the topic). Keep 16: several writers
     // share the platform's instance.
     dds::Qos q;
     q.Reliable().KeepLast(16).Volatile();
-    status_reader_.emplace(participant_, topics_.controller_status, q);
+    status_reader_.emplace(node_.participant, node_.topics.controller_status, q);
     controller_ids_.Watch(status_reader_->get());
   }
   controller_ids_.Watch(command_reader_.get());
   cueing_ids_.Watch(reference_reader_.get());
-  waitset_.Attach(command_reader_.condition(), 1);
-  waitset_.Attach(guard_.get(), 2);
-  telemetry_.Start(LoopPriority(config));
+  node_.waitset.Attach(command_reader_.condition(), 1);
+  node_.waitset.Attach(node_.guard.get(), 2);
+  node_.telemetry.Start(LoopPriority(config));
 }
 
 // With hot standbys the commands are OWNERSHIP EXCLUSIVE: this reader takes the strongest live
@@ -187,7 +184,7 @@ std::optional<std::vector<WriterId>> PlantTopics::WaitForPeers(const StopSignal&
       }
       return std::nullopt;
     }
-    waitset_.Wait(std::chrono::milliseconds(20));
+    node_.waitset.Wait(std::chrono::milliseconds(20));
   }
   return std::nullopt;
 }

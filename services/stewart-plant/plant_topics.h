@@ -58,9 +58,9 @@ class PlantTopics {
   std::optional<std::vector<WriterId>> WaitForPeers(const StopSignal& stop);
 
   // Wakes a WaitForPeers (the stop signal's wake-up).
-  void Wake() { guard_.Trigger(); }
+  void Wake() { node_.guard.Trigger(); }
   std::uint32_t MissedDeadlines() const { return command_reader_.MissedDeadlines(); }
-  const dds::TelemetryPublisher& telemetry() const { return telemetry_; }
+  const dds::TelemetryPublisher& telemetry() const { return node_.telemetry; }
   std::uint64_t states_unwritten() const { return state_writer_.failed(); }
   const dds::ParticipantIds& controllers() const { return controller_ids_; }
 
@@ -74,9 +74,7 @@ class PlantTopics {
   // expired (a network outage, a paused machine) comes back under a new DDS handle, and stays
   // the bound cueing.
   dds::ParticipantIds cueing_ids_;
-  dds::Participant participant_;
-  dds::Topics topics_;
-  dds::TelemetryPublisher telemetry_;  // before the readers whose listeners push to it
+  dds::NodeEndpoint node_;  // participant, topics, telemetry, guard, waitset
   dds::TelemetryWriter<stewart_msg_PlatformState> state_writer_;
   dds::Writer<stewart_msg_PlatformMode> mode_writer_;
   SafetyEventPublisher events_;
@@ -84,8 +82,6 @@ class PlantTopics {
   dds::Reader<stewart_msg_Reference> reference_reader_;
   dds::Reader<stewart_msg_ModeRequest> request_reader_;
   std::optional<dds::Reader<stewart_msg_ControllerStatus>> status_reader_;  // hot standby only
-  dds::GuardCondition guard_;
-  dds::WaitSet waitset_;
   std::uint64_t mode_seq_ = 0;
   std::optional<ModeMachineState> published_mode_;
 };
