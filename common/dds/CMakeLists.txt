@@ -3,6 +3,13 @@
 add_library(stewart_dds dds.cc telemetry.cc topics.cc)
 target_link_libraries(stewart_dds PUBLIC stewart_idl stewart_math stewart_util)
 stewart_set_warnings(stewart_dds)
+# IDL samples <-> their protobuf mirrors, from the topic descriptors' ops and protobuf
+# reflection (the recorder, replay). A library of its own: the control services need no
+# protobuf.
+add_library(stewart_dds_proto proto_convert.cc)
+target_include_directories(stewart_dds_proto PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(stewart_dds_proto PUBLIC stewart_idl stewart_proto)
+stewart_set_warnings(stewart_dds_proto)
 # Cyclone's DDS Security plugins (Debian installs them beside libddsc, in libddsc0debian/).
 find_file(STEWART_DDS_SECURITY_AUTH libdds_security_auth.so
   PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE} /usr/lib

@@ -4,10 +4,8 @@
 #include <pthread.h>
 #include <sched.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/mman.h>
 #include <sys/prctl.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -21,7 +19,7 @@
 
 #include <spdlog/spdlog.h>
 
-extern char** environ;
+#include "common/service/child_process.h"
 
 namespace stewart {
 
@@ -182,16 +180,12 @@ std::string PrepareRealTimeThread(int priority) {
 
 int RunProgram(const std::vector<std::string>& argv) {
   if (argv.empty()) return -1;
-  std::vector<char*> args;
-  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  pid_t pid = 0;
-  if (posix_spawnp(&pid, args[0], nullptr, nullptr, args.data(), environ) != 0) return -1;
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR) return -1;
+  try {
+    const ExitStatus status = ChildProcess(argv).Wait();
+    return status.exited() ? status.code() : -1;
+  } catch (const std::runtime_error&) {
+    return -1;  // could not be started
   }
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
 std::string GnuplotQuote(const std::string& s) {

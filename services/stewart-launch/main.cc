@@ -12,144 +12,70 @@
 // --backend udp: the plant drives stewart-drive-sim over the cyclic UDP protocol on
 // --drives-address (docs/drives.md); drive-sim.log, drive-sim.json.
 
-#include <fcntl.h>
-#include <poll.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <cerrno>
+#include <algorithm>
 #include <chrono>
-#include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <optional>
-#include <sstream>
 #include <thread>
 
 #include <spdlog/spdlog.h>
 
 #include "common/mcap/file_set.h"
 #include "common/security/identity.h"
+#include "common/service/child_process.h"
 #include "common/service/service.h"
-#include "common/util/json_reader.h"
-
-extern char** environ;
+#include "services/stewart-launch/run_summary.h"
 
 namespace {
 
 struct Child {
   std::string name;
   std::string netns{};  // --netns: the network namespace it runs in ("": the launcher's)
-  pid_t pid = -1;
-  int status = 0;
-  bool exited = false;
+  std::optional<stewart::ChildProcess> process{};
+
+  // Reaps it if it has ended: true once it has (or when it was never started).
+  bool Ended() { return !process || !process->running(); }
+  // True the first time its end is seen (not when an earlier call saw it).
+  bool JustEnded() { return process && !process->status() && !process->running(); }
+  // Whether its end has been seen (without looking again).
+  bool ended() const { return process && process->status(); }
+  pid_t pid() const { return process ? process->pid() : -1; }
+  bool ok() const { return ended() && process->status()->success(); }
+  std::string ExitText() const { return ended() ? process->status()->Text() : "?"; }
 };
 
 // The child's end of its ready pipe (--ready-fd).
 constexpr int kReadyFd = 3;
 
-// Starts `exe` with its output in `log`; ready_write_fd (>= 0) becomes the child's kReadyFd.
-// With a network namespace, through `ip netns exec NETNS` (which execs it: the pid is the
-// service's).
-pid_t Spawn(const std::string& exe, const std::vector<std::string>& args, const std::string& log,
-            int ready_write_fd = -1, const std::string& netns = "") {
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                   0644);
-  posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
-  if (ready_write_fd >= 0) posix_spawn_file_actions_adddup2(&fa, ready_write_fd, kReadyFd);
-  posix_spawnattr_t attr;
-  posix_spawnattr_init(&attr);
-  sigset_t none;
-  sigemptyset(&none);
-  posix_spawnattr_setsigmask(&attr, &none);  // children must see SIGTERM
-  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK);
-  std::vector<std::string> words;
-  if (!netns.empty()) words = {"ip", "netns", "exec", netns};
-  words.push_back(exe);
-  words.insert(words.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& w : words) argv.push_back(w.data());
-  argv.push_back(nullptr);
-  pid_t pid = -1;
-  const int rc = posix_spawnp(&pid, argv[0], &fa, &attr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  posix_spawnattr_destroy(&attr);
-  if (rc != 0) throw std::runtime_error(exe + ": cannot start: " + std::strerror(rc));
-  return pid;
+std::chrono::milliseconds Millis(double s) {
+  return std::chrono::milliseconds(static_cast<long long>(s * 1000.0));
 }
 
-bool Reap(Child* c);
-
-// Starts a service and waits (up to timeout_s) until it reports that it is on the DDS domain
-// (NotifyReady), has died, or the launcher is stopped. Sequential start-up gives every run the
-// same participant indices: Cyclone sends a sample to its readers in the order of their
-// ports, so the controller, started first, gets each platform state before the cueing.
+// Starts a service (output in `log`) and waits (up to timeout_s) until it reports that it is
+// on the DDS domain (NotifyReady), has died, or the launcher is stopped. Sequential start-up
+// gives every run the same participant indices: Cyclone sends a sample to its readers in the
+// order of their ports, so the controller, started first, gets each platform state before the
+// cueing.
 void StartInOrder(Child* c, const std::string& exe, std::vector<std::string> args,
                   const std::string& log, double timeout_s, const stewart::StopSignal& stop) {
-  int fds[2];
-  if (pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error(std::string("pipe: ") + strerror(errno));
+  args.insert(args.begin(), exe);
   args.insert(args.end(), {"--ready-fd", std::to_string(kReadyFd)});
-  try {
-    c->pid = Spawn(exe, args, log, fds[1], c->netns);
-  } catch (...) {
-    close(fds[0]);
-    close(fds[1]);
-    throw;
-  }
-  close(fds[1]);
-  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  bool ready = false;
-  while (!ready && !stop.stop_requested() && std::chrono::steady_clock::now() < until) {
-    pollfd p{fds[0], POLLIN, 0};
-    if (poll(&p, 1, 20) > 0) {
-      char byte = 0;
-      ready = read(fds[0], &byte, 1) == 1;
-      if (!ready) break;  // closed without a byte: it exited (Reap below tells)
-    }
-  }
-  close(fds[0]);
-  if (!ready && !Reap(c)) {
+  c->process.emplace(
+      args, stewart::ChildProcessOptions{.log_path = log, .netns = c->netns, .ready_fd = kReadyFd});
+  const bool ready =
+      c->process->WaitReady(Millis(timeout_s), [&] { return stop.stop_requested(); });
+  if (!ready && !c->Ended()) {
     spdlog::warn("{} not ready after {} s; starting the others anyway", c->name, timeout_s);
   }
 }
 
-bool Reap(Child* c) {
-  if (c->exited || c->pid <= 0) return true;
-  const pid_t r = waitpid(c->pid, &c->status, WNOHANG);
-  if (r == c->pid) c->exited = true;
-  return c->exited;
-}
-
+// SIGTERM, then SIGKILL after the grace period.
 void Stop(Child* c, double grace_s) {
-  if (Reap(c)) return;
-  kill(c->pid, SIGTERM);
-  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(grace_s);
-  while (std::chrono::steady_clock::now() < until) {
-    if (Reap(c)) return;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  spdlog::warn("{} did not stop within {} s: killing it", c->name, grace_s);
-  kill(c->pid, SIGKILL);
-  waitpid(c->pid, &c->status, 0);
-  c->exited = true;
-}
-
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-std::string ExitText(const Child& c) {
-  if (WIFEXITED(c.status)) return "exit " + std::to_string(WEXITSTATUS(c.status));
-  if (WIFSIGNALED(c.status)) return std::string("signal ") + strsignal(WTERMSIG(c.status));
-  return "?";
+  if (!c->process) return;
+  bool killed = false;
+  c->process->Stop(Millis(grace_s), &killed);
+  if (killed) spdlog::warn("{} did not stop within {} s: killed it", c->name, grace_s);
 }
 
 }  // namespace
@@ -233,8 +159,11 @@ int main(int argc, char** argv) {
     };
     const std::string d = out_dir + "/";
 
-    std::vector<Child> kids = {
-        {"stewart-recorder"}, {"stewart-controller"}, {"stewart-cueing"}, {"stewart-plant"}};
+    std::vector<Child> kids;
+    for (const char* n :
+         {"stewart-recorder", "stewart-controller", "stewart-cueing", "stewart-plant"}) {
+      kids.push_back({n});
+    }
     // [plant] backend = "udp" (--backend udp): the drive simulator is the hardware behind the
     // plant, started first and stopped last.
     const bool drives = c.plant_backend == stewart::PlantBackend::kUdp;
@@ -325,29 +254,29 @@ int main(int argc, char** argv) {
     stewart::NotifyReady();  // the deployment is up (--ready-fd of the launcher itself)
     {
       std::ofstream pids(d + "pids.txt");
-      for (const auto& k : kids) pids << k.name << ' ' << k.pid << '\n';
-      if (drives) pids << drive.name << ' ' << drive.pid << '\n';
+      for (const auto& k : kids) pids << k.name << ' ' << k.pid() << '\n';
+      if (drives) pids << drive.name << ' ' << drive.pid() << '\n';
     }
     spdlog::info("started recorder {}, controller {}, cueing {}, plant {} on domain {} ({})",
-                 kids[0].pid, kids[1].pid, kids[2].pid, kids[3].pid, c.service.domain,
+                 kids[0].pid(), kids[1].pid(), kids[2].pid(), kids[3].pid(), c.service.domain,
                  lockstep ? "lockstep" : "real time");
 
     // Run until the plant ends (scenario done, duration over) or we are interrupted; a
     // service that dies early ends the run.
     bool early_death = false;
     while (!stop.stop_requested()) {
-      if (Reap(&kids[3])) break;
+      if (kids[3].Ended()) break;
       for (size_t i = 0; i < kids.size(); ++i) {
         if (i == 3) continue;  // the plant, above
-        if (!kids[i].exited && Reap(&kids[i])) {
-          spdlog::error("{} ended early ({}); see {}{}.log", kids[i].name, ExitText(kids[i]), d,
+        if (kids[i].JustEnded()) {
+          spdlog::error("{} ended early ({}); see {}{}.log", kids[i].name, kids[i].ExitText(), d,
                         kids[i].name.substr(8));
           // With hot standbys a controller's death is what they are for: the run goes on
           // while any controller lives.
           const bool controller = i == 1 || i >= 4;
           bool controller_alive = false;
           for (size_t j = 0; j < kids.size(); ++j) {
-            if ((j == 1 || j >= 4) && !kids[j].exited) controller_alive = true;
+            if ((j == 1 || j >= 4) && !kids[j].ended()) controller_alive = true;
           }
           // The recorder is not in the loop: without it the platform flies on unrecorded
           // (the launch still fails at the end).
@@ -356,8 +285,8 @@ int main(int argc, char** argv) {
           if (!(controller && controller_alive) && !recorder) early_death = true;
         }
       }
-      if (drives && !drive.exited && Reap(&drive)) {
-        spdlog::error("{} ended early ({}); see {}drive-sim.log", drive.name, ExitText(drive), d);
+      if (drives && drive.JustEnded()) {
+        spdlog::error("{} ended early ({}); see {}drive-sim.log", drive.name, drive.ExitText(), d);
         early_death = true;
       }
       if (early_death && !keep_going) break;
@@ -374,84 +303,15 @@ int main(int argc, char** argv) {
 
     bool all_ok = !early_death || keep_going;
     for (const auto& k : kids) {
-      const bool ok = WIFEXITED(k.status) && WEXITSTATUS(k.status) == 0;
-      if (!ok && !keep_going) all_ok = false;
-      spdlog::info("{}: {}", k.name, ExitText(k));
+      if (!k.ok() && !keep_going) all_ok = false;
+      spdlog::info("{}: {}", k.name, k.ExitText());
     }
     if (drives) {
-      const bool ok = WIFEXITED(drive.status) && WEXITSTATUS(drive.status) == 0;
-      if (!ok && !keep_going) all_ok = false;
-      spdlog::info("{}: {}", drive.name, ExitText(drive));
+      if (!drive.ok() && !keep_going) all_ok = false;
+      spdlog::info("{}: {}", drive.name, drive.ExitText());
     }
 
-    // Summary.
-    std::ofstream summary(d + "summary.json");
-    summary << "{";
-    bool first = true;
-    for (const char* n : {"controller", "plant", "cueing", "recorder", "drive-sim"}) {
-      const std::string text = ReadFile(d + n + ".json");
-      if (text.empty()) continue;
-      summary << (first ? "" : ",") << "\"" << n << "\":" << text;
-      first = false;
-    }
-    summary << "}\n";
-    summary.close();
-    auto load = [&](const char* n) -> std::optional<stewart::JsonValue> {
-      const std::string text = ReadFile(d + n + ".json");
-      if (text.empty()) return std::nullopt;
-      try {
-        return stewart::JsonValue::Parse(text);
-      } catch (const std::exception& e) {
-        spdlog::error("{}{}.json: {}", d, n, e.what());
-        return std::nullopt;
-      }
-    };
-    const auto tracking = load("controller");
-    const auto plant = load("plant");
-    const auto rec = load("recorder");
-    std::printf("stewart-launch summary (%s, domain %u, platform %u)\n",
-                lockstep ? "lockstep" : "real time", c.service.domain, c.service.platform_id);
-    if (tracking) {
-      const auto& t = *tracking;
-      std::printf("  tracking over t >= %.1f s: %lld states\n", c.metrics_start,
-                  static_cast<long long>(t["steps"].number()));
-      std::printf("  axis    rms error      max error\n");
-      const char* names[] = {"x", "y", "z", "roll", "pitch", "yaw"};
-      for (size_t i = 0; i < 6; ++i) {
-        std::printf("  %-6s  %.6e   %.6e %s\n", names[i], t["rms_error"].array()[i].number(),
-                    t["max_error"].array()[i].number(), i < 3 ? "m" : "rad");
-      }
-      std::printf("  peak leg force %.1f N\n", t["peak_leg_force"].number());
-    } else {
-      std::printf("  tracking: no controller statistics\n");
-    }
-    if (plant) {
-      const auto& p = *plant;
-      std::printf(
-          "  plant: %lld steps, %lld commands, fault bits 0x%llx, missed deadlines (DDS) "
-          "%lld, overruns %lld, jitter p99 %.1f us\n",
-          static_cast<long long>(p["steps"].number()),
-          static_cast<long long>(p["commands"].number()),
-          static_cast<long long>(p["fault_bits"].number()),
-          static_cast<long long>(p["dds_missed_deadlines"].number()),
-          static_cast<long long>(p["overruns"].number()), p["jitter_us"]["p99"].number());
-    } else {
-      std::printf("  plant: no statistics\n");
-      all_ok = false;
-    }
-    if (rec) {
-      std::printf("  samples per topic (lost):\n");
-      for (const auto& [topic, t] : (*rec)["topics"].object()) {
-        std::printf("    %-26s %8lld (%lld)\n", topic.c_str(),
-                    static_cast<long long>(t["samples"].number()),
-                    static_cast<long long>(t["lost"].number()));
-      }
-    } else {
-      std::printf("  recorder: no statistics\n");
-      all_ok = false;
-    }
-    if (!tracking && !keep_going) all_ok = false;
-    std::printf("  outputs: %s\n", out_dir.c_str());
+    if (!stewart::launch::WriteRunSummary(c, out_dir, keep_going)) all_ok = false;
     return all_ok ? 0 : 1;
   });
 }

@@ -11,18 +11,16 @@
 #include <google/protobuf/descriptor.pb.h>
 #include <spdlog/spdlog.h>
 
+#include "common/dds/proto_convert.h"
 #include "common/dds/telemetry.h"
 #include "common/dds/topics.h"
-#include "common/mcap/file_set.h"
-#include "common/mcap/mcap_reader.h"
+#include "common/mcap/recorded_set.h"
 #include "common/mcap/rotating_writer.h"
+#include "common/mcap/writer_channels.h"
 #include "common/security/identity.h"
 #include "common/service/clock.h"
 #include "common/util/durations.h"
-#include "common/util/json_writer.h"
-#include "common/util/seq_window.h"
-#include "common/util/sequence_tracker.h"
-#include "services/stewart-recorder/proto_translate.h"
+#include "common/util/recorder_stats.h"
 
 namespace stewart {
 namespace {
@@ -41,152 +39,44 @@ class RecordedTopicBase {
   virtual uint32_t MatchedWriters() const = 0;
 };
 
-// What the files of the set before this recorder's hold: per channel (its topic and metadata,
-// i.e. the writer), the highest sequence number recorded (the MCAP Message sequence: the
-// sample's seq, below 2^32). A restarted recorder is sent the telemetry writers' history (and
-// the platform mode's last sample), part of which its predecessor recorded; it skips those.
-// The files are scanned from the newest back until they cover `catch_up_ns` of log time before
-// the newest message (a writer missing from the last file may be in the one before).
-using RecordedUpTo = std::map<std::pair<std::string, std::map<std::string, std::string>>, int64_t>;
-
-RecordedUpTo ScanPreviousFiles(const std::string& base, uint64_t catch_up_ns) {
-  RecordedUpTo upto;
-  const std::vector<int> indices = mcap::FileSetIndices(base);
-  uint64_t newest = 0;
-  for (auto it = indices.rbegin(); it != indices.rend(); ++it) {
-    const std::string path = mcap::FileSetPath(base, *it);
-    uint64_t oldest = UINT64_MAX;
-    const auto r = mcap::ReadMcapFile(path, [&](const mcap::Channel& ch, const mcap::Message& m) {
-      int64_t& v = upto.try_emplace({ch.topic, ch.metadata}, -1).first->second;
-      v = std::max(v, static_cast<int64_t>(m.sequence));
-      oldest = std::min(oldest, m.log_time);
-      newest = std::max(newest, m.log_time);
-    });
-    spdlog::info("continuing the set of {}: {} holds {} messages{}", base, path, r.message_count,
-                 r.ok ? "" : " (" + r.error + ")");
-    if (oldest != UINT64_MAX && newest > catch_up_ns && oldest <= newest - catch_up_ns) break;
+// The channel of the writer of a sample `reader` took (common/mcap/writer_channels.h):
+// discovery says who the writer is the first time.
+mcap::WriterChannels::Entry& ChannelOf(mcap::WriterChannels* channels, dds_entity_t reader,
+                                       dds_instance_handle_t writer) {
+  if (mcap::WriterChannels::Entry* e = channels->Find(writer)) return *e;
+  dds::WriterIdentity id;
+  mcap::WriterInfo info;  // "?": discovery does not say (no longer matched)
+  if (dds::MatchedWriterIdentity(reader, writer, &id)) {
+    info = {id.writer_guid, id.participant_guid, id.keeps_history};
   }
-  return upto;
+  return channels->Add(writer, info);
 }
 
-// The channels of one topic, one per writer, each named by the topic and carrying the
-// writer's identity in its metadata: every message's writer is its channel's
-// `dds_writer_guid` (topics read directly) or `dds_participant_guid` (service outputs read
-// from telemetry batches, which the participant's own writer of the topic published).
-class TopicChannels {
- public:
-  using MakeChannel = std::function<uint16_t(const std::map<std::string, std::string>&)>;
-  // previous: what the set's earlier files hold (the writers' history is sent to a recorder
-  // that joins late); topic: the channels' topic.
-  TopicChannels(MakeChannel make, bool batched, std::string topic, const RecordedUpTo* previous)
-      : make_(std::move(make)), batched_(batched), topic_(std::move(topic)), previous_(previous) {}
-
-  struct Entry {
-    dds_instance_handle_t writer;  // the matched writer's handle (one per writer, any reader)
-    uint16_t channel;
-    int64_t recorded_up_to;  // -1: nothing of this writer recorded before
-    std::string writer_guid;
-    // A writer that keeps a history (transient-local) can deliver a sample twice: on both of
-    // a host topic's readers, or its history again once re-discovered (its lease expired in a
-    // network outage or a paused machine: a new DDS handle). Its sequence numbers taken so far
-    // (shared by its entries); nullptr: a volatile writer, every sample kept (a foreign host's
-    // seq need not even count up).
-    std::shared_ptr<SeqWindow> seen;
-  };
-
-  // The entry of `writer` (valid until the next call).
-  Entry& For(dds_entity_t reader, dds_instance_handle_t writer) {
-    for (auto& e : channels_) {
-      if (e.writer == writer) return e;
-    }
-    dds::WriterIdentity id;
-    if (!dds::MatchedWriterIdentity(reader, writer, &id))
-      id.writer_guid = id.participant_guid = "?";
-    if (id.writer_guid != "?") {
-      for (const auto& e : channels_) {
-        if (e.writer_guid != id.writer_guid) continue;
-        const Entry again{writer, e.channel, e.recorded_up_to, e.writer_guid, e.seen};
-        channels_.push_back(again);
-        return channels_.back();
-      }
-    }
-    std::map<std::string, std::string> meta{{"dds_participant_guid", id.participant_guid}};
-    meta[batched_ ? "dds_batch_writer_guid" : "dds_writer_guid"] = id.writer_guid;
-    const uint16_t channel = make_(meta);
-    int64_t upto = -1;
-    // A writer whose identity discovery did not give ("?") is never taken for another.
-    if (previous_ != nullptr && id.writer_guid != "?") {
-      meta["dds_topic"] = topic_;  // as the channel's metadata says (channels_of)
-      for (const auto& [key, v] : *previous_) {
-        if (key.first != topic_) continue;
-        bool same = true;
-        for (const auto& [k, value] : meta) {
-          const auto it = key.second.find(k);
-          same = same && it != key.second.end() && it->second == value;
-        }
-        if (same) upto = v;
-      }
-    }
-    channels_.push_back({writer, channel, upto, id.writer_guid,
-                         id.keeps_history ? std::make_shared<SeqWindow>() : nullptr});
-    return channels_.back();
-  }
-
- private:
-  MakeChannel make_;
-  bool batched_;
-  std::string topic_;
-  const RecordedUpTo* previous_;
-  std::vector<Entry> channels_;
-};
-
-// Whether to write sample `seq` of `channel`'s writer: not when the set's earlier files hold
-// it (counted as already_recorded), nor when this run took it already (second_copies).
-bool ShouldWrite(uint64_t seq, TopicChannels::Entry* channel, TopicRecordStats* stats) {
-  if (channel->recorded_up_to >= 0 && seq <= static_cast<uint64_t>(channel->recorded_up_to)) {
-    ++stats->already_recorded;
-    return false;
-  }
-  if (channel->seen != nullptr && !channel->seen->Insert(seq)) {
-    ++stats->second_copies;
-    return false;
-  }
-  return true;
+// Whether to write sample `seq` of `channel`'s writer (common/util/recorder_stats.h).
+bool ShouldWrite(uint64_t seq, const mcap::WriterChannels::Entry& channel,
+                 TopicRecordStats* stats) {
+  return ShouldRecord(seq, channel.recorded_up_to, channel.seen.get(), stats);
 }
 
 template <typename Idl, typename Proto>
 class ChannelWriter {
  public:
-  explicit ChannelWriter(TopicRecordStats* stats) : stats_(stats) {}
+  explicit ChannelWriter(TopicRecordStats* stats) : counter_(stats) {}
 
   // One MCAP message: log_time the time it was taken, publish_time `published`.
   void Write(mcap::RotatingWriter* writer, uint16_t channel, const Idl& s, uint64_t now,
              uint64_t published) {
-    Track(channel, s.platform_id, s.seq);
+    counter_.Add(channel, s.platform_id, s.seq);
     proto_.Clear();
-    ToProto(s, &proto_);
+    dds::IdlToProto(s, &proto_);
     proto_.SerializeToString(&buffer_);
     writer->WriteMessage(channel, static_cast<uint32_t>(s.seq), now, published, buffer_);
   }
 
  private:
-  void Track(uint16_t channel, uint32_t platform_id, uint64_t seq) {
-    SequenceTracker& t = trackers_[{channel, platform_id}];
-    const SequenceCounts before = t.counts();
-    t.Add(seq);
-    const SequenceCounts& after = t.counts();
-    ++stats_->samples;
-    stats_->lost += after.lost - before.lost;
-    stats_->duplicates += after.duplicates - before.duplicates;
-    stats_->restarts += after.restarts - before.restarts;
-  }
-
-  TopicRecordStats* stats_;
+  TopicSequenceCounter counter_;
   Proto proto_;
   std::string buffer_;
-  // Per writer (channel) and platform id: each writer numbers its own samples (hot-standby
-  // controllers, two hosts).
-  std::map<std::pair<uint16_t, uint32_t>, SequenceTracker> trackers_;
 };
 
 // A topic published sample by sample (hosts' inputs, mode requests, the platform mode, safety
@@ -199,8 +89,9 @@ class ChannelWriter {
 template <typename Idl, typename Proto>
 class RecordedTopic final : public RecordedTopicBase {
  public:
-  RecordedTopic(const dds::Participant& p, const dds::Topic& topic, TopicChannels::MakeChannel make,
-                TopicRecordStats* stats, const RecordedUpTo* previous, bool history)
+  RecordedTopic(const dds::Participant& p, const dds::Topic& topic,
+                mcap::WriterChannels::MakeChannel make, TopicRecordStats* stats,
+                const mcap::RecordedSet* previous, bool history)
       : channels_(std::move(make), /*batched=*/false, topic.name(), previous),
         stats_(stats),
         out_(stats),
@@ -230,12 +121,13 @@ class RecordedTopic final : public RecordedTopicBase {
       if (n < 0) break;
       const auto now = static_cast<uint64_t>(WallClockNs());
       for (size_t i = 0; i < static_cast<size_t>(n); ++i) {
-        TopicChannels::Entry& channel = channels_.For(reader->get(), infos_[i].publication_handle);
+        const mcap::WriterChannels::Entry& channel =
+            ChannelOf(&channels_, reader->get(), infos_[i].publication_handle);
         if (other_reader_keeps_history && channel.seen != nullptr) {
           ++stats_->second_copies;
           continue;
         }
-        if (!ShouldWrite(samples_[i].seq, &channel, stats_)) continue;
+        if (!ShouldWrite(samples_[i].seq, channel, stats_)) continue;
         out_.Write(writer, channel.channel, samples_[i], now,
                    static_cast<uint64_t>(infos_[i].source_timestamp));
         ++total;
@@ -246,7 +138,7 @@ class RecordedTopic final : public RecordedTopicBase {
   }
 
   static constexpr size_t kTake = 64;
-  TopicChannels channels_;
+  mcap::WriterChannels channels_;
   TopicRecordStats* stats_;
   ChannelWriter<Idl, Proto> out_;
   std::vector<Idl> samples_;
@@ -264,8 +156,8 @@ class RecordedBatchTopic final : public RecordedTopicBase {
   using Batch = typename dds::TelemetryBatch<Idl>::type;
 
   RecordedBatchTopic(const dds::Participant& p, const dds::Topic& topic,
-                     const dds::Topic& batch_topic, TopicChannels::MakeChannel make,
-                     TopicRecordStats* stats, const RecordedUpTo* previous)
+                     const dds::Topic& batch_topic, mcap::WriterChannels::MakeChannel make,
+                     TopicRecordStats* stats, const mcap::RecordedSet* previous)
       : channels_(std::move(make), /*batched=*/true, topic.name(), previous),
         stats_(stats),
         out_(stats),
@@ -278,10 +170,11 @@ class RecordedBatchTopic final : public RecordedTopicBase {
     for (;;) {
       const auto now = static_cast<uint64_t>(WallClockNs());
       const int n = reader_.TakeLoaned(kTake, [&](const Batch& b, const dds_sample_info_t& info) {
-        TopicChannels::Entry& channel = channels_.For(reader_.get(), info.publication_handle);
+        const mcap::WriterChannels::Entry& channel =
+            ChannelOf(&channels_, reader_.get(), info.publication_handle);
         for (uint32_t i = 0; i < b.samples._length; ++i) {
           const Idl& s = b.samples._buffer[i];
-          if (!ShouldWrite(s.seq, &channel, stats_)) continue;
+          if (!ShouldWrite(s.seq, channel, stats_)) continue;
           out_.Write(writer, channel.channel, s, now, static_cast<uint64_t>(s.stamp_ns));
           ++total;
         }
@@ -293,7 +186,7 @@ class RecordedBatchTopic final : public RecordedTopicBase {
 
  private:
   static constexpr size_t kTake = 16;
-  TopicChannels channels_;
+  mcap::WriterChannels channels_;
   TopicRecordStats* stats_;
   ChannelWriter<Idl, Proto> out_;
   dds::Reader<Batch> reader_;
@@ -311,8 +204,12 @@ int RunRecorder(const StewartConfig& config, const std::string& path, StopSignal
   const StopWake stop_wake(stop, [&guard] { guard.Trigger(); });
 
   // A restarted recorder continues the set: what its predecessor recorded is not recorded again.
-  const RecordedUpTo previous =
-      ScanPreviousFiles(path, static_cast<uint64_t>(SecondsToNs(config.recorder.catch_up)));
+  const mcap::RecordedSet previous =
+      mcap::ScanRecordedSet(path, static_cast<uint64_t>(SecondsToNs(config.recorder.catch_up)));
+  for (const auto& f : previous.files) {
+    spdlog::info("continuing the set of {}: {} holds {} messages{}", path, f.path, f.messages,
+                 f.ok ? "" : " (" + f.error + ")");
+  }
   mcap::RotationLimits limits;
   limits.max_bytes = static_cast<uint64_t>(config.recorder.max_file_bytes);
   limits.max_duration_ns = static_cast<uint64_t>(SecondsToNs(config.recorder.max_file_seconds));
@@ -338,7 +235,7 @@ int RunRecorder(const StewartConfig& config, const std::string& path, StopSignal
   // (common/dds/telemetry.h); the inputs from hosts and operators and the platform mode from
   // their own topics.
   std::vector<std::unique_ptr<RecordedTopicBase>> recorded;
-  // A topic's channels are made as its writers appear (TopicChannels).
+  // A topic's channels are made as its writers appear (mcap::WriterChannels).
   auto channels_of = [&](const dds::Topic& t, const google::protobuf::Descriptor* d) {
     const uint16_t schema = schema_for(d);
     return [&writer, schema, topic = t.name(),
@@ -457,23 +354,6 @@ int RunRecorder(const StewartConfig& config, const std::string& path, StopSignal
     return 4;
   }
   return 0;
-}
-
-std::string FormatRecorderStatsJson(const RecorderRunStats& stats) {
-  JsonWriter w;
-  w.BeginObject().Key("messages").Value(stats.messages);
-  w.Key("bytes").Value(static_cast<long long>(stats.bytes));
-  w.Key("files").Value(stats.files).Key("last_file").Value(stats.last_file);
-  w.Key("unwritten").Value(stats.unwritten).Key("error").Value(stats.error);
-  w.Key("writers_seen").Value(stats.writers_seen).Key("topics").BeginObject();
-  for (const auto& [name, t] : stats.topics) {
-    w.Key(name).BeginObject().Key("samples").Value(t.samples).Key("lost").Value(t.lost);
-    w.Key("duplicates").Value(t.duplicates).Key("restarts").Value(t.restarts);
-    w.Key("already_recorded").Value(t.already_recorded);
-    w.Key("second_copies").Value(t.second_copies).EndObject();
-  }
-  w.EndObject().EndObject();
-  return w.str();
 }
 
 }  // namespace stewart

@@ -16,33 +16,13 @@
 // The files rotate at recorder.max_file_bytes / max_file_seconds (common/mcap/file_set.h); a
 // restarted recorder continues the set's numbering. A failed disk ends the recording: exit 4.
 
-#include <map>
 #include <string>
 
 #include "common/config/stewart_config.h"
 #include "common/service/service.h"
+#include "common/util/recorder_stats.h"  // RecorderRunStats, FormatRecorderStatsJson
 
 namespace stewart {
-
-struct TopicRecordStats {
-  long long samples = 0;
-  long long lost = 0;              // gaps in the publishers' sequence numbers
-  long long duplicates = 0;        // a sequence number seen before (lockstep re-publishes)
-  long long restarts = 0;          // the sequence went back by 64 or more (a publisher restarted)
-  long long already_recorded = 0;  // in the set's earlier files: not recorded again (restart)
-  long long second_copies = 0;     // taken once already in this run (two readers, a re-discovery)
-};
-
-struct RecorderRunStats {
-  std::map<std::string, TopicRecordStats> topics;
-  long long messages = 0;
-  long long writers_seen = 0;  // writers of stewart_ topics discovered (dds_writer records)
-  unsigned long long bytes = 0;
-  int files = 0;            // files of the set written by this run (rotation)
-  long long unwritten = 0;  // messages taken that are in no file (the disk failed)
-  std::string last_file;
-  std::string error;  // why the recording stopped early ("" : it did not)
-};
 
 // wait_for_controllers > 0 (stewart-launch starts the recorder after the controllers and the
 // cueing): the recorder reports ready (--ready-fd) only once its readers have matched the
@@ -51,8 +31,5 @@ struct RecorderRunStats {
 // recorder hears them (with DDS Security each match waits for a handshake).
 int RunRecorder(const StewartConfig& config, const std::string& path, StopSignal* stop,
                 RecorderRunStats* stats, int wait_for_controllers = 0);
-
-// The statistics file (stewart-recorder --summary): the totals and, per topic, the counts.
-std::string FormatRecorderStatsJson(const RecorderRunStats& stats);
 
 }  // namespace stewart

@@ -32,6 +32,8 @@
 #include "common/telemetry/analysis.h"
 #include "common/telemetry/recording.h"
 #include "services/stewart-telemetry/compare.h"
+#include "services/stewart-telemetry/compare_report.h"
+#include "services/stewart-telemetry/csv_export.h"
 #include "services/stewart-telemetry/fidelity_report.h"
 #include "services/stewart-telemetry/plot.h"
 #include "services/stewart-telemetry/replay.h"

@@ -7,7 +7,7 @@
 #include <stdexcept>
 
 #include "common/service/service.h"
-#include "services/stewart-telemetry/report.h"
+#include "services/stewart-telemetry/csv_export.h"
 
 namespace stewart::telemetry {
 namespace {

@@ -12,6 +12,7 @@
 #include <spdlog/spdlog.h>
 
 #include "common/config/stewart_config.h"
+#include "common/dds/proto_convert.h"
 #include "common/dds/topics.h"
 #include "common/security/identity.h"
 #include "common/service/clock.h"
@@ -20,42 +21,12 @@
 namespace stewart::telemetry {
 namespace {
 
-template <typename Repeated, std::size_t N>
-void FromProto(const Repeated& r, double (&a)[N]) {
-  for (std::size_t i = 0; i < N; ++i) {
-    a[i] = static_cast<int>(i) < r.size() ? r.Get(static_cast<int>(i)) : 0.0;
-  }
-}
-
-stewart_msg_PoseDemand ToIdl(const msg::PoseDemand& p) {
-  stewart_msg_PoseDemand d{};
-  d.platform_id = p.platform_id();
-  d.seq = p.seq();
-  FromProto(p.pose(), d.pose);
-  d.has_rates = p.has_rates();
-  FromProto(p.pose_dot(), d.pose_dot);
-  FromProto(p.pose_ddot(), d.pose_ddot);
-  d.platform_time = p.platform_time();
-  return d;
-}
-
-stewart_msg_VehicleMotion ToIdl(const msg::VehicleMotion& p) {
-  stewart_msg_VehicleMotion v{};
-  v.platform_id = p.platform_id();
-  v.seq = p.seq();
-  FromProto(p.specific_force(), v.specific_force);
-  FromProto(p.angular_velocity(), v.angular_velocity);
-  FromProto(p.attitude(), v.attitude);
-  v.platform_time = p.platform_time();
-  return v;
-}
-
-stewart_msg_ModeRequest ToIdl(const msg::ModeRequest& p) {
-  stewart_msg_ModeRequest m{};
-  m.platform_id = p.platform_id();
-  m.seq = p.seq();
-  m.request = static_cast<stewart_msg_ModeRequestKind>(p.request());
-  return m;
+// A recorded input as the sample to publish again (every field; the caller restamps it).
+template <typename Proto>
+dds::IdlOf<Proto> ToIdl(const Proto& p) {
+  dds::IdlOf<Proto> s{};
+  dds::ProtoToIdl(p, &s);
+  return s;
 }
 
 // One input to send: when (log time or platform time) and what.
@@ -294,7 +265,9 @@ int RunReplay(const Recording& rec, const ReplayOptions& o) {
     written(demand_writer.Write(end));
   }
   // Let reliable delivery finish before the participant goes away.
-  dds_wait_for_acks(demand_writer.get(), DDS_SECS(5));
+  if (demand_writer.WaitForAcks(std::chrono::seconds(5)) != DDS_RETCODE_OK) {
+    spdlog::warn("replay: the demands' readers had not acknowledged them all within 5 s");
+  }
   if (unwritten > 0) {
     spdlog::error("replay: {} of {} inputs not written", unwritten, items.size());
     return 1;

@@ -37,3 +37,8 @@ stewart_set_warnings(thread_trace)
 add_executable(synthetic_recording synthetic_recording.cc)
 target_link_libraries(synthetic_recording PRIVATE stewart_mcap stewart_proto)
 stewart_set_warnings(synthetic_recording)
+
+# IdlToProto (common/dds/proto_convert.h) against the hand-written translation it replaced.
+add_executable(proto_convert_bench proto_convert_bench.cc)
+target_link_libraries(proto_convert_bench PRIVATE stewart_dds_proto benchmark::benchmark)
+stewart_set_warnings(proto_convert_bench)

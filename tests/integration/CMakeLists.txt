@@ -1,11 +1,12 @@
 # Integration tests: real service processes over DDS on loopback, each on its own domain id.
 # stewart_integration_test(NAME LIBS ... SERVICES ... TIMEOUT S [LOCK]): a gtest executable
 # that starts the SERVICES' executables (built first), with the loopback Cyclone config.
+# Every one links stewart_service for ChildProcess, which process.h wraps.
 # LOCK: the test runs alone (RUN_SERIAL): no other test shares the two cores with it.
 function(stewart_integration_test name)
   cmake_parse_arguments(ARG "LOCK" "TIMEOUT" "LIBS;SERVICES" ${ARGN})
   add_executable(${name} ${name}.cc)
-  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} stewart_service GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     STEWART_SERVICES_DIR="${PROJECT_BINARY_DIR}/services"

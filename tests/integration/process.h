@@ -2,13 +2,13 @@
 
 // Running the project's executables from tests: bounded in time, never left behind.
 
+#include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <fcntl.h>
 #include <chrono>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -17,7 +17,7 @@
 #include <utility>
 #include <vector>
 
-extern char** environ;
+#include "common/service/child_process.h"
 
 namespace stewart::testing {
 
@@ -28,58 +28,31 @@ inline const bool kLoopbackOnly = [] {
   return true;
 }();
 
+// A ChildProcess (common/service/child_process.h) with the tests' conventions: output to a log
+// file, Wait returns the shell's $? and never waits beyond its timeout.
 class Process {
  public:
   // dup_fds: (descriptor here, descriptor in the child) pairs passed on.
   Process(const std::vector<std::string>& argv, const std::string& log_path,
-          const std::vector<std::pair<int, int>>& dup_fds = {}) {
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log_path.c_str(),
-                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
-    for (const auto& [from, to] : dup_fds) posix_spawn_file_actions_adddup2(&fa, from, to);
-    std::vector<char*> args;
-    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    const int rc = posix_spawn(&pid_, args[0], &fa, nullptr, args.data(), environ);
-    posix_spawn_file_actions_destroy(&fa);
-    if (rc != 0) throw std::runtime_error("cannot start " + argv[0]);
-  }
+          const std::vector<std::pair<int, int>>& dup_fds = {})
+      : child_(argv, {.log_path = log_path, .fds = dup_fds}) {}
   // A process still running (a failed assertion left it) gets SIGTERM first, so that a
   // launcher stops its own children, then SIGKILL after 10 s.
-  ~Process() {
-    if (!done_) Wait(std::chrono::seconds(0), std::chrono::seconds(10));
-  }
+  ~Process() { child_.Stop(std::chrono::seconds(10)); }
   Process(const Process&) = delete;
   Process& operator=(const Process&) = delete;
 
-  // Waits up to `timeout`; on timeout sends SIGTERM, then SIGKILL, and returns -1.
+  // Waits up to `timeout`: the exit code, or 128 + the signal that ended it. On timeout sends
+  // SIGTERM, then SIGKILL after `grace`, and returns -1.
   int Wait(std::chrono::seconds timeout, std::chrono::seconds grace = std::chrono::seconds(2)) {
-    const auto until = std::chrono::steady_clock::now() + timeout;
-    while (std::chrono::steady_clock::now() < until) {
-      if (waitpid(pid_, &status_, WNOHANG) == pid_) {
-        done_ = true;
-        return WIFEXITED(status_) ? WEXITSTATUS(status_) : 128 + WTERMSIG(status_);
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-    kill(pid_, SIGTERM);
-    const auto kill_at = std::chrono::steady_clock::now() + grace;
-    while (std::chrono::steady_clock::now() < kill_at && waitpid(pid_, &status_, WNOHANG) != pid_) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-    kill(pid_, SIGKILL);
-    waitpid(pid_, &status_, 0);
-    done_ = true;
+    if (const auto status = child_.Wait(timeout)) return status->ShellCode();
+    child_.Stop(grace);
     return -1;
   }
-  pid_t pid() const { return pid_; }
+  pid_t pid() const { return child_.pid(); }
 
  private:
-  pid_t pid_ = -1;
-  int status_ = 0;
-  bool done_ = false;
+  ChildProcess child_;
 };
 
 inline std::string ReadText(const std::string& path) {

@@ -24,7 +24,18 @@ stewart_unit_test(json_writer_test LIBS stewart_util)
 stewart_unit_test(json_reader_test LIBS stewart_util)
 stewart_unit_test(mcap_test LIBS stewart_mcap)
 stewart_unit_test(mcap_writer_test LIBS stewart_mcap)
-stewart_unit_test(idl_proto_test LIBS stewart_proto)
+# IdlProtoConverter's test types beyond stewart.idl's (convert_test.idl, its mirror
+# convert_test.proto), generated as the real ones are (idl/CMakeLists.txt).
+idlc_generate(TARGET convert_test_idl_c FILES ${CMAKE_CURRENT_SOURCE_DIR}/convert_test.idl
+              WARNINGS no-implicit-extensibility)
+protobuf_generate_cpp(CONVERT_TEST_PROTO_SRCS CONVERT_TEST_PROTO_HDRS
+                      ${CMAKE_CURRENT_SOURCE_DIR}/convert_test.proto)
+add_library(convert_test_types STATIC ${CMAKE_CURRENT_BINARY_DIR}/convert_test.c
+                                      ${CONVERT_TEST_PROTO_SRCS})
+add_dependencies(convert_test_types convert_test_idl_c_generate)
+target_include_directories(convert_test_types PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(convert_test_types PUBLIC CycloneDDS::ddsc protobuf::libprotobuf)
+stewart_unit_test(idl_proto_test LIBS stewart_dds_proto convert_test_types)
 target_compile_definitions(idl_proto_test PRIVATE STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 stewart_unit_test(mode_machine_test LIBS stewart_plant)
 stewart_unit_test(safety_supervisor_test LIBS stewart_plant)
@@ -42,3 +53,7 @@ stewart_unit_test(xplane_data_test LIBS stewart_xplane)
 stewart_unit_test(drive_protocol_test LIBS stewart_drive)
 stewart_unit_test(drive_simulator_test LIBS stewart_drive)
 stewart_unit_test(platform_effects_test LIBS stewart_plant)
+stewart_unit_test(child_process_test LIBS stewart_service)
+stewart_unit_test(recorder_stats_test LIBS stewart_util)
+stewart_unit_test(recorded_set_test LIBS stewart_mcap)
+stewart_unit_test(writer_channels_test LIBS stewart_mcap)
