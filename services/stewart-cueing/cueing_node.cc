@@ -186,8 +186,10 @@ class CueingNode {
   void PublishFor(uint64_t step, stewart_msg_PlatformModeKind mode) {
     // The same expression as the plant's platform_time, so lockstep times agree bit for bit.
     const double t = static_cast<double>(step) * config_.dt;
-    // Once per state: a host's silence is judged by the time the cueing ran.
-    const double host_time = config_.cueing.host_lockstep ? 0.0 : HostTime();
+    // Once per state: a host's silence is judged by the time the cueing ran (no host to judge
+    // with the paper's trajectory; a lockstep host's demands are timed by platform time).
+    const bool judged = config_.cueing.source != CueSource::kPaper && !config_.cueing.host_lockstep;
+    const double host_time = judged ? HostTime() : 0.0;
     CueEvents events;
     const PoseReference ref = cue_.Step(t, static_cast<PlatformMode>(mode), host_time, &events);
     LogEvents(t, events);
