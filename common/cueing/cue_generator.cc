@@ -95,17 +95,17 @@ bool CueGenerator::QueueHostDemand(const Vector6d& pose, const Vector6d& pose_do
 
 void CueGenerator::ApplyHostDemands(double t) {
   // The newest demand due by platform time t becomes the target.
-  const HostDemand* due = nullptr;
-  HostDemand applied{};
+  bool any = false;
+  HostDemand due{};
   while (!host_queue_.empty() && host_queue_.front().platform_time <= t) {
-    applied = host_queue_.front();
-    due = &applied;
+    due = host_queue_.front();
+    any = true;
     host_queue_.pop_front();
     ++counters_.demands;
   }
-  if (due == nullptr) return;
-  follower_.target = ClampDemand(p_.follower, due->pose, follower_.target);
-  demand_seq_ = due->seq;
+  if (!any) return;
+  follower_.target = ClampDemand(p_.follower, due.pose, follower_.target);
+  demand_seq_ = due.seq;
 }
 
 PoseReference CueGenerator::HostCue(double t, double host_time, CueEvents* events) {

@@ -73,6 +73,9 @@ void StopSignal::RequestStop() {
   for (auto& [id, w] : wakes_) w();
 }
 
+namespace {
+
+// The options every service shares (ServiceOptions), with --version.
 void AddServiceOptions(CLI::App* app, ServiceOptions* o) {
   app->add_option("--config", o->config_path, "TOML config file")->check(CLI::ExistingFile);
   app->add_option("--platform-id", o->platform_id, "platform id (DDS key)")
@@ -107,6 +110,8 @@ void AddServiceOptions(CLI::App* app, ServiceOptions* o) {
   app->set_version_flag("--version", std::string(app->get_name()) + " " + STEWART_VERSION);
 }
 
+}  // namespace
+
 namespace {
 std::atomic<int> g_ready_fd{-1};
 std::string g_health_file;  // set before the service's threads start
@@ -130,6 +135,9 @@ void NotifyReady(Health health) {
   close(fd);
 }
 
+namespace {
+
+// The config with the shared overrides applied; throws ConfigError.
 StewartConfig LoadServiceConfig(const ServiceOptions& o) {
   StewartConfig c = o.config_path.empty() ? DefaultConfig() : LoadConfigFile(o.config_path);
   if (o.platform_id >= 0) c.service.platform_id = static_cast<uint32_t>(o.platform_id);
@@ -155,6 +163,8 @@ StewartConfig LoadServiceConfig(const ServiceOptions& o) {
   ValidateConfig(c, "command line");
   return c;
 }
+
+}  // namespace
 
 int LoopPriority(const StewartConfig& config) {
   return config.service.loop == LoopMode::kRealTime ? config.service.realtime_priority : 0;
@@ -206,6 +216,9 @@ void RunGnuplotScript(const std::string& path, const std::string& script) {
   }
 }
 
+namespace {
+
+// A service's run statistics to `path`; a failure is logged and returned as false.
 bool WriteSummaryFile(const std::string& path, const std::string& text) {
   if (path.empty()) return true;
   std::ofstream out(path);
@@ -217,6 +230,8 @@ bool WriteSummaryFile(const std::string& path, const std::string& text) {
   }
   return true;
 }
+
+}  // namespace
 
 namespace {
 

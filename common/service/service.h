@@ -80,12 +80,6 @@ struct ServiceOptions {
   std::string identity;          // --identity NAME: security.identity
 };
 
-// Adds the shared options to `app`.
-void AddServiceOptions(CLI::App* app, ServiceOptions* options);
-
-// Loads the config and applies the shared overrides; throws ConfigError.
-StewartConfig LoadServiceConfig(const ServiceOptions& options);
-
 // Prepares the calling thread for a periodic loop: 1 ns timer slack (the default 50 µs
 // slack delays every absolute-deadline wake-up), and, when priority > 0, SCHED_FIFO at that
 // priority with all memory locked. Returns a description of what was applied. A refused
@@ -96,10 +90,6 @@ std::string PrepareRealTimeThread(int priority);
 // The SCHED_FIFO priority the services' loops run at: service.realtime_priority in real-time
 // mode, 0 (normal scheduling) in lockstep.
 int LoopPriority(const StewartConfig& config);
-
-// Writes a service's run statistics to `path` (nothing when path is empty); a failure is
-// logged and returned as false, so the caller can exit non-zero.
-bool WriteSummaryFile(const std::string& path, const std::string& text);
 
 // Runs a program (looked up on PATH) with these arguments and waits for it: its exit status,
 // or -1 when it could not be started or did not exit normally (gnuplot for the plots).

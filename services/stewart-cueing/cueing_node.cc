@@ -1,9 +1,6 @@
 #include "services/stewart-cueing/cueing_node.h"
 
 #include <algorithm>
-#include <cmath>
-#include <deque>
-#include <limits>
 #include <mutex>
 #include <optional>
 #include <vector>

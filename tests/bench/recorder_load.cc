@@ -24,12 +24,6 @@ namespace {
 
 using namespace stewart;
 
-void SleepUntil(int64_t t_ns) {
-  timespec ts{static_cast<time_t>(t_ns / 1000000000), static_cast<long>(t_ns % 1000000000)};
-  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) != 0) {
-  }
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -76,18 +70,18 @@ int main(int argc, char** argv) {
   }
   // Wait for the recorder.
   auto matched = [&] { return telemetry[0]->states.MatchedReaders(); };
-  for (int i = 0; i < 500 && matched() < 1; ++i) SleepUntil(MonotonicNs() + 10000000);
+  for (int i = 0; i < 500 && matched() < 1; ++i) SleepUntilMonotonicNs(MonotonicNs() + 10000000);
   if (matched() < 1) {
     std::fprintf(stderr, "recorder_load: no recorder on domain %u\n", domain);
     return 1;
   }
-  SleepUntil(MonotonicNs() + 500000000);  // every topic matched
+  SleepUntilMonotonicNs(MonotonicNs() + 500000000);  // every topic matched
   const auto period = static_cast<int64_t>(1e9 / rate);
   const auto steps = static_cast<long long>(std::llround(duration * rate));
   long long written = 0, failed = 0;
   int64_t next = MonotonicNs() + period;
   for (long long k = 0; k < steps; ++k) {
-    SleepUntil(next);
+    SleepUntilMonotonicNs(next);
     next += period;
     const double t = static_cast<double>(k) / rate;
     for (int id = 0; id < platforms; ++id) {
