@@ -28,7 +28,10 @@ set(deployment_services stewart-sim stewart-launch stewart-plant stewart-control
 
 # The deployments run alone (LOCK): each is four or more busy processes on two cores, and the
 # tests check timings of the platform (fault detection within the command deadline plus a
-# period) and require a recorder that lost nothing. (Before the telemetry batches a lockstep
+# period, ride-through of a 50 ms stall) and require a recorder that lost nothing. What they
+# count is the run's own (recording_helpers.h: what the services published is what the
+# recording holds; the modes of the recorded states are the plant's log), never a number of
+# periods a real-time run was expected to reach. (Before the telemetry batches a lockstep
 # run beside a unit test once starved its recorder past the writers' history; the batch
 # queues now absorb ~2 s of a lockstep run.) The domain ids still differ, so the tests are also
 # safe when run in parallel by hand.

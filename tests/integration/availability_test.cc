@@ -130,21 +130,20 @@ StallRun RunWithPause(const std::string& name, int domain, std::chrono::millisec
       host != nullptr ? "[cueing]\nsource = \"demand\"\n" : "", 11);
 }
 
-// Every platform state, reference and command recorded once: their seqs are unique (one writer
-// of each here; a history sent again after a re-discovery is not written twice).
+// Every platform state, reference and command recorded once and none missing: their seqs are
+// unique and without a gap (one writer of each here; a history sent again after a re-discovery
+// is not written twice), whatever number of periods the loop ran.
 void ExpectNoDuplicates(const std::string& mcap) {
-  auto unique = [](const auto& messages) {
+  auto expect_once_each = [](const auto& messages, const char* topic) {
     std::set<uint64_t> seqs;
     for (const auto& [t, m] : messages) seqs.insert(m.seq());
-    return seqs.size();
+    ASSERT_FALSE(seqs.empty()) << topic;
+    EXPECT_EQ(seqs.size(), messages.size()) << topic << ": recorded twice";
+    EXPECT_EQ(*seqs.rbegin() - *seqs.begin() + 1, seqs.size()) << topic << ": a gap";
   };
-  const auto states = Messages<msg::PlatformState>(mcap, "stewart_platform_state");
-  const auto refs = Messages<msg::Reference>(mcap, "stewart_reference");
-  const auto cmds = Messages<msg::ActuatorCommand>(mcap, "stewart_actuator_cmd");
-  EXPECT_EQ(unique(states), states.size());
-  EXPECT_EQ(unique(refs), refs.size());
-  EXPECT_EQ(unique(cmds), cmds.size());
-  EXPECT_GT(states.size(), 5000u);
+  expect_once_each(Messages<msg::PlatformState>(mcap, "stewart_platform_state"), "states");
+  expect_once_each(Messages<msg::Reference>(mcap, "stewart_reference"), "references");
+  expect_once_each(Messages<msg::ActuatorCommand>(mcap, "stewart_actuator_cmd"), "commands");
 }
 
 // With one hot-standby controller, the `victims` (names in pids.txt) SIGKILLed.
@@ -160,6 +159,7 @@ StallRun RunWithStandby(const std::string& name, int domain,
 }
 
 struct Tracking {
+  size_t engaged = 0;  // engaged states after 1 s
   size_t checked = 0, ride_through = 0, faulted = 0;
   double worst_m = 0.0, worst_rad = 0.0;
   bool finite = true;
@@ -177,6 +177,7 @@ Tracking TrackingOf(const std::string& mcap) {
     for (double f : s.leg_force()) k.finite = k.finite && std::isfinite(f);
     if (s.mode() == msg::MODE_FAULT) ++k.faulted;
     if (s.mode() != msg::MODE_ENGAGED || s.platform_time() < 1.0) continue;
+    ++k.engaged;
     if (s.force_source() == msg::FORCE_RIDE_THROUGH) ++k.ride_through;
     const auto it = ref_of.find(s.seq());
     if (it == ref_of.end()) continue;
@@ -189,15 +190,27 @@ Tracking TrackingOf(const std::string& mcap) {
   return k;
 }
 
-// No fault, parked and braked at the end, no non-finite force, and every engaged state after
-// 1 s that has a reference within `bound` (m, and rad) of it.
+// The engaged states after 1 s compared with their references are nearly all of them: those
+// without one are the few periods a stall left unanswered (a count of the run's own, however
+// many periods it ran).
+void ExpectMostEngagedStatesChecked(const Tracking& k) {
+  EXPECT_GT(k.engaged, 0u);
+  EXPECT_GE(static_cast<double>(k.checked), 0.9 * static_cast<double>(k.engaged))
+      << k.checked << " of " << k.engaged << " engaged states have a reference";
+}
+
+// No fault, engaged to the end of the run then parked and braked, no non-finite force, and
+// every engaged state after 1 s that has a reference within `bound` (m, and rad) of it.
 Tracking ExpectRiddenThrough(const StallRun& r, double bound) {
   EXPECT_EQ(r.plant["fault_bits"].number(), 0);
   ExpectParkedAndBraked(r.plant);
+  EXPECT_EQ(ExpectModesFollowThePlantsLog(
+                Messages<msg::PlatformState>(r.mcap, "stewart_platform_state"), r.plant, 0.001),
+            (std::vector<std::string>{"engaged", "parking", "idle"}));
   const Tracking k = TrackingOf(r.mcap);
   EXPECT_TRUE(k.finite);
   EXPECT_EQ(k.faulted, 0u);
-  EXPECT_GT(k.checked, 6000u);
+  ExpectMostEngagedStatesChecked(k);
   EXPECT_LT(k.worst_m, bound);
   EXPECT_LT(k.worst_rad, bound);
   return k;
@@ -242,12 +255,12 @@ TEST(AvailabilityTest, ARecorderStalledFor300msLosesNothing) {
   const StallRun r =
       RunWithStalls("stall_recorder", 128, "recorder", std::chrono::milliseconds(300));
   EXPECT_EQ(r.plant["fault_bits"].number(), 0);
-  const std::string d = std::string(STEWART_TEST_WORK_DIR) + "/stall_recorder/run";
-  const JsonValue rec = JsonValue::Parse(ReadText(d + "/recorder.json"));
+  // Every sample the plant, the controller and the cueing published, in the file.
+  const auto published = ExpectRecordingHoldsWhatWasPublished(std::string(STEWART_TEST_WORK_DIR) +
+                                                              "/stall_recorder/run");
   for (const char* topic :
        {"stewart_platform_state", "stewart_actuator_cmd", "stewart_reference"}) {
-    EXPECT_EQ(rec["topics"][topic]["lost"].number(), 0) << topic;
-    EXPECT_GT(rec["topics"][topic]["samples"].number(), 8000) << topic;
+    EXPECT_EQ(published.count(topic), 1u) << topic;
   }
 }
 
@@ -289,7 +302,9 @@ TEST(AvailabilityTest, TheWholeDeploymentPausedFor1500msResumesWithoutAFault) {
   ExpectNoDuplicates(r.mcap);
   const std::string run = std::string(STEWART_TEST_WORK_DIR) + "/pause_all/run";
   const JsonValue cueing = JsonValue::Parse(ReadText(run + "/cueing.json"));
-  EXPECT_GT(cueing["demands"].number(), 100);
+  EXPECT_GT(cueing["demands"].number(), 0);
+  EXPECT_LE(cueing["demands"].number(),
+            static_cast<double>(Messages<msg::PoseDemand>(r.mcap, "stewart_pose_demand").size()));
   EXPECT_GE(cueing["stalls"].number(), 1);
   EXPECT_EQ(cueing["demand_timeouts"].number(), 0);
   const JsonValue rec = JsonValue::Parse(ReadText(run + "/recorder.json"));
@@ -357,7 +372,7 @@ TEST(AvailabilityTest, HotStandbyTakesOverWhenThePrimaryControllerIsKilled) {
   const Tracking k = TrackingOf(r.mcap);
   EXPECT_TRUE(k.finite);
   EXPECT_EQ(k.faulted, 0u);
-  EXPECT_GT(k.checked, 6000u);
+  ExpectMostEngagedStatesChecked(k);
   EXPECT_LT(k.worst_m, 0.002);
   EXPECT_LT(k.worst_rad, 0.002);
   // Who commanded each engaged step.
@@ -399,7 +414,10 @@ TEST(AvailabilityTest, KillingBothControllersFaultsAndParks) {
       if (s.force_source() == msg::FORCE_LOCAL_LAW) ++local;
     }
   }
-  EXPECT_GT(local, 100u);  // parked on its own law
+  // Parked on its own law: the whole ramp to the park pose (fallback_duration, 5 s of platform
+  // time) before the brakes, not cut short by the end of the run.
+  EXPECT_FALSE(r.plant["stop_immediate"].boolean());
+  EXPECT_GE(local, 5000u);
   EXPECT_EQ(states.back().second.force_source(), msg::FORCE_BRAKES);
 }
 

@@ -124,14 +124,21 @@ TEST(DeploymentTest, ControllerKillParksThePlatformAndLatchesTheFault) {
   EXPECT_EQ(plant["nonfinite_forces"].number(), 0);
   EXPECT_LE(plant["peak_applied_force"].number(), 5000.0);
 
-  mcap::ReadResult r;
-  const auto states =
-      Messages<msg::PlatformState>(d + "/run/run.mcap", "stewart_platform_state", &r);
-  ASSERT_TRUE(r.ok) << r.error;
-  EXPECT_TRUE(r.complete);
-  ASSERT_GT(states.size(), 4000u);
+  // Every state the plant published and every reference is in the recording (the killed
+  // controller left no statistics; its commands are counted against the plant's below).
+  ExpectRecordingHoldsWhatWasPublished(d + "/run", {"plant", "cueing"});
+  const auto states = Messages<msg::PlatformState>(d + "/run/run.mcap", "stewart_platform_state");
+  ASSERT_FALSE(states.empty());
   const auto commands = Messages<msg::ActuatorCommand>(d + "/run/run.mcap", "stewart_actuator_cmd");
-  ASSERT_GT(commands.size(), 1000u);
+  // The controller's commands up to the kill, none lost on the way to the recorder (what its
+  // telemetry had not yet sent when it was killed is not in the file, nor counted lost).
+  ASSERT_GT(plant["commands"].number(), 0);
+  ASSERT_FALSE(commands.empty());
+  const JsonValue rec = JsonValue::Parse(ReadText(d + "/run/recorder.json"));
+  EXPECT_EQ(rec["topics"]["stewart_actuator_cmd"]["lost"].number(), 0);
+  for (size_t i = 1; i < commands.size(); ++i) {
+    ASSERT_EQ(commands[i].second.seq(), commands[i - 1].second.seq() + 1) << i;
+  }
   const uint64_t last_command_time = commands.back().first;
   size_t fault_states = 0, after_kill = 0;
   for (const auto& [t, s] : states) {
@@ -144,8 +151,13 @@ TEST(DeploymentTest, ControllerKillParksThePlatformAndLatchesTheFault) {
     if (t > last_command_time) ++after_kill;
     if (s.mode() == msg::MODE_FAULT) ++fault_states;
   }
-  EXPECT_GT(after_kill, 1000u) << "the plant kept running after the kill";
-  EXPECT_GT(fault_states, 1000u);
+  // Engaged, then the fault, latched to the end: the controller's loss is the only change.
+  EXPECT_EQ(ExpectModesFollowThePlantsLog(states, plant, 0.001),
+            (std::vector<std::string>{"engaged", "fault"}));
+  // Every fault state came after the last command, and the park on the plant's own law ran its
+  // whole ramp (fallback_duration, 2 s of platform time) before the run ended.
+  EXPECT_GE(after_kill, fault_states) << "a fault state before the controller's last command";
+  EXPECT_GE(fault_states, 2000u);
   const msg::PlatformState& last = states.back().second;
   EXPECT_EQ(last.mode(), msg::MODE_FAULT);
   EXPECT_TRUE(last.fault_bits() & 1u);
@@ -182,7 +194,8 @@ TEST(DeploymentTest, JitteryOutOfEnvelopeHostDemandsAreFollowedSmoothly) {
   const double amax[6] = {4.0, 4.0, 4.0, 6.0, 6.0, 6.0};
   const auto refs = Messages<msg::Reference>(d + "/run/run.mcap", "stewart_reference");
   const auto states = Messages<msg::PlatformState>(d + "/run/run.mcap", "stewart_platform_state");
-  ASSERT_GT(refs.size(), 10000u);
+  ExpectRecordingHoldsWhatWasPublished(d + "/run");
+  ASSERT_FALSE(refs.empty());
   double max_x = -1.0, max_roll = -1.0;
   size_t engaged = 0;
   for (const auto& [t, r] : refs) {
@@ -206,12 +219,21 @@ TEST(DeploymentTest, JitteryOutOfEnvelopeHostDemandsAreFollowedSmoothly) {
     }
     EXPECT_EQ(s.fault_bits(), 0u);
   }
-  EXPECT_GT(engaged, 8000u);
+  // Engaged once by the host, for the run, and parked at its end.
+  const JsonValue plant = JsonValue::Parse(ReadText(d + "/run/plant.json"));
+  EXPECT_EQ(
+      ExpectModesFollowThePlantsLog(states, plant, 0.001),
+      (std::vector<std::string>{"power_up", "idle", "engaging", "engaged", "parking", "idle"}));
+  EXPECT_GT(engaged, 0u);
   // The out-of-envelope steps were followed up to the (shrunk) envelope.
   EXPECT_NEAR(max_x, 0.4 - margin, 0.002);
   EXPECT_NEAR(max_roll, 0.45 - margin, 0.002);
+  // The host's demands reached the cueing: each one it took was in the recording too.
   const JsonValue cue = JsonValue::Parse(ReadText(d + "/run/cueing.json"));
-  EXPECT_GT(cue["demands"].number(), 400);
+  const auto demands = Messages<msg::PoseDemand>(d + "/run/run.mcap", "stewart_pose_demand");
+  EXPECT_GT(cue["demands"].number(), 0);
+  EXPECT_LE(cue["demands"].number() + cue["rejected_demands"].number(),
+            static_cast<double>(demands.size()));
 }
 
 }  // namespace
@@ -249,14 +271,22 @@ TEST(DeploymentTest, HostSwitchesFromDemandsToWashoutWithoutAJumpAndFadesWhenLos
 
   const JsonValue cueing = JsonValue::Parse(ReadText(d + "/run/cueing.json"));
   EXPECT_GE(cueing["source_switches"].number(), 1);
-  EXPECT_GT(cueing["vehicle_motions"].number(), 200);
-  EXPECT_GT(cueing["demands"].number(), 100);
   EXPECT_GE(cueing["motion_timeouts"].number(), 1);
+  // Both hosts' samples reached the cueing, and each one it took is in the recording too.
+  const std::string mcap = d + "/run/run.mcap";
+  const auto motions = Messages<msg::VehicleMotion>(mcap, "stewart_vehicle_motion");
+  const auto demanded = Messages<msg::PoseDemand>(mcap, "stewart_pose_demand");
+  ASSERT_FALSE(motions.empty());
+  EXPECT_GT(cueing["vehicle_motions"].number(), 0);
+  EXPECT_GT(cueing["demands"].number(), 0);
+  EXPECT_LE(cueing["vehicle_motions"].number() + cueing["rejected_motions"].number(),
+            static_cast<double>(motions.size()));
+  EXPECT_LE(cueing["demands"].number() + cueing["rejected_demands"].number(),
+            static_cast<double>(demanded.size()));
 
-  mcap::ReadResult r;
-  const auto refs = Messages<msg::Reference>(d + "/run/run.mcap", "stewart_reference", &r);
-  ASSERT_TRUE(r.ok) << r.error;
-  ASSERT_GT(refs.size(), 5000u);
+  ExpectRecordingHoldsWhatWasPublished(d + "/run");
+  const auto refs = Messages<msg::Reference>(mcap, "stewart_reference");
+  ASSERT_FALSE(refs.empty());
   double worst_step = 0.0, moved = 0.0;
   const msg::Reference* prev = nullptr;
   for (const auto& [t, ref] : refs) {
@@ -272,12 +302,19 @@ TEST(DeploymentTest, HostSwitchesFromDemandsToWashoutWithoutAJumpAndFadesWhenLos
   EXPECT_LT(worst_step, 1.5e-3);  // m or rad per 1 ms step: ≤ 1.5 m/s, never a jump
   // Host silent since ~7 s: back at neutral (0.55 m, level) by the end of the engaged run (the
   // plant then parks at the end of the run, and the references follow it down).
-  const auto states = Messages<msg::PlatformState>(d + "/run/run.mcap", "stewart_platform_state");
-  uint64_t last_engaged = 0;
+  const auto states = Messages<msg::PlatformState>(mcap, "stewart_platform_state");
+  uint64_t last_engaged = 0, last_engaged_time = 0;
   for (const auto& [t, s] : states) {
-    if (s.mode() == msg::MODE_ENGAGED) last_engaged = s.seq();
+    if (s.mode() == msg::MODE_ENGAGED) {
+      last_engaged = s.seq();
+      last_engaged_time = t;
+    }
   }
-  ASSERT_GT(last_engaged, 10000u);
+  // Engaged for the run, the hosts' whole time and after (the fade is the cueing's own).
+  const JsonValue plant = JsonValue::Parse(ReadText(d + "/run/plant.json"));
+  EXPECT_EQ(ExpectModesFollowThePlantsLog(states, plant, 0.001),
+            (std::vector<std::string>{"engaged", "parking", "idle"}));
+  ASSERT_GT(last_engaged_time, motions.back().first);
   const msg::Reference* last_ptr = nullptr;
   for (const auto& [t, ref] : refs) {
     if (ref.state_seq() == last_engaged) last_ptr = &ref;
@@ -293,7 +330,8 @@ TEST(DeploymentTest, HostSwitchesFromDemandsToWashoutWithoutAJumpAndFadesWhenLos
   ASSERT_EQ(fidelity.Wait(std::chrono::seconds(60)), 0) << ReadText(d + "/fidelity.json");
   const JsonValue f = JsonValue::Parse(ReadText(d + "/fidelity.json"));
   EXPECT_TRUE(f["ok"].boolean());
-  EXPECT_GT(f["samples"].number(), 3000);
+  EXPECT_GT(f["samples"].number(), 0);
+  EXPECT_LE(f["samples"].number(), static_cast<double>(states.size()));
   EXPECT_GT(f["axes"]["f_z"]["aircraft_rms"].number(), 0.3);
   EXPECT_GT(f["axes"]["f_z"]["felt_rms"].number(), 0.01);
   // Every axis's comparison is one: correlations in [-1, 1] (not NaN, which a constant felt

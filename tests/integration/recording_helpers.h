@@ -6,7 +6,10 @@
 
 #include <sys/types.h>
 
+#include <cctype>
+#include <cmath>
 #include <functional>
+#include <map>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -150,6 +153,100 @@ inline void ExpectLockstepRunIsTheSim(const std::string& dir) {
     EXPECT_EQ(topic["lost"].number(), 0) << t;
     EXPECT_EQ(topic["restarts"].number(), 0) << t;
   }
+}
+
+// Messages per topic in a recording, in one pass.
+inline std::map<std::string, long long> MessageCounts(const std::string& path,
+                                                      mcap::ReadResult* result = nullptr) {
+  std::map<std::string, long long> counts;
+  const mcap::ReadResult r = mcap::ReadMcapFile(
+      path, [&](const mcap::Channel& channel, const mcap::Message&) { ++counts[channel.topic]; });
+  if (result != nullptr) *result = r;
+  return counts;
+}
+
+// What the `services` of the run in `run_dir` say they published, by topic (their statistics'
+// telemetry_published, summed over platforms); a service without statistics (one killed) is
+// skipped.
+inline std::map<std::string, long long> PublishedCounts(const std::string& run_dir,
+                                                        const std::vector<std::string>& services) {
+  std::map<std::string, long long> published;
+  for (const std::string& service : services) {
+    const std::string text = testing::ReadText(run_dir + "/" + service + ".json");
+    if (text.empty()) continue;
+    const JsonValue stats = JsonValue::Parse(text);
+    for (const JsonValue& t : stats["telemetry_published"].array()) {
+      published[t["topic"].string()] += static_cast<long long>(t["samples"].number());
+    }
+  }
+  return published;
+}
+
+// A real-time run's recording (DIR/run.mcap) against the run's own accounting, which holds
+// however many periods the scheduling let the loop run: every sample the `services` say they
+// published (PublishedCounts) the recorder took (recorder.json), lost none of, and wrote to the
+// file, once. Returns what was published, by topic.
+inline std::map<std::string, long long> ExpectRecordingHoldsWhatWasPublished(
+    const std::string& run_dir,
+    const std::vector<std::string>& services = {"plant", "controller", "cueing"}) {
+  const std::map<std::string, long long> published = PublishedCounts(run_dir, services);
+  EXPECT_FALSE(published.empty()) << run_dir << ": no service's statistics";
+  const JsonValue rec = JsonValue::Parse(testing::ReadText(run_dir + "/recorder.json"));
+  mcap::ReadResult r;
+  std::map<std::string, long long> in_file = MessageCounts(run_dir + "/run.mcap", &r);
+  EXPECT_TRUE(r.ok && r.complete) << r.error;
+  for (const auto& [topic, samples] : published) {
+    EXPECT_GT(samples, 0) << topic;
+    const JsonValue& taken = rec["topics"][topic];
+    EXPECT_EQ(taken["samples"].number(), samples) << topic;
+    EXPECT_EQ(taken["lost"].number(), 0) << topic;
+    EXPECT_EQ(taken["duplicates"].number(), 0) << topic;
+    EXPECT_EQ(in_file[topic], samples) << topic;
+  }
+  return published;
+}
+
+// The platform mode a recorded state carries, as the plant's statistics name it
+// (msg::MODE_ENGAGED: "engaged").
+template <typename State>
+inline std::string ModeName(const State& s) {
+  std::string name = State::descriptor()
+                         ->FindFieldByName("mode")
+                         ->enum_type()
+                         ->FindValueByNumber(s.mode())
+                         ->name();
+  if (name.rfind("MODE_", 0) == 0) name = name.substr(5);
+  for (char& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return name == "estop" ? "e-stop" : name;
+}
+
+// The modes of `states` (sorted by seq) in order, each once per stretch, e.g. {"engaged",
+// "parking", "idle"}; and every change in them is one the plant logged (plant.json
+// mode_changes, in order), at the state after the step that made it (a change in the step from
+// state k, at t = k dt, is first carried by state k + 1). Holds whatever the scheduling: the
+// modes change in platform time.
+template <typename State>
+inline std::vector<std::string> ExpectModesFollowThePlantsLog(
+    const std::vector<std::pair<uint64_t, State>>& states, const JsonValue& plant, double dt) {
+  std::vector<std::string> modes;
+  const auto& log = plant["mode_changes"].array();
+  size_t next = 0;
+  for (const auto& [t, s] : states) {
+    const std::string mode = ModeName(s);
+    if (!modes.empty() && modes.back() == mode) continue;
+    if (!modes.empty()) {
+      EXPECT_LT(next, log.size()) << "state " << s.seq() << ": " << mode << " not in the log";
+      if (next < log.size()) {
+        EXPECT_EQ(log[next]["mode"].string(), mode) << "state " << s.seq();
+        EXPECT_EQ(std::llround(log[next]["t"].number() / dt) + 1, static_cast<long long>(s.seq()))
+            << mode;
+        ++next;
+      }
+    }
+    modes.push_back(mode);
+  }
+  EXPECT_EQ(next, log.size()) << "mode changes logged that no recorded state carries";
+  return modes;
 }
 
 }  // namespace stewart

@@ -137,12 +137,15 @@ TEST(RecordingTest, ARecorderKilledAndRestartedWithinTheCatchUpWindowLosesNothin
   ASSERT_EQ(files.size(), 2u);
   EXPECT_EQ(files[1], d + "/run/run-0001.mcap");
   const JsonValue sj = SummaryJsonOf(files, d + "/summary.json");
+  // Each one the services published, in one file or the other (however many periods ran).
+  const auto published = PublishedCounts(d + "/run", {"plant", "controller", "cueing"});
   for (const char* topic : kLoopTopics) {
     const JsonValue* s = Stream(sj, topic);
     ASSERT_NE(s, nullptr) << topic;
     EXPECT_EQ((*s)["lost"].number(), 0) << topic;
     EXPECT_EQ((*s)["duplicates"].number(), 0) << topic;
-    EXPECT_GT((*s)["samples"].number(), 7000) << topic;
+    ASSERT_EQ(published.count(topic), 1u) << topic;
+    EXPECT_EQ((*s)["samples"].number(), static_cast<double>(published.at(topic))) << topic;
   }
   // Every state k of the run, 0 .. the plant's last, is in the set.
   const JsonValue* states = Stream(sj, "stewart_platform_state");
@@ -162,14 +165,14 @@ TEST(RecordingTest, ARecorderKilledAndRestartedWithinTheCatchUpWindowLosesNothin
     ASSERT_NE(s, nullptr) << topic;
     EXPECT_EQ((*s)["lost"].number(), 0) << topic;
     EXPECT_EQ((*s)["duplicates"].number(), 0) << topic;
-    EXPECT_GT((*s)["samples"].number(), 400) << topic;  // 100 Hz from 2 s to the end
+    EXPECT_GT((*s)["samples"].number(), 0) << topic;
     EXPECT_GT(rec2["topics"][topic]["already_recorded"].number(), 0) << topic;
     EXPECT_GT(rec2["topics"][topic]["second_copies"].number(), 0) << topic;
     const auto [first0, last0] = SeqRange(files[0], topic);
     const auto [first1, last1] = SeqRange(files[1], topic);
     EXPECT_EQ(first0, 0u) << topic;
-    EXPECT_EQ(first1, last0 + 1) << topic;   // the second file starts where the first ended
-    EXPECT_GT(last1, last0 + 100) << topic;  // 1.5 s of silence at 100 Hz, then on
+    EXPECT_EQ(first1, last0 + 1) << topic;  // the second file starts where the first ended
+    EXPECT_GT(last1, last0) << topic;       // and on after the restart
   }
 }
 
@@ -195,7 +198,7 @@ TEST(RecordingTest, ARecorderRestartedAfterTheCatchUpWindowReportsTheGapExactly)
   ASSERT_NE(states, nullptr);
   // Exactly the states between the two files, about 2.5 s - 0.5 s of catch-up at 1 kHz.
   EXPECT_EQ((*states)["lost"].number(), static_cast<double>(lo1 - hi0 - 1));
-  EXPECT_GT((*states)["lost"].number(), 1000);
+  EXPECT_GT((*states)["lost"].number(), 0);
   EXPECT_EQ((*states)["gaps"].number(), 1);
   EXPECT_EQ((*states)["duplicates"].number(), 0);
   EXPECT_EQ(sj["files"].array().size(), 2u);
@@ -245,7 +248,6 @@ TEST(RecordingTest, ARecorderKilledForGoodLeavesTheTailOfTheRunCountedExactly) {
   ASSERT_EQ(host->Wait(std::chrono::seconds(30)), 0) << ReadText(d + "/run/host.log");
   const JsonValue plant = JsonValue::Parse(ReadText(d + "/run/plant.json"));
   EXPECT_EQ(plant["fault_bits"].number(), 0);
-  EXPECT_GT(plant["steps"].number(), 5000);
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   kill(whole.pid(), SIGTERM);
   ASSERT_EQ(whole.Wait(std::chrono::seconds(30)), 0);
@@ -268,8 +270,8 @@ TEST(RecordingTest, ARecorderKilledForGoodLeavesTheTailOfTheRunCountedExactly) {
     EXPECT_EQ((*a)["published"].number(), whole_distinct) << topic;
     EXPECT_EQ((*a)["in_no_file"].number(), whole_distinct - cut_distinct) << topic;
     EXPECT_EQ((*a)["in_no_file_at_the_ends"].number(), (*a)["in_no_file"].number()) << topic;
-    // ~4 s at 1 kHz unrecorded; 1.5 s of the host's at 100 Hz
-    EXPECT_GT((*a)["in_no_file"].number(), from_host ? 100 : 1000) << topic;
+    // The run went on after the kill, and so did the host.
+    EXPECT_GT((*a)["in_no_file"].number(), 0) << topic;
     if (from_host) {
       EXPECT_EQ(host_stats["pose_demands"].number(), whole_distinct);
     }
@@ -392,13 +394,15 @@ TEST(RecordingTest, AFullDiskEndsTheRecorderCleanlyAndThePlatformFliesOn) {
       << ReadText(d + "/launch.log");
   const JsonValue plant = JsonValue::Parse(ReadText(d + "/run/plant.json"));
   EXPECT_EQ(plant["fault_bits"].number(), 0);
-  EXPECT_GT(plant["steps"].number(), 9000);
   ExpectParkedAndBraked(plant);
   EXPECT_LE(std::filesystem::file_size(d + "/run/run.mcap"), 3000u * 1024u);
   const auto r = mcap::ReadMcapFile(d + "/run/run.mcap");
   ASSERT_TRUE(r.ok) << r.error;
   EXPECT_TRUE(r.complete) << "ended with a footer after the failed chunk gave its bytes back";
-  EXPECT_GT(r.message_count, 5000u);
+  EXPECT_GT(r.message_count, 0u);
+  // The platform flew on past the recording's end.
+  EXPECT_GT(plant["steps"].number(),
+            static_cast<double>(SeqRange(d + "/run/run.mcap", "stewart_platform_state").second));
   const JsonValue sj = SummaryJsonOf({d + "/run/run.mcap"}, d + "/summary.json");
   const JsonValue* states = Stream(sj, "stewart_platform_state");
   ASSERT_NE(states, nullptr);

@@ -53,18 +53,28 @@ TEST(SafetyTest, ARogueParticipantCannotMoveThePlatform) {
   std::this_thread::sleep_for(std::chrono::seconds(4));
   rogue.Stop();
   ASSERT_EQ(launch.Wait(std::chrono::seconds(60)), 0) << ReadText(d + "/launch.log");
-  EXPECT_GT(rogue.commands(), 2000);
+  ASSERT_GT(rogue.commands(), 0);
 
+  // Each kind of the rogue's samples reached the plant or the cueing and was refused there:
+  // never more refusals than it wrote (a refusal per sample taken; a keep-last reader may
+  // overwrite some before they are taken, so no more is certain of a real-time run).
   const JsonValue plant = JsonValue::Parse(ReadText(d + "/run/plant.json"));
   EXPECT_EQ(plant["fault_bits"].number(), 0);
-  EXPECT_GT(Refused(plant, "refused_commands", "foreign writer"), 1000);
-  EXPECT_GT(Refused(plant, "refused_commands", "future state"), 1000);
-  EXPECT_GT(Refused(plant, "refused_references", "foreign writer"), 1000);
-  EXPECT_GT(plant["reset_refused"].number(), 10);
+  const double foreign_commands = Refused(plant, "refused_commands", "foreign writer");
+  const double future_commands = Refused(plant, "refused_commands", "future state");
+  EXPECT_GT(foreign_commands, 0);
+  EXPECT_GT(future_commands, 0);
+  EXPECT_LE(foreign_commands + future_commands, static_cast<double>(rogue.commands()));
+  EXPECT_GT(Refused(plant, "refused_references", "foreign writer"), 0);
+  EXPECT_LE(Refused(plant, "refused_references", "foreign writer"),
+            static_cast<double>(rogue.references()));
+  EXPECT_GT(plant["reset_refused"].number(), 0);
+  EXPECT_LE(plant["reset_refused"].number(), static_cast<double>(rogue.requests()));
   EXPECT_GE(plant["foreign_writers"].array().size(), 1u);
   ExpectParkedAndBraked(plant);
   const JsonValue cueing = JsonValue::Parse(ReadText(d + "/run/cueing.json"));
-  EXPECT_GT(cueing["foreign_states"].number(), 1000);
+  EXPECT_GT(cueing["foreign_states"].number(), 0);
+  EXPECT_LE(cueing["foreign_states"].number(), static_cast<double>(rogue.states()));
 
   // The platform followed the real reference while the rogue published.
   const std::string mcap = d + "/run/run.mcap";
@@ -72,10 +82,11 @@ TEST(SafetyTest, ARogueParticipantCannotMoveThePlatform) {
   const auto states = Messages<msg::PlatformState>(mcap, "stewart_platform_state");
   std::map<uint64_t, const msg::Reference*> ref_of;
   for (const auto& [t, r] : refs) ref_of[r.state_seq()] = &r;
-  size_t checked = 0;
+  size_t engaged = 0, checked = 0;
   double worst = 0.0;
   for (const auto& [t, s] : states) {
     if (s.mode() != msg::MODE_ENGAGED || s.platform_time() < 2.0) continue;
+    ++engaged;
     ASSERT_TRUE(s.force_source() == msg::FORCE_CONTROLLER ||
                 s.force_source() == msg::FORCE_RIDE_THROUGH)
         << s.seq();
@@ -85,7 +96,9 @@ TEST(SafetyTest, ARogueParticipantCannotMoveThePlatform) {
     for (int i = 0; i < 6; ++i) worst = std::max(worst, std::abs(s.pose(i) - it->second->pose(i)));
     ++checked;
   }
-  EXPECT_GT(checked, 3000u);
+  // Nearly every engaged state has its reference in the recording (of the run's own count).
+  EXPECT_GT(engaged, 0u);
+  EXPECT_GE(static_cast<double>(checked), 0.9 * static_cast<double>(engaged));
   EXPECT_LT(worst, 0.002) << "m or rad from the reference";
   // The recording shows the refusals, with the rogue's GUID.
   const auto events = Messages<msg::SafetyEvent>(mcap, "stewart_safety_event");
@@ -97,7 +110,8 @@ TEST(SafetyTest, ARogueParticipantCannotMoveThePlatform) {
       EXPECT_NE(e.writer_guid(0) | e.writer_guid(1), 0u);
     }
   }
-  EXPECT_GT(foreign, 10u);
+  EXPECT_GT(foreign, 0u);
+  EXPECT_LE(static_cast<double>(foreign), foreign_commands);  // throttled, never more
   Process summary({Exe("stewart-telemetry"), "summary", mcap}, d + "/summary.txt");
   ASSERT_EQ(summary.Wait(std::chrono::seconds(60)), 0) << ReadText(d + "/summary.txt");
   EXPECT_NE(ReadText(d + "/summary.txt").find("refused commands"), std::string::npos)
@@ -127,7 +141,8 @@ TEST(SafetyTest, ARogueParticipantCannotMoveThePlatform) {
       ++mode_request_writers;
   }
   EXPECT_TRUE(rogue_listed) << ReadText(d + "/summary.json");
-  EXPECT_GT(controller_messages, 3000);
+  EXPECT_EQ(controller_messages,
+            PublishedCounts(d + "/run", {"controller"})["stewart_actuator_cmd"]);
   EXPECT_GE(mode_request_writers, 1);
 }
 
@@ -203,7 +218,7 @@ TEST(SafetyTest, AfterAControllerKillEngageIsRefusedUntilANewControllerAnswers) 
     }
   }
   EXPECT_TRUE(faulted && reengaged);
-  EXPECT_GT(braked_idle, 1000u);
+  EXPECT_GT(braked_idle, 0u);  // and every idle state there on the brakes
 }
 
 // Must show: SIGTERM of the plant mid-motion: parked on the local law and braked before exit.
@@ -226,8 +241,9 @@ TEST(SafetyTest, SigtermOfThePlantParksAndBrakesBeforeItExits) {
   ExpectParkedAndBraked(plant);
   EXPECT_GT(plant["stop_park_time"].number(), 0.0);
   EXPECT_LE(plant["stop_park_time"].number(), 4.0 + 2.0);
+  ExpectRecordingHoldsWhatWasPublished(d + "/run", {"plant"});
   const auto states = Messages<msg::PlatformState>(d + "/run/run.mcap", "stewart_platform_state");
-  ASSERT_GT(states.size(), 3000u);
+  ASSERT_FALSE(states.empty());
   bool parking = false;
   size_t local = 0;
   const msg::PlatformState* prev = nullptr;
@@ -242,7 +258,10 @@ TEST(SafetyTest, SigtermOfThePlantParksAndBrakesBeforeItExits) {
     }
     prev = &s;
   }
-  EXPECT_GT(local, 2000u);
+  // The park ramp (park_duration, 4 s of platform time) on the local law, then the brakes.
+  EXPECT_GE(local, 4000u);
+  EXPECT_EQ(ExpectModesFollowThePlantsLog(states, plant, 0.001),
+            (std::vector<std::string>{"engaged", "parking", "idle"}));
   EXPECT_EQ(states.back().second.mode(), msg::MODE_IDLE);
   EXPECT_EQ(states.back().second.force_source(), msg::FORCE_BRAKES);
 }

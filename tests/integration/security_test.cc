@@ -86,13 +86,15 @@ std::unique_ptr<Process> StartSecured(const std::string& d, const std::string& p
   return p;
 }
 
-// The platform time of the plant's first "engaged -> parking" in a run's log; -1 for none.
-double FirstParkTime(const std::string& run) {
+// Whether the plant of a finished run left ENGAGED only for the stop at the end of the run: its
+// log says "stopping" (end of the run) before its first "engaged -> parking" (whatever platform
+// time the loop had reached by then).
+bool ParkedOnlyByTheEndOfTheRun(const std::string& run) {
   const std::string log = ReadText(run + "/plant.log");
-  const size_t at = log.find("engaged -> parking");
-  if (at == std::string::npos) return -1.0;
-  const size_t t = log.rfind("t = ", at);
-  return t == std::string::npos ? -1.0 : std::atof(log.c_str() + t + 4);
+  const size_t stop =
+      log.find("stopping: parking on the local law, then the brakes (end of the run)");
+  const size_t park = log.find("engaged -> parking");
+  return stop != std::string::npos && park != std::string::npos && stop < park;
 }
 
 // The plant of a finished run: no fault, nothing foreign seen, no command refused but late ones.
@@ -105,7 +107,10 @@ void ExpectUndisturbed(const std::string& run) {
        {"foreign writer", "future state", "non-finite", "over the force limit"}) {
     EXPECT_EQ(plant["refused_commands"][reason].number(), 0) << reason;
   }
-  EXPECT_GT(plant["commands"].number(), 1000);
+  // It was commanded: every command it took was one the controller published.
+  EXPECT_GT(plant["commands"].number(), 0);
+  EXPECT_LE(plant["commands"].number(),
+            static_cast<double>(PublishedCounts(run, {"controller"})["stewart_actuator_cmd"]));
 }
 
 // Must show: the secured lockstep run is still stewart-sim exactly, nothing is lost, and the
@@ -146,11 +151,11 @@ TEST(SecurityTest, AnUnauthenticatedRogueReachesNothing) {
   std::this_thread::sleep_for(4s);
   EXPECT_EQ(rogue.MatchedReaders(), 0u);
   EXPECT_EQ(rogue.states_received(), 0);
-  EXPECT_GT(rogue.commands(), 100);  // it kept trying
+  EXPECT_GT(rogue.commands(), 0);  // it kept trying
   rogue.Stop();
   ASSERT_EQ(launch->Wait(60s), 0) << ReadText(d + "/launch.log");
   ExpectUndisturbed(d + "/run");
-  EXPECT_GE(FirstParkTime(d + "/run"), kSeconds - 1.0);  // parked only by the end of the run
+  EXPECT_TRUE(ParkedOnlyByTheEndOfTheRun(d + "/run")) << ReadText(d + "/run/plant.log");
 }
 
 // Must show: a host identity may publish demands, not commands, states or mode requests; an
@@ -193,10 +198,10 @@ TEST(SecurityTest, AHostMayDemandButNotCommandAndTheOperatorMayPark) {
       d + "/park.log");
   EXPECT_EQ(park.Wait(30s), 0) << ReadText(d + "/park.log");
   ASSERT_EQ(launch->Wait(60s), 0) << ReadText(d + "/launch.log");
-  // Parked by the request, long before the end of the run parks it.
-  const double parked = FirstParkTime(d + "/run");
-  EXPECT_GT(parked, 0.0) << ReadText(d + "/run/plant.log");
-  EXPECT_LT(parked, kSeconds - 5.0) << ReadText(d + "/run/plant.log");
+  // Parked by the request, before the end of the run would have parked it.
+  EXPECT_NE(ReadText(d + "/run/plant.log").find("engaged -> parking"), std::string::npos)
+      << ReadText(d + "/run/plant.log");
+  EXPECT_FALSE(ParkedOnlyByTheEndOfTheRun(d + "/run")) << ReadText(d + "/run/plant.log");
 }
 
 // Must show: an identity of an untrusted CA, an expired certificate, permissions signed by the
@@ -285,7 +290,7 @@ void ExpectAttackerNeverMatches(const std::string& d, const std::string& pki, in
   EXPECT_EQ(commands.MatchedReaders(), 0u);
   ASSERT_EQ(launch->Wait(60s), 0) << ReadText(d + "/launch.log");
   ExpectUndisturbed(d + "/run");
-  EXPECT_GE(FirstParkTime(d + "/run"), kSeconds - 1.0);
+  EXPECT_TRUE(ParkedOnlyByTheEndOfTheRun(d + "/run")) << ReadText(d + "/run/plant.log");
 }
 
 // Must show: DDS itself refuses a foreign site's identity (its own CAs, governance and
