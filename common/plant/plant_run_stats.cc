@@ -13,18 +13,10 @@ std::string FormatPlantStatsJson(const PlantRunStats& s) {
   w.Key("steps_per_second")
       .Value(s.loop_wall_time > 0 ? static_cast<double>(s.steps) / s.loop_wall_time : 0.0);
   w.Key("overruns").Value(static_cast<long long>(s.overruns));
-  w.Key("jitter_us").BeginObject();
-  w.Key("p50").Value(s.jitter_us.Quantile(0.50));
-  w.Key("p99").Value(s.jitter_us.Quantile(0.99));
-  w.Key("max").Value(s.jitter_us.max());
-  w.Key("ticks").Value(static_cast<long long>(s.jitter_us.count()));
-  w.EndObject();
-  w.Key("state_to_apply_us").BeginObject();
-  w.Key("p50").Value(s.state_to_apply_us.Quantile(0.50));
-  w.Key("p99").Value(s.state_to_apply_us.Quantile(0.99));
-  w.Key("max").Value(s.state_to_apply_us.max());
-  w.Key("count").Value(static_cast<long long>(s.state_to_apply_us.count()));
-  w.EndObject();
+  w.Key("jitter_us");
+  WriteLatencyJson(&w, s.jitter_us, "ticks");
+  w.Key("state_to_apply_us");
+  WriteLatencyJson(&w, s.state_to_apply_us);
   w.Key("dds_missed_deadlines").Value(static_cast<long long>(s.dds_missed_deadlines));
   w.Key("telemetry_dropped").Value(static_cast<long long>(s.telemetry_dropped));
   WriteTelemetryPublished(&w, s.telemetry_published);

@@ -6,7 +6,10 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <string_view>
 #include <vector>
+
+#include "common/util/json_writer.h"
 
 namespace stewart {
 
@@ -42,5 +45,16 @@ class LatencyHistogram {
   std::uint64_t count_ = 0;
   double max_ = 0.0;
 };
+
+// `h` as the statistics files give a latency: {"p50", "p99", "max", count_key} (µs).
+inline void WriteLatencyJson(JsonWriter* w, const LatencyHistogram& h,
+                             std::string_view count_key = "count") {
+  w->BeginObject();
+  w->Key("p50").Value(h.Quantile(0.50));
+  w->Key("p99").Value(h.Quantile(0.99));
+  w->Key("max").Value(h.max());
+  w->Key(count_key).Value(static_cast<long long>(h.count()));
+  w->EndObject();
+}
 
 }  // namespace stewart

@@ -7,9 +7,7 @@
 // Not a DDS participant: its statistics (--summary) and log are its record.
 
 #include <arpa/inet.h>
-#include <time.h>
 
-#include <cerrno>
 #include <cmath>
 #include <fstream>
 #include <optional>
@@ -17,6 +15,7 @@
 #include <spdlog/spdlog.h>
 
 #include "common/drive/drive_simulator.h"
+#include "common/service/clock.h"
 #include "common/service/service.h"
 #include "common/service/udp_socket.h"
 #include "common/util/durations.h"
@@ -44,11 +43,7 @@ stewart::drive::DriveSimParams MakeParams(const stewart::StewartConfig& c) {
   return p;
 }
 
-double MonotonicSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<double>(ts.tv_sec) + stewart::NsToSeconds(ts.tv_nsec);
-}
+double MonotonicSeconds() { return stewart::NsToSeconds(stewart::MonotonicNs()); }
 
 constexpr int kMaxPerPeriod = 64;
 
@@ -209,26 +204,17 @@ class DriveSimNode {
   }
 
   void RunRealTime(double wall_duration) {
-    const std::int64_t period_ns = stewart::SecondsToNs(config_.dt);
-    timespec next{};
-    clock_gettime(CLOCK_MONOTONIC, &next);
+    // The plant's pacing, without its spin (the drives' period is no deadline of the loop's):
+    // a period whose work ended late is an overrun, one more than a period late resynchronises.
+    stewart::PeriodicTicker ticker(stewart::SecondsToNs(config_.dt), 0);
     t0_ = MonotonicSeconds();
     const double end = wall_duration > 0.0 ? t0_ + wall_duration : 0.0;
     std::array<std::uint8_t, 512> buf{};
     while (!stop_->stop_requested()) {
-      next.tv_nsec += period_ns;
-      while (next.tv_nsec >= 1000000000) {
-        next.tv_nsec -= 1000000000;
-        ++next.tv_sec;
-      }
-      while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr) == EINTR) {
-      }
+      ticker.Wait();
+      ticker.Next();
+      overruns_ = ticker.overruns();
       double now = MonotonicSeconds();
-      const double deadline = static_cast<double>(next.tv_sec) + stewart::NsToSeconds(next.tv_nsec);
-      if (now > deadline + config_.dt) {  // stalled: resynchronise
-        ++overruns_;
-        clock_gettime(CLOCK_MONOTONIC, &next);
-      }
       // What arrived, up to kMaxPerPeriod datagrams: a flood cannot hold the period (and the
       // watchdog) up.
       for (int i = 0; i < kMaxPerPeriod; ++i) {

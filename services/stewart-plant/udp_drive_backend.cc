@@ -292,12 +292,8 @@ void UdpDriveBackend::WriteStats(JsonWriter* w) const {
         .Value(static_cast<long long>(counters_.by_reason[static_cast<std::size_t>(i)]));
   }
   w->EndObject();
-  w->Key("setpoint_to_applied_us").BeginObject();
-  w->Key("p50").Value(setpoint_to_applied_us_.Quantile(0.50));
-  w->Key("p99").Value(setpoint_to_applied_us_.Quantile(0.99));
-  w->Key("max").Value(setpoint_to_applied_us_.max());
-  w->Key("count").Value(static_cast<long long>(setpoint_to_applied_us_.count()));
-  w->EndObject();
+  w->Key("setpoint_to_applied_us");
+  WriteLatencyJson(w, setpoint_to_applied_us_);
   w->Key("state").Value(drive::ToString(feedback_.state));
   w->Key("status").BeginArray();
   for (const auto s : feedback_.status) w->Value(static_cast<long long>(s));
