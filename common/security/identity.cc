@@ -14,11 +14,14 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <fstream>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
+
+#include "common/service/clock.h"
 
 namespace stewart::security {
 namespace {
@@ -330,7 +333,9 @@ void Secure(dds::ParticipantOptions* o, const std::string& dir, const std::strin
   }
   dds::SecurityFiles files = IdentityFiles(dir, identity);
   files.plugin_dir = plugin_dir;
-  if (const std::string e = CheckIdentityFiles(files, std::time(nullptr)); !e.empty()) {
+  if (const std::string e =
+          CheckIdentityFiles(files, static_cast<std::time_t>(WallClockNs() / 1000000000));
+      !e.empty()) {
     throw std::runtime_error("security identity '" + identity + "': " + e);
   }
   const std::string plugins = plugin_dir.empty() ? dds::DefaultSecurityPluginDir() : plugin_dir;

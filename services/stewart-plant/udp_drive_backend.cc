@@ -1,12 +1,12 @@
 #include "services/stewart-plant/udp_drive_backend.h"
 
-#include <time.h>
-
 #include <array>
 #include <cmath>
 #include <stdexcept>
 
 #include <spdlog/spdlog.h>
+
+#include "common/service/clock.h"
 #include "common/util/durations.h"
 
 namespace stewart {
@@ -42,10 +42,7 @@ UdpDriveBackend::UdpDriveBackend(const StewartConfig& config, bool lockstep)
           static_cast<std::uint64_t>(std::ceil(config.drives.watchdog_timeout / config.dt)) + 1) {
   // A restarted bridge continues above its predecessor's sequence numbers: they start at the
   // wall clock in µs (the drives take only newer ones).
-  timespec ts{};
-  clock_gettime(CLOCK_REALTIME, &ts);
-  sequence_ = static_cast<std::uint64_t>(ts.tv_sec) * 1000000u +
-              static_cast<std::uint64_t>(ts.tv_nsec / 1000);
+  sequence_ = static_cast<std::uint64_t>(WallClockNs() / 1000);
   // First contact: a disable (torque off, brakes on; a latched fault stays latched) until the
   // drives answer it.
   drive::Setpoint hello;
@@ -72,11 +69,7 @@ UdpDriveBackend::UdpDriveBackend(const StewartConfig& config, bool lockstep)
 
 UdpDriveBackend::~UdpDriveBackend() = default;
 
-double UdpDriveBackend::Now() const {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<double>(ts.tv_sec) + NsToSeconds(ts.tv_nsec);
-}
+double UdpDriveBackend::Now() const { return NsToSeconds(MonotonicNs()); }
 
 void UdpDriveBackend::OnFeedback(const drive::Feedback& fb) {
   feedback_ = fb;
