@@ -21,29 +21,7 @@ class Lu6 {
       for (int j = 0; j < 6; ++j) a_[i][j] = A(i, j);
       perm_[i] = i;
     }
-    for (int k = 0; k < 6; ++k) {
-      int p = k;
-      double best = std::abs(a_[k][k]);
-      for (int i = k + 1; i < 6; ++i) {
-        const double v = std::abs(a_[i][k]);
-        if (v > best) {
-          best = v;
-          p = i;
-        }
-      }
-      if (p != k) {
-        for (int j = 0; j < 6; ++j) std::swap(a_[p][j], a_[k][j]);
-        std::swap(perm_[p], perm_[k]);
-      }
-      const double pivot = a_[k][k];
-      if (pivot == 0.0) continue;  // singular; PivotRatio() reports 0
-      const double inv = 1.0 / pivot;
-      for (int i = k + 1; i < 6; ++i) {
-        const double l = a_[i][k] * inv;
-        a_[i][k] = l;
-        for (int j = k + 1; j < 6; ++j) a_[i][j] -= l * a_[k][j];
-      }
-    }
+    EliminateColumn<0>();
     return PivotRatio();
   }
 
@@ -90,6 +68,37 @@ class Lu6 {
   }
 
  private:
+  // Column k of the elimination: the pivot (the largest |a_ik|, i >= k) swapped to row k, the
+  // rows below it reduced; then column k + 1. A template per column, so that every loop has
+  // constant bounds and the compiler writes the whole factorisation out (the same operations in
+  // the same order as the loop over k: bit for bit the same factors).
+  template <int k>
+  void EliminateColumn() {
+    int p = k;
+    double best = std::abs(a_[k][k]);
+    for (int i = k + 1; i < 6; ++i) {
+      const double v = std::abs(a_[i][k]);
+      if (v > best) {
+        best = v;
+        p = i;
+      }
+    }
+    if (p != k) {
+      for (int j = 0; j < 6; ++j) std::swap(a_[p][j], a_[k][j]);
+      std::swap(perm_[p], perm_[k]);
+    }
+    const double pivot = a_[k][k];
+    if (pivot != 0.0) {  // singular otherwise; PivotRatio() reports 0
+      const double inv = 1.0 / pivot;
+      for (int i = k + 1; i < 6; ++i) {
+        const double l = a_[i][k] * inv;
+        a_[i][k] = l;
+        for (int j = k + 1; j < 6; ++j) a_[i][j] -= l * a_[k][j];
+      }
+    }
+    if constexpr (k < 5) EliminateColumn<k + 1>();
+  }
+
   double a_[6][6];  // row-major L (unit diagonal, below) and U (on and above)
   int perm_[6];     // row i of P·A is row perm_[i] of A
 };

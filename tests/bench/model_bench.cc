@@ -12,6 +12,7 @@
 #include "common/cueing/washout.h"
 #include "common/kinematics/forward_kinematics.h"
 #include "common/kinematics/kinematics.h"
+#include "common/math/lu6.h"
 #include "common/plant/platform_plant.h"
 #include "common/plant/safety_supervisor.h"
 #include "common/sim/closed_loop.h"
@@ -51,6 +52,19 @@ void BM_PoseJacobian(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_PoseJacobian);
+
+// J's LU factors (the sensing's every period; its chord step and the law's J⁻ᵀ use them).
+void BM_Lu6Factor(benchmark::State& state) {
+  LegKinematics legs;
+  CalcLegKinematics(Geometry(), TestPose(), &legs);
+  const Matrix6d J = CalcPoseJacobian(legs);
+  Lu6 lu;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(J);
+    benchmark::DoNotOptimize(lu.Factor(J));
+  }
+}
+BENCHMARK(BM_Lu6Factor);
 
 // FK warm-started from the pose one 1 kHz step earlier on a 1 m/s, 1 rad/s motion.
 void BM_ForwardKinematicsWarm(benchmark::State& state) {
