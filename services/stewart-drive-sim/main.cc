@@ -204,8 +204,9 @@ class DriveSimNode {
   }
 
   void RunRealTime(double wall_duration) {
-    // The plant's pacing, without its spin (the drives' period is no deadline of the loop's):
-    // a period whose work ended late is an overrun, one more than a period late resynchronises.
+    // Paced as the plant's loop is (PeriodicTicker), without its last-microseconds spin: a
+    // period whose work ended after its tick is an overrun; one that ended more than a period
+    // late resynchronises to now (no burst of catch-up periods after a stall).
     stewart::PeriodicTicker ticker(stewart::SecondsToNs(config_.dt), 0);
     t0_ = MonotonicSeconds();
     const double end = wall_duration > 0.0 ? t0_ + wall_duration : 0.0;

@@ -210,18 +210,17 @@ inline std::map<std::string, long long> ExpectRecordingHoldsWhatWasPublished(
 // (msg::MODE_ENGAGED: "engaged").
 template <typename State>
 inline std::string ModeName(const State& s) {
-  std::string name = State::descriptor()
-                         ->FindFieldByName("mode")
-                         ->enum_type()
-                         ->FindValueByNumber(s.mode())
-                         ->name();
+  const auto* value =
+      State::descriptor()->FindFieldByName("mode")->enum_type()->FindValueByNumber(s.mode());
+  if (value == nullptr) return "mode " + std::to_string(s.mode());  // none the IDL names
+  std::string name = value->name();
   if (name.rfind("MODE_", 0) == 0) name = name.substr(5);
   for (char& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return name == "estop" ? "e-stop" : name;
 }
 
-// The modes of `states` (sorted by seq) in order, each once per stretch, e.g. {"engaged",
-// "parking", "idle"}; and every change in them is one the plant logged (plant.json
+// The modes of `states` (as recorded: one plant's, in seq order) in order, each once per stretch,
+// e.g. {"engaged", "parking", "idle"}; and every change in them is one the plant logged (plant.json
 // mode_changes, in order), at the state after the step that made it (a change in the step from
 // state k, at t = k dt, is first carried by state k + 1). Holds whatever the scheduling: the
 // modes change in platform time.
