@@ -1,6 +1,7 @@
 // Process-level tests of the loopback deployment: real processes over Cyclone DDS on
 // 127.0.0.1, each test on its own domain id, bounded in time, cleaned up.
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <set>
@@ -139,8 +140,10 @@ TEST(DeploymentTest, ControllerKillParksThePlatformAndLatchesTheFault) {
   for (size_t i = 1; i < commands.size(); ++i) {
     ASSERT_EQ(commands[i].second.seq(), commands[i - 1].second.seq() + 1) << i;
   }
-  const uint64_t last_command_time = commands.back().first;
-  size_t fault_states = 0, after_kill = 0;
+  uint64_t last_answered = 0;  // the newest state a command answered
+  for (const auto& [t, c] : commands) last_answered = std::max(last_answered, c.state_seq());
+  size_t fault_states = 0;
+  uint64_t first_fault = 0;
   for (const auto& [t, s] : states) {
     ASSERT_EQ(s.leg_force_size(), 6);
     for (double f : s.leg_force()) {
@@ -148,15 +151,15 @@ TEST(DeploymentTest, ControllerKillParksThePlatformAndLatchesTheFault) {
       ASSERT_LE(std::abs(f), 5000.0);
     }
     for (double p : s.pose()) ASSERT_TRUE(std::isfinite(p));
-    if (t > last_command_time) ++after_kill;
-    if (s.mode() == msg::MODE_FAULT) ++fault_states;
+    if (s.mode() == msg::MODE_FAULT && fault_states++ == 0) first_fault = s.seq();
   }
   // Engaged, then the fault, latched to the end: the controller's loss is the only change.
   EXPECT_EQ(ExpectModesFollowThePlantsLog(states, plant, 0.001),
             (std::vector<std::string>{"engaged", "fault"}));
-  // Every fault state came after the last command, and the park on the plant's own law ran its
-  // whole ramp (fallback_duration, 2 s of platform time) before the run ended.
-  EXPECT_GE(after_kill, fault_states) << "a fault state before the controller's last command";
+  // The fault came after every state the controller answered (states, not the recorder's
+  // clock), and the park on the plant's own law ran its whole ramp (fallback_duration, 2 s of
+  // platform time) before the run ended.
+  EXPECT_GT(first_fault, last_answered) << "a fault while the controller still answered";
   EXPECT_GE(fault_states, 2000u);
   const msg::PlatformState& last = states.back().second;
   EXPECT_EQ(last.mode(), msg::MODE_FAULT);
@@ -223,7 +226,7 @@ TEST(DeploymentTest, JitteryOutOfEnvelopeHostDemandsAreFollowedSmoothly) {
   const JsonValue plant = JsonValue::Parse(ReadText(d + "/run/plant.json"));
   EXPECT_EQ(
       ExpectModesFollowThePlantsLog(states, plant, 0.001),
-      (std::vector<std::string>{"power_up", "idle", "engaging", "engaged", "parking", "idle"}));
+      (std::vector<std::string>{"power-up", "idle", "engaging", "engaged", "parking", "idle"}));
   EXPECT_GT(engaged, 0u);
   // The out-of-envelope steps were followed up to the (shrunk) envelope.
   EXPECT_NEAR(max_x, 0.4 - margin, 0.002);

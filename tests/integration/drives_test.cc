@@ -326,7 +326,9 @@ TEST(DrivesTest, AKilledPlantEndsInStoAndBrakesAndARestartedPlantResumesAfterRes
     EXPECT_LE(fastest(rows[i]), fastest(rows[i - 1]) + 1e-12) << i;
     rest = i;
   }
-  EXPECT_GT(reset, rest + 1);  // braked for the kill, the restart and the wait
+  // Braked for the kill, the restart and the wait: at least the test's own 1 s sleep after the
+  // kill and 0.5 s in FAULT, less the braking (the drives' clock, rows' t).
+  EXPECT_GE(rows[reset].t - rows[rest].t, 1.0);
   for (size_t i = rest + 1; i < reset; ++i) {
     for (int j = 0; j < 6; ++j) ASSERT_EQ(rows[i].length[j], rows[rest].length[j]) << i;
   }

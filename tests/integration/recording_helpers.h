@@ -1,8 +1,10 @@
 #pragma once
 
 // Helpers of the integration tests: waiting for a log line, a service's pid in a launched run,
-// the plant's parked end, JSON comparison, the decoded messages of a recording, and the paper
-// scenario run in one process and through the lockstep deployment.
+// the plant's parked end, JSON comparison, the decoded messages of a recording, the paper
+// scenario run in one process and through the lockstep deployment, and a real-time run's
+// accounting (what was published is what was recorded; the recorded modes are the plant's log),
+// which the tests assert instead of numbers of periods the scheduling may not give.
 
 #include <sys/types.h>
 
@@ -215,8 +217,10 @@ inline std::string ModeName(const State& s) {
   if (value == nullptr) return "mode " + std::to_string(s.mode());  // none the IDL names
   std::string name = value->name();
   if (name.rfind("MODE_", 0) == 0) name = name.substr(5);
-  for (char& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return name == "estop" ? "e-stop" : name;
+  for (char& c : name) {
+    c = c == '_' ? '-' : static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  }
+  return name == "estop" ? "e-stop" : name;  // POWER_UP: "power-up", ESTOP: "e-stop"
 }
 
 // The modes of `states` (as recorded: one plant's, in seq order) in order, each once per stretch,
