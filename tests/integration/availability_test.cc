@@ -190,15 +190,6 @@ Tracking TrackingOf(const std::string& mcap) {
   return k;
 }
 
-// The engaged states after 1 s compared with their references are nearly all of them: those
-// without one are the few periods a stall left unanswered (a count of the run's own, however
-// many periods it ran).
-void ExpectMostEngagedStatesChecked(const Tracking& k) {
-  EXPECT_GT(k.engaged, 0u);
-  EXPECT_GE(static_cast<double>(k.checked), 0.9 * static_cast<double>(k.engaged))
-      << k.checked << " of " << k.engaged << " engaged states have a reference";
-}
-
 // No fault, engaged to the end of the run then parked and braked, no non-finite force, and
 // every engaged state after 1 s that has a reference within `bound` (m, and rad) of it.
 Tracking ExpectRiddenThrough(const StallRun& r, double bound) {
@@ -210,7 +201,7 @@ Tracking ExpectRiddenThrough(const StallRun& r, double bound) {
   const Tracking k = TrackingOf(r.mcap);
   EXPECT_TRUE(k.finite);
   EXPECT_EQ(k.faulted, 0u);
-  ExpectMostEngagedStatesChecked(k);
+  ExpectMostEngagedStatesChecked(k.checked, k.engaged);
   EXPECT_LT(k.worst_m, bound);
   EXPECT_LT(k.worst_rad, bound);
   return k;
@@ -372,7 +363,7 @@ TEST(AvailabilityTest, HotStandbyTakesOverWhenThePrimaryControllerIsKilled) {
   const Tracking k = TrackingOf(r.mcap);
   EXPECT_TRUE(k.finite);
   EXPECT_EQ(k.faulted, 0u);
-  ExpectMostEngagedStatesChecked(k);
+  ExpectMostEngagedStatesChecked(k.checked, k.engaged);
   EXPECT_LT(k.worst_m, 0.002);
   EXPECT_LT(k.worst_rad, 0.002);
   // Who commanded each engaged step.

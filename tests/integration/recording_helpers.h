@@ -208,6 +208,15 @@ inline std::map<std::string, long long> ExpectRecordingHoldsWhatWasPublished(
   return published;
 }
 
+// Of the `engaged` states a test compared with their recorded references, `checked` had one:
+// nearly all of them (those without one are the few periods a stall left unanswered), a
+// fraction of the run's own count however many periods it ran.
+inline void ExpectMostEngagedStatesChecked(size_t checked, size_t engaged) {
+  EXPECT_GT(engaged, 0u);
+  EXPECT_GE(static_cast<double>(checked), 0.9 * static_cast<double>(engaged))
+      << checked << " of " << engaged << " engaged states have a reference";
+}
+
 // The platform mode a recorded state carries, as the plant's statistics name it
 // (msg::MODE_ENGAGED: "engaged").
 template <typename State>

@@ -96,9 +96,7 @@ TEST(SafetyTest, ARogueParticipantCannotMoveThePlatform) {
     for (int i = 0; i < 6; ++i) worst = std::max(worst, std::abs(s.pose(i) - it->second->pose(i)));
     ++checked;
   }
-  // Nearly every engaged state has its reference in the recording (of the run's own count).
-  EXPECT_GT(engaged, 0u);
-  EXPECT_GE(static_cast<double>(checked), 0.9 * static_cast<double>(engaged));
+  ExpectMostEngagedStatesChecked(checked, engaged);
   EXPECT_LT(worst, 0.002) << "m or rad from the reference";
   // The recording shows the refusals, with the rogue's GUID.
   const auto events = Messages<msg::SafetyEvent>(mcap, "stewart_safety_event");
